@@ -1,0 +1,338 @@
+//! The part model: a validated outline, its convex hull, centre of mass, mass and friction,
+//! loaded from a part file (TOML, or JSON by extension) as DESIGN.md "Part files" defines.
+
+use std::path::Path;
+
+use nalgebra::Point2;
+use serde::Deserialize;
+
+use crate::error::{PartError, PartErrorKind};
+use crate::{hull, polygon, push};
+
+/// Largest coordinate magnitude accepted (m): a conveyor part is smaller than 10 m.
+pub const MAX_COORDINATE_M: f64 = 10.0;
+/// Smallest part size accepted (m): 0.1 mm across.
+pub const MIN_EXTENT_M: f64 = 1e-4;
+/// Most stable states a part may have: state sets are `u64` bitsets.
+pub const MAX_STABLE_STATES: usize = 64;
+
+/// Everything needed to build a [`Part`] in code, in SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PartSpec {
+    /// Part name, non-empty.
+    pub name: String,
+    /// Outline vertices (m), clockwise or counter-clockwise, first vertex not repeated.
+    pub outline_m: Vec<Point2<f64>>,
+    /// Centre of mass (m); `None` means the area centroid of the outline.
+    pub center_of_mass_m: Option<Point2<f64>>,
+    /// Mass (kg), positive.
+    pub mass_kg: f64,
+    /// Part–belt Coulomb friction coefficient, in (0, 2].
+    pub friction: f64,
+}
+
+/// A validated planar part. Contact uses the convex hull; area and mass use the outline.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Part {
+    name: String,
+    outline: Vec<Point2<f64>>,
+    hull: Vec<Point2<f64>>,
+    center_of_mass: Point2<f64>,
+    centroid: Point2<f64>,
+    area_m2: f64,
+    mass_kg: f64,
+    friction: f64,
+}
+
+/// The part file as written on disk (DESIGN.md "Part files").
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PartFile {
+    name: String,
+    #[serde(default)]
+    units: Option<String>,
+    mass_kg: f64,
+    friction: f64,
+    outline: Vec<[f64; 2]>,
+    #[serde(default)]
+    center_of_mass: Option<[f64; 2]>,
+}
+
+impl Part {
+    /// Validates `spec` and builds the part. Errors name the part and the offending field.
+    pub fn new(spec: PartSpec) -> Result<Self, PartError> {
+        let origin = format!("part \"{}\"", spec.name);
+        let err = |field: &str, kind| PartError::new(origin.clone(), Some(field), kind);
+        if spec.name.trim().is_empty() {
+            return Err(err("name", PartErrorKind::EmptyName));
+        }
+        let mut outline = spec.outline_m;
+        validate_vertices(&outline).map_err(|(field, kind)| err(&field, kind))?;
+        let area = polygon::signed_area(&outline);
+        let extent = extent(&outline);
+        if area.abs() <= 1e-9 * extent * extent {
+            return Err(err("outline", PartErrorKind::ZeroArea));
+        }
+        if let Some((a, b)) = polygon::first_self_intersection(&outline) {
+            return Err(err("outline", PartErrorKind::SelfIntersecting { a, b }));
+        }
+        if area < 0.0 {
+            outline.reverse();
+        }
+        if !(spec.mass_kg.is_finite() && spec.mass_kg > 0.0) {
+            return Err(err("mass_kg", PartErrorKind::NonPositiveMass(spec.mass_kg)));
+        }
+        if !(spec.friction.is_finite() && spec.friction > 0.0 && spec.friction <= 2.0) {
+            return Err(err("friction", PartErrorKind::FrictionOutOfRange(spec.friction)));
+        }
+        let hull = hull::convex_hull(&outline);
+        let centroid = polygon::centroid(&outline);
+        let center_of_mass = match spec.center_of_mass_m {
+            Some(c) if !(c.x.is_finite() && c.y.is_finite()) => {
+                return Err(err("center_of_mass", PartErrorKind::NonFinite));
+            }
+            Some(c) => c,
+            None => centroid,
+        };
+        if !strictly_inside_convex(&hull, center_of_mass, 1e-9 * extent) {
+            return Err(err("center_of_mass", PartErrorKind::CenterOfMassOutsideHull));
+        }
+        let n = push::stable_edges(&hull, center_of_mass).len();
+        if n > MAX_STABLE_STATES {
+            return Err(err("outline", PartErrorKind::TooManyStableStates(n)));
+        }
+        if n == 0 {
+            return Err(err("center_of_mass", PartErrorKind::NoStableState));
+        }
+        Ok(Self {
+            name: spec.name,
+            area_m2: area.abs(),
+            outline,
+            hull,
+            center_of_mass,
+            centroid,
+            mass_kg: spec.mass_kg,
+            friction: spec.friction,
+        })
+    }
+
+    /// Loads a part file: TOML, or JSON when the extension is `.json`.
+    pub fn from_path(path: impl AsRef<Path>) -> Result<Self, PartError> {
+        let path = path.as_ref();
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            PartError::new(origin.clone(), None, PartErrorKind::Unreadable(e.to_string()))
+        })?;
+        match path.extension().and_then(|e| e.to_str()) {
+            Some("json") => Self::from_json_str(&text, &origin),
+            Some("toml") => Self::from_toml_str(&text, &origin),
+            other => Err(PartError::new(
+                origin,
+                None,
+                PartErrorKind::UnknownFormat(other.unwrap_or("").to_owned()),
+            )),
+        }
+    }
+
+    /// Parses a TOML part file; `origin` names it in errors.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, PartError> {
+        let file: PartFile = toml::from_str(text).map_err(|e| {
+            let line = e.span().map(|s| 1 + text[..s.start.min(text.len())].matches('\n').count());
+            let message = e.message().trim().replace('\n', " ");
+            PartError::new(origin, None, PartErrorKind::Parse { line, message })
+        })?;
+        Self::from_file(file, origin)
+    }
+
+    /// Parses a JSON part file; `origin` names it in errors.
+    pub fn from_json_str(text: &str, origin: &str) -> Result<Self, PartError> {
+        let file: PartFile = serde_json::from_str(text).map_err(|e| {
+            let line = (e.line() > 0).then_some(e.line());
+            let mut message = e.to_string();
+            if let Some(at) = message.find(" at line ") {
+                message.truncate(at);
+            }
+            PartError::new(origin, None, PartErrorKind::Parse { line, message })
+        })?;
+        Self::from_file(file, origin)
+    }
+
+    fn from_file(file: PartFile, origin: &str) -> Result<Self, PartError> {
+        let scale = match file.units.as_deref() {
+            None | Some("mm") => 1e-3,
+            Some("m") => 1.0,
+            Some(other) => {
+                return Err(PartError::new(
+                    origin,
+                    Some("units"),
+                    PartErrorKind::UnknownUnits(other.to_owned()),
+                ));
+            }
+        };
+        let to_m = |p: [f64; 2]| Point2::new(p[0] * scale, p[1] * scale);
+        let spec = PartSpec {
+            name: file.name,
+            outline_m: file.outline.into_iter().map(to_m).collect(),
+            center_of_mass_m: file.center_of_mass.map(to_m),
+            mass_kg: file.mass_kg,
+            friction: file.friction,
+        };
+        Self::new(spec).map_err(|e| e.with_origin(origin))
+    }
+
+    /// Part name.
+    #[must_use]
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Outline vertices (m), counter-clockwise.
+    #[must_use]
+    pub fn outline(&self) -> &[Point2<f64>] {
+        &self.outline
+    }
+
+    /// Convex hull vertices (m), counter-clockwise, no collinear vertices.
+    #[must_use]
+    pub fn hull(&self) -> &[Point2<f64>] {
+        &self.hull
+    }
+
+    /// Centre of mass (m).
+    #[must_use]
+    pub fn center_of_mass(&self) -> Point2<f64> {
+        self.center_of_mass
+    }
+
+    /// Area centroid of the outline (m).
+    #[must_use]
+    pub fn centroid(&self) -> Point2<f64> {
+        self.centroid
+    }
+
+    /// Area of the outline (m²).
+    #[must_use]
+    pub fn area_m2(&self) -> f64 {
+        self.area_m2
+    }
+
+    /// Mass (kg).
+    #[must_use]
+    pub fn mass_kg(&self) -> f64 {
+        self.mass_kg
+    }
+
+    /// Part–belt Coulomb friction coefficient.
+    #[must_use]
+    pub fn friction(&self) -> f64 {
+        self.friction
+    }
+
+    /// Friction force of the part sliding in pure translation, μ·m·g (N).
+    #[must_use]
+    pub fn sliding_friction_n(&self) -> f64 {
+        self.friction * self.mass_kg * crate::GRAVITY_M_S2
+    }
+
+    /// Largest distance between two outline vertices (m).
+    #[must_use]
+    pub fn extent_m(&self) -> f64 {
+        extent(&self.outline)
+    }
+
+    /// A stable 64-bit FNV-1a digest of everything that defines the part (name, outline, centre
+    /// of mass, mass, friction), as 16 hex digits: plans record it to refuse a changed part.
+    #[must_use]
+    pub fn content_hash(&self) -> String {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut feed = |bytes: &[u8]| {
+            for b in bytes {
+                h ^= u64::from(*b);
+                h = h.wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        };
+        feed(self.name.as_bytes());
+        for p in &self.outline {
+            feed(&p.x.to_le_bytes());
+            feed(&p.y.to_le_bytes());
+        }
+        feed(&self.center_of_mass.x.to_le_bytes());
+        feed(&self.center_of_mass.y.to_le_bytes());
+        feed(&self.mass_kg.to_le_bytes());
+        feed(&self.friction.to_le_bytes());
+        format!("{h:016x}")
+    }
+
+    /// The spec this part was built from (counter-clockwise outline, explicit centre of mass).
+    #[must_use]
+    pub fn to_spec(&self) -> PartSpec {
+        PartSpec {
+            name: self.name.clone(),
+            outline_m: self.outline.clone(),
+            center_of_mass_m: Some(self.center_of_mass),
+            mass_kg: self.mass_kg,
+            friction: self.friction,
+        }
+    }
+}
+
+/// Vertex-level checks: count, finiteness, magnitude, size and repeated consecutive vertices.
+fn validate_vertices(outline: &[Point2<f64>]) -> Result<(), (String, PartErrorKind)> {
+    if outline.len() < 3 {
+        return Err(("outline".into(), PartErrorKind::TooFewVertices(outline.len())));
+    }
+    for (i, p) in outline.iter().enumerate() {
+        if !(p.x.is_finite() && p.y.is_finite()) {
+            return Err((format!("outline[{i}]"), PartErrorKind::NonFinite));
+        }
+        if p.x.abs() > MAX_COORDINATE_M || p.y.abs() > MAX_COORDINATE_M {
+            return Err((
+                format!("outline[{i}]"),
+                PartErrorKind::Absurd(format!(
+                    "coordinate ({:.6}, {:.6}) m is more than {MAX_COORDINATE_M} m from the origin",
+                    p.x, p.y
+                )),
+            ));
+        }
+    }
+    let size = extent(outline);
+    if size < MIN_EXTENT_M {
+        return Err((
+            "outline".into(),
+            PartErrorKind::Absurd(format!(
+                "the part is {:.3e} m across; at least {MIN_EXTENT_M} m is needed",
+                size
+            )),
+        ));
+    }
+    let n = outline.len();
+    for i in 0..n {
+        let j = (i + 1) % n;
+        if (outline[i] - outline[j]).norm() <= 1e-9 * size {
+            return Err((format!("outline[{j}]"), PartErrorKind::RepeatedVertex { index: j, next: i }));
+        }
+    }
+    Ok(())
+}
+
+/// Largest distance between two of `points` (m).
+fn extent(points: &[Point2<f64>]) -> f64 {
+    let mut best = 0.0_f64;
+    for (i, a) in points.iter().enumerate() {
+        for b in &points[i + 1..] {
+            best = best.max((a - b).norm());
+        }
+    }
+    best
+}
+
+/// Whether `p` is inside the counter-clockwise convex polygon `hull` by more than `margin` (m).
+fn strictly_inside_convex(hull: &[Point2<f64>], p: Point2<f64>, margin: f64) -> bool {
+    let n = hull.len();
+    (0..n).all(|i| {
+        let a = hull[i];
+        let b = hull[(i + 1) % n];
+        let d = b - a;
+        d.perp(&(p - a)) / d.norm() > margin
+    })
+}

@@ -1,0 +1,192 @@
+//! Simple-polygon primitives: area, centroid, second moment, self-intersection and
+//! triangulation of an outline (metres).
+
+use nalgebra::{Matrix2, Point2, Vector2};
+
+/// Signed area (m²) by the shoelace formula: positive for a counter-clockwise outline.
+#[must_use]
+pub fn signed_area(outline: &[Point2<f64>]) -> f64 {
+    let n = outline.len();
+    (0..n)
+        .map(|i| outline[i].coords.perp(&outline[(i + 1) % n].coords))
+        .sum::<f64>()
+        / 2.0
+}
+
+/// Area centroid (m) of a simple polygon with non-zero area.
+#[must_use]
+pub fn centroid(outline: &[Point2<f64>]) -> Point2<f64> {
+    let n = outline.len();
+    let origin = outline[0].coords;
+    let mut sum = Vector2::zeros();
+    let mut twice_area = 0.0;
+    for i in 0..n {
+        let a = outline[i].coords - origin;
+        let b = outline[(i + 1) % n].coords - origin;
+        let cross = a.perp(&b);
+        sum += (a + b) * cross;
+        twice_area += cross;
+    }
+    Point2::from(origin + sum / (3.0 * twice_area))
+}
+
+/// Second moment of area ∫(r − g)(r − g)ᵀ dA (m⁴) about the centroid g, for a
+/// counter-clockwise outline.
+#[must_use]
+pub fn central_second_moment(outline: &[Point2<f64>]) -> Matrix2<f64> {
+    let g = centroid(outline).coords;
+    let n = outline.len();
+    let (mut ixx, mut iyy, mut ixy) = (0.0, 0.0, 0.0);
+    for i in 0..n {
+        let a = outline[i].coords - g;
+        let b = outline[(i + 1) % n].coords - g;
+        let cross = a.perp(&b);
+        ixx += cross * (a.x * a.x + a.x * b.x + b.x * b.x);
+        iyy += cross * (a.y * a.y + a.y * b.y + b.y * b.y);
+        ixy += cross * (2.0 * a.x * a.y + a.x * b.y + b.x * a.y + 2.0 * b.x * b.y);
+    }
+    Matrix2::new(ixx / 12.0, ixy / 24.0, ixy / 24.0, iyy / 12.0)
+}
+
+/// The first pair of edges `(i, j)` (edge `i` runs from vertex `i` to `i + 1`) that touch or
+/// cross although they are not neighbours, or neighbours that fold back onto each other.
+#[must_use]
+pub fn first_self_intersection(outline: &[Point2<f64>]) -> Option<(usize, usize)> {
+    let n = outline.len();
+    let edge = |i: usize| (outline[i], outline[(i + 1) % n]);
+    for i in 0..n {
+        for j in (i + 1)..n {
+            let adjacent = j == i + 1 || (i == 0 && j == n - 1);
+            let (a0, a1) = edge(i);
+            let (b0, b1) = edge(j);
+            if adjacent {
+                // Neighbours share one vertex; they intersect further only if they overlap.
+                let (shared, p, q) = if j == i + 1 { (a1, a0, b1) } else { (a0, a1, b0) };
+                let u = p - shared;
+                let v = q - shared;
+                let collinear = u.perp(&v).abs() <= 1e-12 * u.norm() * v.norm();
+                if collinear && u.dot(&v) > 0.0 {
+                    return Some((i, j));
+                }
+            } else if segments_touch(a0, a1, b0, b1) {
+                return Some((i, j));
+            }
+        }
+    }
+    None
+}
+
+/// Whether the closed segments `a0a1` and `b0b1` share a point.
+fn segments_touch(a0: Point2<f64>, a1: Point2<f64>, b0: Point2<f64>, b1: Point2<f64>) -> bool {
+    let orient = |p: Point2<f64>, q: Point2<f64>, r: Point2<f64>| {
+        let v = (q - p).perp(&(r - p));
+        let scale = (q - p).norm() * (r - p).norm();
+        if v.abs() <= 1e-12 * scale { 0.0 } else { v.signum() }
+    };
+    let on_segment = |p: Point2<f64>, q: Point2<f64>, r: Point2<f64>| {
+        r.x >= p.x.min(q.x) && r.x <= p.x.max(q.x) && r.y >= p.y.min(q.y) && r.y <= p.y.max(q.y)
+    };
+    let d1 = orient(b0, b1, a0);
+    let d2 = orient(b0, b1, a1);
+    let d3 = orient(a0, a1, b0);
+    let d4 = orient(a0, a1, b1);
+    if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
+        return true;
+    }
+    (d1 == 0.0 && on_segment(b0, b1, a0))
+        || (d2 == 0.0 && on_segment(b0, b1, a1))
+        || (d3 == 0.0 && on_segment(a0, a1, b0))
+        || (d4 == 0.0 && on_segment(a0, a1, b1))
+}
+
+/// Triangulates a simple counter-clockwise polygon by ear clipping: `n − 2` triangles, each
+/// counter-clockwise, whose areas sum to the polygon's.
+#[must_use]
+pub fn triangulate(outline: &[Point2<f64>]) -> Vec<[Point2<f64>; 3]> {
+    let mut idx: Vec<usize> = (0..outline.len()).collect();
+    let mut triangles = Vec::with_capacity(outline.len().saturating_sub(2));
+    let mut guard = 0;
+    while idx.len() > 3 && guard < 10 * outline.len() * outline.len() {
+        guard += 1;
+        let m = idx.len();
+        let mut clipped = false;
+        for k in 0..m {
+            let (ia, ib, ic) = (idx[(k + m - 1) % m], idx[k], idx[(k + 1) % m]);
+            let (a, b, c) = (outline[ia], outline[ib], outline[ic]);
+            if (b - a).perp(&(c - b)) <= 0.0 {
+                continue; // reflex or flat: not an ear
+            }
+            let blocked = idx.iter().any(|&j| {
+                j != ia && j != ib && j != ic && point_in_triangle(outline[j], a, b, c)
+            });
+            if !blocked {
+                triangles.push([a, b, c]);
+                idx.remove(k);
+                clipped = true;
+                break;
+            }
+        }
+        if !clipped {
+            // Only reachable through round-off on nearly degenerate outlines: fall back to a fan
+            // so the area is still covered.
+            break;
+        }
+    }
+    if idx.len() >= 3 {
+        for k in 1..idx.len() - 1 {
+            triangles.push([outline[idx[0]], outline[idx[k]], outline[idx[k + 1]]]);
+        }
+    }
+    triangles
+}
+
+/// Whether `p` lies in the closed counter-clockwise triangle `abc`.
+fn point_in_triangle(p: Point2<f64>, a: Point2<f64>, b: Point2<f64>, c: Point2<f64>) -> bool {
+    (b - a).perp(&(p - a)) >= 0.0 && (c - b).perp(&(p - b)) >= 0.0 && (a - c).perp(&(p - c)) >= 0.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn l_shape() -> Vec<Point2<f64>> {
+        [[0.0, 0.0], [6.0, 0.0], [6.0, 1.0], [1.0, 1.0], [1.0, 4.0], [0.0, 4.0]]
+            .iter()
+            .map(|p| Point2::new(p[0], p[1]))
+            .collect()
+    }
+
+    #[test]
+    fn l_shape_area_centroid_and_triangles() {
+        let l = l_shape();
+        assert!((signed_area(&l) - 9.0).abs() < 1e-12);
+        // Two rectangles: 6×1 at (3, 0.5) and 1×3 at (0.5, 2.5).
+        let g = centroid(&l);
+        assert!((g.x - (6.0 * 3.0 + 3.0 * 0.5) / 9.0).abs() < 1e-12);
+        assert!((g.y - (6.0 * 0.5 + 3.0 * 2.5) / 9.0).abs() < 1e-12);
+        let tris = triangulate(&l);
+        assert_eq!(tris.len(), 4);
+        let total: f64 = tris.iter().map(|t| signed_area(t)).sum();
+        assert!((total - 9.0).abs() < 1e-12);
+        assert!(tris.iter().all(|t| signed_area(t) > 0.0));
+    }
+
+    #[test]
+    fn rectangle_second_moment_matches_closed_form() {
+        let (w, h) = (3.0, 2.0);
+        let r: Vec<Point2<f64>> =
+            vec![Point2::new(0.0, 0.0), Point2::new(w, 0.0), Point2::new(w, h), Point2::new(0.0, h)];
+        let j = central_second_moment(&r);
+        assert!((j[(0, 0)] - h * w.powi(3) / 12.0).abs() < 1e-12);
+        assert!((j[(1, 1)] - w * h.powi(3) / 12.0).abs() < 1e-12);
+        assert!(j[(0, 1)].abs() < 1e-12);
+    }
+
+    #[test]
+    fn bow_tie_intersects_and_l_does_not() {
+        let bow: Vec<Point2<f64>> =
+            vec![Point2::new(0.0, 0.0), Point2::new(1.0, 1.0), Point2::new(1.0, 0.0), Point2::new(0.0, 1.0)];
+        assert_eq!(first_self_intersection(&bow), Some((0, 2)));
+        assert_eq!(first_self_intersection(&l_shape()), None);
+    }
+}
