@@ -13,11 +13,11 @@ use crate::Part;
 /// Settings of the limit-surface integration and solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LimitSurfaceConfig {
-    /// Quadrature resolution: cells are at most (part extent / `cells_across`) wide.
-    /// Default 96 (a few thousand cells; ideal forces converge to about 1e-4 relative).
-    pub cells_across: usize,
+    /// Quadrature resolution: about this many area cells over the outline (see
+    /// [`crate::quadrature::cells`]). Default 4000: ideal forces converge to about 1e-3 relative.
+    pub cells: usize,
     /// The inverse solve stops when the wrench found is within this angle of the one asked for
-    /// (rad). Default 1e-10.
+    /// (rad). Default 1e-9.
     pub tolerance_rad: f64,
     /// Newton iterations allowed for the inverse solve. Default 200.
     pub max_iterations: usize,
@@ -25,7 +25,7 @@ pub struct LimitSurfaceConfig {
 
 impl Default for LimitSurfaceConfig {
     fn default() -> Self {
-        Self { cells_across: 96, tolerance_rad: 1e-10, max_iterations: 200 }
+        Self { cells: 4000, tolerance_rad: 1e-9, max_iterations: 200 }
     }
 }
 
@@ -113,7 +113,7 @@ impl LimitSurface {
     /// Builds the limit surface of `part` with the pressure of [`crate::pressure`].
     pub fn new(part: &Part, config: &LimitSurfaceConfig) -> Result<Self, GeomError> {
         let scale_m = part.extent_m();
-        let patches = support_patches(part, scale_m / config.cells_across.max(1) as f64)?;
+        let patches = support_patches(part, config.cells)?;
         let c = part.center_of_mass();
         let samples = patches
             .iter()
@@ -151,23 +151,38 @@ impl LimitSurface {
 
     /// Friction wrench, its power and (optionally) its Hessian, for a nondimensional twist.
     /// Per sample the velocity is v = (v_x − ω q_y, v_y + ω q_x) and the friction force μN·v̂.
-    fn evaluate(&self, v: &Vector3<f64>, with_hessian: bool) -> (Vector3<f64>, f64, Matrix3<f64>) {
+    /// The speed is smoothed as s = √(|v|² + ε²) with ε = `smoothing` (nondimensional) so that
+    /// the power is twice differentiable; ε = 0 gives the exact sum.
+    fn evaluate(
+        &self,
+        v: &Vector3<f64>,
+        smoothing: f64,
+        with_hessian: bool,
+    ) -> (Vector3<f64>, f64, Matrix3<f64>) {
+        let eps2 = smoothing * smoothing;
         let mut wrench = Vector3::zeros();
         let mut power = 0.0;
         let mut hessian = Matrix3::zeros();
         for s in &self.samples {
             let vel = Vector2::new(v.x - v.z * s.q.y, v.y + v.z * s.q.x);
-            let speed = vel.norm();
-            power += s.weight_n * speed;
-            if speed <= 1e-300 {
+            let speed2 = vel.norm_squared() + eps2;
+            if speed2 <= 0.0 {
                 continue; // the centre of rotation itself: no direction, measure zero
             }
+            let speed = speed2.sqrt();
+            power += s.weight_n * speed;
             let dir = vel / speed;
             wrench += Vector3::new(dir.x, dir.y, s.q.perp(&dir)) * s.weight_n;
             if with_hessian {
-                let t = Vector2::new(-dir.y, dir.x);
-                let jt = Vector3::new(t.x, t.y, s.q.perp(&t));
-                hessian += jt * jt.transpose() * (s.weight_n / speed.max(1e-9));
+                // ∂²s/∂v² = (I − v vᵀ/s²)/s, pulled back through v = J·V.
+                let jx = Vector3::new(1.0, 0.0, -s.q.y);
+                let jy = Vector3::new(0.0, 1.0, s.q.x);
+                let (a, b, c) = (1.0 - dir.x * dir.x, -dir.x * dir.y, 1.0 - dir.y * dir.y);
+                let k = s.weight_n / speed;
+                hessian += (jx * jx.transpose() * a
+                    + (jx * jy.transpose() + jy * jx.transpose()) * b
+                    + jy * jy.transpose() * c)
+                    * k;
             }
         }
         (wrench, power, hessian)
@@ -181,7 +196,7 @@ impl LimitSurface {
     /// centre of mass. The wrench the pusher must apply to keep the part moving quasi-statically.
     #[must_use]
     pub fn wrench_for_twist(&self, twist: &Twist) -> Wrench {
-        self.from_nd_wrench(&self.evaluate(&self.to_nd(twist), false).0)
+        self.from_nd_wrench(&self.evaluate(&self.to_nd(twist), 0.0, false).0)
     }
 
     /// Friction wrench of a rotation about `center_m` (part frame), CCW when `ccw`.
@@ -209,8 +224,9 @@ impl LimitSurface {
         let seed = if w_hat.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
         let e1 = (seed - w_hat * w_hat.dot(&seed)).normalize();
         let e2 = w_hat.cross(&e1);
+        let eps = SMOOTHING;
         let mut v = w_hat;
-        let (mut f, mut p, mut h) = self.evaluate(&v, true);
+        let (mut f, mut p, mut h) = self.evaluate(&v, eps, true);
         let mut residual = angle_between(&f, &w_hat);
         for _ in 0..self.config.max_iterations {
             if residual <= self.config.tolerance_rad {
@@ -219,31 +235,30 @@ impl LimitSurface {
             let g = Vector2::new(e1.dot(&f), e2.dot(&f));
             let he1 = h * e1;
             let he2 = h * e2;
-            let hz = Matrix2::new(e1.dot(&he1), e1.dot(&he2), e2.dot(&he1), e2.dot(&he2))
-                + Matrix2::identity() * 1e-14 * p;
+            let hz = Matrix2::new(e1.dot(&he1), e1.dot(&he2), e2.dot(&he1), e2.dot(&he2));
             let mut dz = hz.lu().solve(&(-g)).unwrap_or(-g);
-            if dz.dot(&g) >= 0.0 {
+            if !(dz.dot(&g) < 0.0) {
                 dz = -g; // not a descent direction (round-off): fall back to the gradient
             }
+            // Backtracking (Armijo) on the smoothed power.
             let mut t = 1.0;
-            let mut accepted = false;
-            while t > 1e-12 {
+            let mut next = None;
+            // Steps shorter than this only chase round-off in the power.
+            while t > 1e-6 {
                 let candidate = v + (e1 * dz.x + e2 * dz.y) * t;
-                let (fc, pc, hc) = self.evaluate(&candidate, true);
-                if pc <= p - 1e-4 * t * (-dz.dot(&g)) || pc < p {
-                    v = candidate;
-                    (f, p, h) = (fc, pc, hc);
-                    accepted = true;
+                let (_, pc, _) = self.evaluate(&candidate, eps, false);
+                if pc <= p + 1e-4 * t * dz.dot(&g) {
+                    next = Some(candidate);
                     break;
                 }
                 t /= 2.0;
             }
+            let Some(candidate) = next else { break };
+            v = candidate;
+            (f, p, h) = self.evaluate(&v, eps, true);
             residual = angle_between(&f, &w_hat);
-            if !accepted {
-                break;
-            }
         }
-        if residual > self.config.tolerance_rad.max(1e-8) {
+        if residual > ACCEPT_RESIDUAL_RAD.max(self.config.tolerance_rad) {
             return Err(GeomError::LimitSurfaceDidNotConverge { residual_rad: residual });
         }
         let twist = Twist { velocity_m_s: Vector2::new(v.x, v.y), angular_rad_s: v.z / self.scale_m };
@@ -273,6 +288,13 @@ impl LimitSurface {
             .collect()
     }
 }
+
+/// Speed smoothing of the inverse solve (nondimensional, relative to the part extent per unit
+/// time): far below the quadrature spacing, so its bias is negligible.
+const SMOOTHING: f64 = 1e-7;
+/// A solve that stalls above its tolerance is still accepted below this residual (rad): the force
+/// is then exact to about this relative error, far inside the quadrature error.
+const ACCEPT_RESIDUAL_RAD: f64 = 1e-6;
 
 /// Angle between two 3-vectors (rad), robust near zero.
 fn angle_between(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {

@@ -19,12 +19,12 @@ pub struct SupportPatch {
     pub normal_force_n: f64,
 }
 
-/// Splits the outline into patches no wider than `max_cell_m` and spreads the weight m·g over
+/// Splits the outline into about `cells` patches ([`quadrature::cells`]) and spreads the weight m·g over
 /// them as p(r) = max(0, α + β·(r − g)) with Σ p·A = m·g and Σ p·A·(r − c) = 0 (resultant
 /// through the centre of mass c; g is the centroid). Newton on (α, β); one step when no patch
 /// clips (c inside the kern of the outline), a few more otherwise.
-pub fn support_patches(part: &Part, max_cell_m: f64) -> Result<Vec<SupportPatch>, GeomError> {
-    let cells = quadrature::cells(part.outline(), max_cell_m);
+pub fn support_patches(part: &Part, cells: usize) -> Result<Vec<SupportPatch>, GeomError> {
+    let cells = quadrature::cells(part.outline(), cells);
     let c = part.center_of_mass();
     let g = part.centroid();
     let scale = part.extent_m();

@@ -14,12 +14,19 @@ pub struct Cell {
     pub area_m2: f64,
 }
 
-/// Cells covering a simple counter-clockwise `outline` (m), none wider than `max_edge_m`.
+/// About `target` cells covering a simple counter-clockwise `outline` (m): every triangle of the
+/// triangulation is split N ways along its edges, N proportional to its longest edge, so all
+/// cells have about the same diameter h and the centroid rule's error is O(h²).
 #[must_use]
-pub fn cells(outline: &[Point2<f64>], max_edge_m: f64) -> Vec<Cell> {
-    let mut out = Vec::new();
-    for [a, b, c] in polygon::triangulate(outline) {
-        let longest = (b - a).norm().max((c - b).norm()).max((a - c).norm());
+pub fn cells(outline: &[Point2<f64>], target: usize) -> Vec<Cell> {
+    let triangles = polygon::triangulate(outline);
+    let longest = |[a, b, c]: &[Point2<f64>; 3]| (b - a).norm().max((c - b).norm()).max((a - c).norm());
+    let sum_sq: f64 = triangles.iter().map(|t| longest(t).powi(2)).sum();
+    let max_edge_m = (sum_sq / target.max(1) as f64).sqrt();
+    let mut out = Vec::with_capacity(target + 2 * triangles.len());
+    for t in &triangles {
+        let [a, b, c] = *t;
+        let longest = longest(t);
         let n = (longest / max_edge_m).ceil().max(1.0) as usize;
         let area = polygon::signed_area(&[a, b, c]) / (n * n) as f64;
         let (u, v) = ((b - a) / n as f64, (c - a) / n as f64);
@@ -51,7 +58,7 @@ mod tests {
             .iter()
             .map(|p| Point2::new(p[0], p[1]))
             .collect();
-        let cells = cells(&l, 0.3);
+        let cells = cells(&l, 500);
         let area: f64 = cells.iter().map(|c| c.area_m2).sum();
         let moment = cells.iter().fold(nalgebra::Vector2::zeros(), |m, c| m + c.center_m.coords * c.area_m2);
         assert!((area - 9.0).abs() < 1e-12);

@@ -6,9 +6,10 @@ use std::f64::consts::TAU;
 use crate::angle::circular_distance;
 use crate::push::StableState;
 
-/// Angles that agree this closely are equal for symmetry (rad): far above floating-point noise
-/// of outlines built from cos/sin, far below any deliberate asymmetry.
-pub const SYMMETRY_TOLERANCE_RAD: f64 = 1e-6;
+/// Angles that agree this closely are equal for symmetry (rad, about 0.006°): far above the
+/// floating-point noise of outlines built from cos/sin and the rounding of coordinates written
+/// to 0.01 mm on a 10 mm part, far below any deliberate asymmetry or a measurable rotation.
+pub const SYMMETRY_TOLERANCE_RAD: f64 = 1e-4;
 
 /// Number p of periods of the push function. The push function is fixed by the stable angles ψ_j
 /// and the basin limits, so a period T = 2π/p shifts state j onto state j + n/p: it holds when
