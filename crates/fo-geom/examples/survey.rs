@@ -23,7 +23,9 @@ fn main() {
         let forces = match forces {
             Ok(f) => format!(
                 "{:?}",
-                f.iter().map(|f| format!("{:.3}/{:.3}", f.cw_n, f.ccw_n)).collect::<Vec<_>>()
+                f.iter()
+                    .map(|f| format!("{:.3}/{:.3}", f.cw_n, f.ccw_n))
+                    .collect::<Vec<_>>()
             ),
             Err(e) => e.to_string(),
         };

@@ -69,7 +69,11 @@ impl PartError {
     /// A new error for the part from `origin` (a file path or a part name).
     #[must_use]
     pub fn new(origin: impl Into<String>, field: Option<&str>, kind: PartErrorKind) -> Self {
-        Self { origin: origin.into(), field: field.map(str::to_owned), kind }
+        Self {
+            origin: origin.into(),
+            field: field.map(str::to_owned),
+            kind,
+        }
     }
 
     /// The same error attributed to another origin (used by file loaders).
@@ -101,7 +105,10 @@ impl PartError {
 impl fmt::Display for PartError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}", self.origin)?;
-        if let PartErrorKind::Parse { line: Some(line), .. } = self.kind {
+        if let PartErrorKind::Parse {
+            line: Some(line), ..
+        } = self.kind
+        {
             write!(f, ":{line}")?;
         }
         if let Some(field) = &self.field {
@@ -137,10 +144,15 @@ impl fmt::Display for PartErrorKind {
             Self::CenterOfMassOutsideHull => {
                 write!(f, "lies outside (or on) the convex hull of the outline")
             }
-            Self::NonPositiveMass(m) => write!(f, "must be a positive number of kilograms, got {m}"),
+            Self::NonPositiveMass(m) => {
+                write!(f, "must be a positive number of kilograms, got {m}")
+            }
             Self::FrictionOutOfRange(mu) => write!(f, "{mu} is outside (0, 2]"),
             Self::TooManyStableStates(n) => {
-                write!(f, "the part has {n} stable states; at most 64 are supported")
+                write!(
+                    f,
+                    "the part has {n} stable states; at most 64 are supported"
+                )
             }
             Self::NoStableState => write!(f, "the part has no stable state"),
         }

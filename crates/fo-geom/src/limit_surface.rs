@@ -4,11 +4,11 @@
 
 use nalgebra::{Matrix2, Matrix3, Point2, Vector2, Vector3};
 
+use crate::Part;
 use crate::angle::unit;
 use crate::error::GeomError;
 use crate::pressure::{SupportPatch, support_patches};
 use crate::push::{PushModel, Rotation};
-use crate::Part;
 
 /// Settings of the limit-surface integration and solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,7 +25,11 @@ pub struct LimitSurfaceConfig {
 
 impl Default for LimitSurfaceConfig {
     fn default() -> Self {
-        Self { cells: 4000, tolerance_rad: 1e-9, max_iterations: 200 }
+        Self {
+            cells: 4000,
+            tolerance_rad: 1e-9,
+            max_iterations: 200,
+        }
     }
 }
 
@@ -146,7 +150,11 @@ impl LimitSurface {
 
     /// Nondimensional twist (v_x, v_y, ω·scale).
     fn to_nd(&self, t: &Twist) -> Vector3<f64> {
-        Vector3::new(t.velocity_m_s.x, t.velocity_m_s.y, t.angular_rad_s * self.scale_m)
+        Vector3::new(
+            t.velocity_m_s.x,
+            t.velocity_m_s.y,
+            t.angular_rad_s * self.scale_m,
+        )
     }
 
     /// Friction wrench, its power and (optionally) its Hessian, for a nondimensional twist.
@@ -188,15 +196,18 @@ impl LimitSurface {
         (wrench, power, hessian)
     }
 
-    fn from_nd_wrench(&self, w: &Vector3<f64>) -> Wrench {
-        Wrench { force_n: Vector2::new(w.x, w.y), moment_nm: w.z * self.scale_m }
+    fn wrench_from_nd(&self, w: &Vector3<f64>) -> Wrench {
+        Wrench {
+            force_n: Vector2::new(w.x, w.y),
+            moment_nm: w.z * self.scale_m,
+        }
     }
 
     /// Friction wrench of a motion (paper eq. 7): Σ μ·N_k·unit(v_k), with moment about the
     /// centre of mass. The wrench the pusher must apply to keep the part moving quasi-statically.
     #[must_use]
     pub fn wrench_for_twist(&self, twist: &Twist) -> Wrench {
-        self.from_nd_wrench(&self.evaluate(&self.to_nd(twist), 0.0, false).0)
+        self.wrench_from_nd(&self.evaluate(&self.to_nd(twist), 0.0, false).0)
     }
 
     /// Friction wrench of a rotation about `center_m` (part frame), CCW when `ccw`.
@@ -205,7 +216,10 @@ impl LimitSurface {
         let omega = if ccw { 1.0 } else { -1.0 };
         let r = center_m - self.center_of_mass;
         // v_c = −ω k̂ × (r_c − c) so that the centre of rotation is at rest.
-        let twist = Twist { velocity_m_s: Vector2::new(r.y, -r.x) * omega, angular_rad_s: omega };
+        let twist = Twist {
+            velocity_m_s: Vector2::new(r.y, -r.x) * omega,
+            angular_rad_s: omega,
+        };
         self.wrench_for_twist(&twist)
     }
 
@@ -214,14 +228,22 @@ impl LimitSurface {
     /// W·V = 1": at its minimum ∇P = F(V) = P·W (maximum dissipation), so F ∥ W with a positive
     /// factor. Newton's method with backtracking on the 2-D affine plane.
     pub fn motion_for_wrench(&self, applied: &Wrench) -> Result<Motion, GeomError> {
-        let w = Vector3::new(applied.force_n.x, applied.force_n.y, applied.moment_nm / self.scale_m);
+        let w = Vector3::new(
+            applied.force_n.x,
+            applied.force_n.y,
+            applied.moment_nm / self.scale_m,
+        );
         let norm = w.norm();
         if !(norm.is_finite() && norm > 0.0) {
             return Err(GeomError::DegenerateWrench);
         }
         let w_hat = w / norm;
         // Orthonormal basis (e1, e2) of the plane W·V = 0.
-        let seed = if w_hat.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+        let seed = if w_hat.x.abs() < 0.9 {
+            Vector3::x()
+        } else {
+            Vector3::y()
+        };
         let e1 = (seed - w_hat * w_hat.dot(&seed)).normalize();
         let e2 = w_hat.cross(&e1);
         let eps = SMOOTHING;
@@ -237,17 +259,19 @@ impl LimitSurface {
             let he2 = h * e2;
             let hz = Matrix2::new(e1.dot(&he1), e1.dot(&he2), e2.dot(&he1), e2.dot(&he2));
             let mut dz = hz.lu().solve(&(-g)).unwrap_or(-g);
-            if !(dz.dot(&g) < 0.0) {
+            if dz.dot(&g).is_nan() || dz.dot(&g) >= 0.0 {
                 dz = -g; // not a descent direction (round-off): fall back to the gradient
             }
-            // Backtracking (Armijo) on the smoothed power.
+            // Backtracking: accept sufficient decrease of the smoothed power (Armijo) or, once
+            // the power is flat to round-off, a decrease of the residual angle itself.
             let mut t = 1.0;
             let mut next = None;
-            // Steps shorter than this only chase round-off in the power.
-            while t > 1e-6 {
+            while t > 1e-9 {
                 let candidate = v + (e1 * dz.x + e2 * dz.y) * t;
-                let (_, pc, _) = self.evaluate(&candidate, eps, false);
-                if pc <= p + 1e-4 * t * dz.dot(&g) {
+                let (fc, pc, _) = self.evaluate(&candidate, eps, false);
+                if pc <= p + 1e-4 * t * dz.dot(&g)
+                    || (pc <= p * (1.0 + 1e-14) && angle_between(&fc, &w_hat) < residual)
+                {
                     next = Some(candidate);
                     break;
                 }
@@ -259,10 +283,18 @@ impl LimitSurface {
             residual = angle_between(&f, &w_hat);
         }
         if residual > ACCEPT_RESIDUAL_RAD.max(self.config.tolerance_rad) {
-            return Err(GeomError::LimitSurfaceDidNotConverge { residual_rad: residual });
+            return Err(GeomError::LimitSurfaceDidNotConverge {
+                residual_rad: residual,
+            });
         }
-        let twist = Twist { velocity_m_s: Vector2::new(v.x, v.y), angular_rad_s: v.z / self.scale_m };
-        Ok(Motion { twist, wrench: self.from_nd_wrench(&f) })
+        let twist = Twist {
+            velocity_m_s: Vector2::new(v.x, v.y),
+            angular_rad_s: v.z / self.scale_m,
+        };
+        Ok(Motion {
+            twist,
+            wrench: self.wrench_from_nd(&f),
+        })
     }
 
     /// Magnitude (N) of the fence force at the end of a rotation (paper §7.2.1, Figure 19c): the
@@ -270,7 +302,10 @@ impl LimitSurface {
     /// the part's friction wrench is parallel to it; the ideal force is its force part.
     pub fn ideal_force(&self, contact_m: Point2<f64>, facing_rad: f64) -> Result<f64, GeomError> {
         let force = -unit(facing_rad);
-        let applied = Wrench { force_n: force, moment_nm: (contact_m - self.center_of_mass).perp(&force) };
+        let applied = Wrench {
+            force_n: force,
+            moment_nm: (contact_m - self.center_of_mass).perp(&force),
+        };
         Ok(self.motion_for_wrench(&applied)?.wrench.force_n.norm())
     }
 

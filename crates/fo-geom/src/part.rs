@@ -70,11 +70,18 @@ impl Part {
         validate_vertices(&outline).map_err(|(field, kind)| err(&field, kind))?;
         let area = polygon::signed_area(&outline);
         let extent = extent(&outline);
-        if area.abs() <= 1e-9 * extent * extent {
-            return Err(err("outline", PartErrorKind::ZeroArea));
-        }
+        let flat = area.abs() <= 1e-9 * extent * extent;
         if let Some((a, b)) = polygon::first_self_intersection(&outline) {
-            return Err(err("outline", PartErrorKind::SelfIntersecting { a, b }));
+            // A collinear outline folds onto itself; "zero area" says more than "intersects".
+            let kind = if flat && all_collinear(&outline) {
+                PartErrorKind::ZeroArea
+            } else {
+                PartErrorKind::SelfIntersecting { a, b }
+            };
+            return Err(err("outline", kind));
+        }
+        if flat {
+            return Err(err("outline", PartErrorKind::ZeroArea));
         }
         if area < 0.0 {
             outline.reverse();
@@ -83,7 +90,10 @@ impl Part {
             return Err(err("mass_kg", PartErrorKind::NonPositiveMass(spec.mass_kg)));
         }
         if !(spec.friction.is_finite() && spec.friction > 0.0 && spec.friction <= 2.0) {
-            return Err(err("friction", PartErrorKind::FrictionOutOfRange(spec.friction)));
+            return Err(err(
+                "friction",
+                PartErrorKind::FrictionOutOfRange(spec.friction),
+            ));
         }
         let hull = hull::convex_hull(&outline);
         let centroid = polygon::centroid(&outline);
@@ -95,7 +105,10 @@ impl Part {
             None => centroid,
         };
         if !strictly_inside_convex(&hull, center_of_mass, 1e-9 * extent) {
-            return Err(err("center_of_mass", PartErrorKind::CenterOfMassOutsideHull));
+            return Err(err(
+                "center_of_mass",
+                PartErrorKind::CenterOfMassOutsideHull,
+            ));
         }
         let n = push::stable_edges(&hull, center_of_mass).len();
         if n > MAX_STABLE_STATES {
@@ -121,7 +134,11 @@ impl Part {
         let path = path.as_ref();
         let origin = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| {
-            PartError::new(origin.clone(), None, PartErrorKind::Unreadable(e.to_string()))
+            PartError::new(
+                origin.clone(),
+                None,
+                PartErrorKind::Unreadable(e.to_string()),
+            )
         })?;
         match path.extension().and_then(|e| e.to_str()) {
             Some("json") => Self::from_json_str(&text, &origin),
@@ -137,7 +154,9 @@ impl Part {
     /// Parses a TOML part file; `origin` names it in errors.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, PartError> {
         let file: PartFile = toml::from_str(text).map_err(|e| {
-            let line = e.span().map(|s| 1 + text[..s.start.min(text.len())].matches('\n').count());
+            let line = e
+                .span()
+                .map(|s| 1 + text[..s.start.min(text.len())].matches('\n').count());
             let message = e.message().trim().replace('\n', " ");
             PartError::new(origin, None, PartErrorKind::Parse { line, message })
         })?;
@@ -279,7 +298,10 @@ impl Part {
 /// Vertex-level checks: count, finiteness, magnitude, size and repeated consecutive vertices.
 fn validate_vertices(outline: &[Point2<f64>]) -> Result<(), (String, PartErrorKind)> {
     if outline.len() < 3 {
-        return Err(("outline".into(), PartErrorKind::TooFewVertices(outline.len())));
+        return Err((
+            "outline".into(),
+            PartErrorKind::TooFewVertices(outline.len()),
+        ));
     }
     for (i, p) in outline.iter().enumerate() {
         if !(p.x.is_finite() && p.y.is_finite()) {
@@ -309,10 +331,22 @@ fn validate_vertices(outline: &[Point2<f64>]) -> Result<(), (String, PartErrorKi
     for i in 0..n {
         let j = (i + 1) % n;
         if (outline[i] - outline[j]).norm() <= 1e-9 * size {
-            return Err((format!("outline[{j}]"), PartErrorKind::RepeatedVertex { index: j, next: i }));
+            return Err((
+                format!("outline[{j}]"),
+                PartErrorKind::RepeatedVertex { index: j, next: i },
+            ));
         }
     }
     Ok(())
+}
+
+/// Whether every point lies on the line through the first two (relative tolerance).
+fn all_collinear(points: &[Point2<f64>]) -> bool {
+    let (a, b) = (points[0], points[1]);
+    let d = b - a;
+    points
+        .iter()
+        .all(|p| d.perp(&(p - a)).abs() <= 1e-12 * d.norm_squared().max((p - a).norm_squared()))
 }
 
 /// Largest distance between two of `points` (m).

@@ -61,7 +61,11 @@ pub fn first_self_intersection(outline: &[Point2<f64>]) -> Option<(usize, usize)
             let (b0, b1) = edge(j);
             if adjacent {
                 // Neighbours share one vertex; they intersect further only if they overlap.
-                let (shared, p, q) = if j == i + 1 { (a1, a0, b1) } else { (a0, a1, b0) };
+                let (shared, p, q) = if j == i + 1 {
+                    (a1, a0, b1)
+                } else {
+                    (a0, a1, b0)
+                };
                 let u = p - shared;
                 let v = q - shared;
                 let collinear = u.perp(&v).abs() <= 1e-12 * u.norm() * v.norm();
@@ -81,7 +85,11 @@ fn segments_touch(a0: Point2<f64>, a1: Point2<f64>, b0: Point2<f64>, b1: Point2<
     let orient = |p: Point2<f64>, q: Point2<f64>, r: Point2<f64>| {
         let v = (q - p).perp(&(r - p));
         let scale = (q - p).norm() * (r - p).norm();
-        if v.abs() <= 1e-12 * scale { 0.0 } else { v.signum() }
+        if v.abs() <= 1e-12 * scale {
+            0.0
+        } else {
+            v.signum()
+        }
     };
     let on_segment = |p: Point2<f64>, q: Point2<f64>, r: Point2<f64>| {
         r.x >= p.x.min(q.x) && r.x <= p.x.max(q.x) && r.y >= p.y.min(q.y) && r.y <= p.y.max(q.y)
@@ -116,9 +124,9 @@ pub fn triangulate(outline: &[Point2<f64>]) -> Vec<[Point2<f64>; 3]> {
             if (b - a).perp(&(c - b)) <= 0.0 {
                 continue; // reflex or flat: not an ear
             }
-            let blocked = idx.iter().any(|&j| {
-                j != ia && j != ib && j != ic && point_in_triangle(outline[j], a, b, c)
-            });
+            let blocked = idx
+                .iter()
+                .any(|&j| j != ia && j != ib && j != ic && point_in_triangle(outline[j], a, b, c));
             if !blocked {
                 triangles.push([a, b, c]);
                 idx.remove(k);
@@ -150,10 +158,17 @@ mod tests {
     use super::*;
 
     fn l_shape() -> Vec<Point2<f64>> {
-        [[0.0, 0.0], [6.0, 0.0], [6.0, 1.0], [1.0, 1.0], [1.0, 4.0], [0.0, 4.0]]
-            .iter()
-            .map(|p| Point2::new(p[0], p[1]))
-            .collect()
+        [
+            [0.0, 0.0],
+            [6.0, 0.0],
+            [6.0, 1.0],
+            [1.0, 1.0],
+            [1.0, 4.0],
+            [0.0, 4.0],
+        ]
+        .iter()
+        .map(|p| Point2::new(p[0], p[1]))
+        .collect()
     }
 
     #[test]
@@ -174,8 +189,12 @@ mod tests {
     #[test]
     fn rectangle_second_moment_matches_closed_form() {
         let (w, h) = (3.0, 2.0);
-        let r: Vec<Point2<f64>> =
-            vec![Point2::new(0.0, 0.0), Point2::new(w, 0.0), Point2::new(w, h), Point2::new(0.0, h)];
+        let r: Vec<Point2<f64>> = vec![
+            Point2::new(0.0, 0.0),
+            Point2::new(w, 0.0),
+            Point2::new(w, h),
+            Point2::new(0.0, h),
+        ];
         let j = central_second_moment(&r);
         assert!((j[(0, 0)] - h * w.powi(3) / 12.0).abs() < 1e-12);
         assert!((j[(1, 1)] - w * h.powi(3) / 12.0).abs() < 1e-12);
@@ -184,8 +203,12 @@ mod tests {
 
     #[test]
     fn bow_tie_intersects_and_l_does_not() {
-        let bow: Vec<Point2<f64>> =
-            vec![Point2::new(0.0, 0.0), Point2::new(1.0, 1.0), Point2::new(1.0, 0.0), Point2::new(0.0, 1.0)];
+        let bow: Vec<Point2<f64>> = vec![
+            Point2::new(0.0, 0.0),
+            Point2::new(1.0, 1.0),
+            Point2::new(1.0, 0.0),
+            Point2::new(0.0, 1.0),
+        ];
         assert_eq!(first_self_intersection(&bow), Some((0, 2)));
         assert_eq!(first_self_intersection(&l_shape()), None);
     }

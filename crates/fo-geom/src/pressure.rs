@@ -64,7 +64,9 @@ pub fn support_patches(part: &Part, cells: usize) -> Result<Vec<SupportPatch>, G
                 jac += from_c[i] * from_g[i].transpose() * (k.area_m2 / area);
             }
         }
-        let Some(step) = jac.lu().solve(&(-r)) else { break };
+        let Some(step) = jac.lu().solve(&(-r)) else {
+            break;
+        };
         let mut t = 1.0;
         loop {
             let candidate = theta + step * t;
@@ -77,7 +79,7 @@ pub fn support_patches(part: &Part, cells: usize) -> Result<Vec<SupportPatch>, G
             t /= 2.0;
         }
     }
-    if !(r.norm() < 1e-9) {
+    if r.norm().is_nan() || r.norm() >= 1e-9 {
         return Err(GeomError::PressureDidNotConverge { residual: r.norm() });
     }
     let weight = part.mass_kg() * crate::GRAVITY_M_S2;

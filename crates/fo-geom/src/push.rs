@@ -189,7 +189,10 @@ impl PushModel {
                     psi_rad: psi,
                     edge_m: [hull[e], hull[(e + 1) % k]],
                     hull_edge: e,
-                    basin: Basin { lo_rad: lo, hi_rad: hi },
+                    basin: Basin {
+                        lo_rad: lo,
+                        hi_rad: hi,
+                    },
                 }
             })
             .collect();
@@ -202,7 +205,13 @@ impl PushModel {
             })
             .collect();
         let period_count = symmetry::period_count(&states);
-        Self { hull, center_of_mass: c, states, unstable_edges, period_count }
+        Self {
+            hull,
+            center_of_mass: c,
+            states,
+            unstable_edges,
+            period_count,
+        }
     }
 
     /// Stable states in increasing ψ.
@@ -219,7 +228,10 @@ impl PushModel {
 
     /// One stable state.
     pub fn state(&self, id: usize) -> Result<&StableState, GeomError> {
-        self.states.get(id).ok_or(GeomError::NoSuchState { index: id, n: self.n() })
+        self.states.get(id).ok_or(GeomError::NoSuchState {
+            index: id,
+            n: self.n(),
+        })
     }
 
     /// Hull edges that are not stable.
@@ -312,7 +324,11 @@ impl PushModel {
             }
         }
         // The basins tile the circle; only round-off can get here.
-        Err(GeomError::OnBasinBoundary { facing_deg: wrap_2pi(phi_rad).to_degrees(), below: 0, above: 0 })
+        Err(GeomError::OnBasinBoundary {
+            facing_deg: wrap_2pi(phi_rad).to_degrees(),
+            below: 0,
+            above: 0,
+        })
     }
 
     /// Push function with rotation direction (paper Def. 4.2–4.3): the state a push from facing
@@ -361,7 +377,10 @@ mod tests {
     #[test]
     fn rectangle_states_and_basins() {
         // 0.04 × 0.02 m rectangle, centroid at the origin.
-        let m = model(&[[-0.02, -0.01], [0.02, -0.01], [0.02, 0.01], [-0.02, 0.01]], None);
+        let m = model(
+            &[[-0.02, -0.01], [0.02, -0.01], [0.02, 0.01], [-0.02, 0.01]],
+            None,
+        );
         assert_eq!(m.n(), 4);
         let psi: Vec<f64> = m.states().iter().map(|s| s.psi_rad.to_degrees()).collect();
         for (got, want) in psi.iter().zip([0.0, 90.0, 180.0, 270.0]) {
@@ -380,14 +399,32 @@ mod tests {
 
     #[test]
     fn push_directions_follow_the_sign_convention() {
-        let m = model(&[[-0.02, -0.01], [0.02, -0.01], [0.02, 0.01], [-0.02, 0.01]], None);
+        let m = model(
+            &[[-0.02, -0.01], [0.02, -0.01], [0.02, 0.01], [-0.02, 0.01]],
+            None,
+        );
         let out = m.push(80f64.to_radians()).unwrap();
-        assert_eq!(out, PushOutcome { state: 1, direction: Some(Rotation::Cw) });
+        assert_eq!(
+            out,
+            PushOutcome {
+                state: 1,
+                direction: Some(Rotation::Cw)
+            }
+        );
         let out = m.push(100f64.to_radians()).unwrap();
-        assert_eq!(out, PushOutcome { state: 1, direction: Some(Rotation::Ccw) });
+        assert_eq!(
+            out,
+            PushOutcome {
+                state: 1,
+                direction: Some(Rotation::Ccw)
+            }
+        );
         let out = m.push(90f64.to_radians()).unwrap();
         assert_eq!(out.direction, None);
         let corner = (0.01_f64).atan2(0.02);
-        assert!(matches!(m.push(corner), Err(GeomError::OnBasinBoundary { .. })));
+        assert!(matches!(
+            m.push(corner),
+            Err(GeomError::OnBasinBoundary { .. })
+        ));
     }
 }

@@ -20,7 +20,8 @@ pub struct Cell {
 #[must_use]
 pub fn cells(outline: &[Point2<f64>], target: usize) -> Vec<Cell> {
     let triangles = polygon::triangulate(outline);
-    let longest = |[a, b, c]: &[Point2<f64>; 3]| (b - a).norm().max((c - b).norm()).max((a - c).norm());
+    let longest =
+        |[a, b, c]: &[Point2<f64>; 3]| (b - a).norm().max((c - b).norm()).max((a - c).norm());
     let sum_sq: f64 = triangles.iter().map(|t| longest(t).powi(2)).sum();
     let max_edge_m = (sum_sq / target.max(1) as f64).sqrt();
     let mut out = Vec::with_capacity(target + 2 * triangles.len());
@@ -34,7 +35,10 @@ pub fn cells(outline: &[Point2<f64>], target: usize) -> Vec<Cell> {
         for i in 0..n {
             for j in 0..(n - i) {
                 let (p, q, r) = (node(i, j), node(i + 1, j), node(i, j + 1));
-                out.push(Cell { center_m: Point2::from((p.coords + q.coords + r.coords) / 3.0), area_m2: area });
+                out.push(Cell {
+                    center_m: Point2::from((p.coords + q.coords + r.coords) / 3.0),
+                    area_m2: area,
+                });
                 if i + j + 1 < n {
                     let s = node(i + 1, j + 1);
                     out.push(Cell {
@@ -54,13 +58,22 @@ mod tests {
 
     #[test]
     fn cells_preserve_area_and_first_moment() {
-        let l: Vec<Point2<f64>> = [[0.0, 0.0], [6.0, 0.0], [6.0, 1.0], [1.0, 1.0], [1.0, 4.0], [0.0, 4.0]]
-            .iter()
-            .map(|p| Point2::new(p[0], p[1]))
-            .collect();
+        let l: Vec<Point2<f64>> = [
+            [0.0, 0.0],
+            [6.0, 0.0],
+            [6.0, 1.0],
+            [1.0, 1.0],
+            [1.0, 4.0],
+            [0.0, 4.0],
+        ]
+        .iter()
+        .map(|p| Point2::new(p[0], p[1]))
+        .collect();
         let cells = cells(&l, 500);
         let area: f64 = cells.iter().map(|c| c.area_m2).sum();
-        let moment = cells.iter().fold(nalgebra::Vector2::zeros(), |m, c| m + c.center_m.coords * c.area_m2);
+        let moment = cells.iter().fold(nalgebra::Vector2::zeros(), |m, c| {
+            m + c.center_m.coords * c.area_m2
+        });
         assert!((area - 9.0).abs() < 1e-12);
         let g = polygon::centroid(&l);
         assert!((moment / area - g.coords).norm() < 1e-12);

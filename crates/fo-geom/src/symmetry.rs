@@ -20,7 +20,7 @@ pub(crate) fn period_count(states: &[StableState]) -> usize {
     let n = states.len();
     (1..=n)
         .rev()
-        .filter(|p| n % p == 0)
+        .filter(|p| n.is_multiple_of(*p))
         .find(|&p| {
             let shift = n / p;
             let period = TAU / p as f64;

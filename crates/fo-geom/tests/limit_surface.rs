@@ -1,0 +1,280 @@
+//! The limit surface against closed forms (paper §7.2.1, DESIGN.md "Ideal forces"), the
+//! convergence of its quadrature, and the inverse solve as a round trip.
+
+use std::f64::consts::{PI, TAU};
+
+use fo_geom::{LimitSurface, LimitSurfaceConfig, Part, PartSpec, PushModel, Twist, Wrench};
+use nalgebra::{Point2, Vector2};
+
+const MASS_KG: f64 = 0.5;
+const MU: f64 = 0.4;
+
+fn part(outline: Vec<Point2<f64>>, com: Option<Point2<f64>>) -> Part {
+    Part::new(PartSpec {
+        name: "test".into(),
+        outline_m: outline,
+        center_of_mass_m: com,
+        mass_kg: MASS_KG,
+        friction: MU,
+    })
+    .expect("valid test part")
+}
+
+fn rectangle(w: f64, h: f64) -> Vec<Point2<f64>> {
+    vec![
+        Point2::new(-w / 2.0, -h / 2.0),
+        Point2::new(w / 2.0, -h / 2.0),
+        Point2::new(w / 2.0, h / 2.0),
+        Point2::new(-w / 2.0, h / 2.0),
+    ]
+}
+
+fn regular(n: usize, radius: f64) -> Vec<Point2<f64>> {
+    (0..n)
+        .map(|k| {
+            let a = TAU * k as f64 / n as f64;
+            Point2::new(radius * a.cos(), radius * a.sin())
+        })
+        .collect()
+}
+
+fn surface(p: &Part, cells: usize) -> LimitSurface {
+    LimitSurface::new(
+        p,
+        &LimitSurfaceConfig {
+            cells,
+            ..LimitSurfaceConfig::default()
+        },
+    )
+    .expect("limit surface")
+}
+
+fn mu_m_g() -> f64 {
+    MU * MASS_KG * fo_geom::GRAVITY_M_S2
+}
+
+/// ∫∫ over [0,a]×[0,b] of √(x²+y²) dx dy = (2ab·d + a³ ln((b+d)/a) + b³ ln((a+d)/b)) / 6.
+fn quarter_rectangle_polar_integral(a: f64, b: f64) -> f64 {
+    let d = (a * a + b * b).sqrt();
+    (2.0 * a * b * d + a.powi(3) * ((b + d) / a).ln() + b.powi(3) * ((a + d) / b).ln()) / 6.0
+}
+
+/// Friction moment of a uniform rectangle w × h spinning about its centre: μmg·⟨|r|⟩.
+fn rectangle_moment(w: f64, h: f64) -> f64 {
+    let (a, b) = (w / 2.0, h / 2.0);
+    mu_m_g() * quarter_rectangle_polar_integral(a, b) / (a * b)
+}
+
+/// Friction moment of a uniform regular n-gon of circumradius R spinning about its centre: 2n
+/// right triangles of apothem h = R cos α, α = π/n, each giving ∫|r| dA =
+/// (h³/6)(sec α tan α + ln(sec α + tan α)); divide by the area n h² tan α.
+fn regular_polygon_moment(n: usize, r: f64) -> f64 {
+    let alpha = PI / n as f64;
+    let h = r * alpha.cos();
+    let (sec, tan) = (1.0 / alpha.cos(), alpha.tan());
+    let integral = 2.0 * n as f64 * h.powi(3) / 6.0 * (sec * tan + (sec + tan).ln());
+    mu_m_g() * integral / (n as f64 * h * h * tan)
+}
+
+#[test]
+fn disk_spinning_about_its_centre_resists_with_two_thirds_mu_m_g_r() {
+    // A disk is the limit of regular n-gons; 64 sides is the most a part may have (64 stable
+    // states), close to the disk within (π/64)²/6 relative.
+    let r = 0.03;
+    let disk_moment = 2.0 / 3.0 * mu_m_g() * r;
+    assert!((regular_polygon_moment(4096, r) / disk_moment - 1.0).abs() < 1e-6);
+    let n = 64;
+    assert!((regular_polygon_moment(n, r) / disk_moment - 1.0).abs() < 1e-3);
+    let disk = part(regular(n, r), None);
+    let w = surface(&disk, 16_000).wrench_for_rotation_center(Point2::origin(), true);
+    let polygon = regular_polygon_moment(n, r);
+    assert!(
+        (w.moment_nm / polygon - 1.0).abs() < 5e-4,
+        "{} vs {polygon}",
+        w.moment_nm
+    );
+    assert!(
+        (w.moment_nm / disk_moment - 1.0).abs() < 1.5e-3,
+        "{} vs {disk_moment}",
+        w.moment_nm
+    );
+    // No net force, up to the quadrature error of an unsymmetric triangulation.
+    assert!(w.force_n.norm() < 1e-3 * mu_m_g(), "{}", w.force_n.norm());
+}
+
+#[test]
+fn square_spinning_matches_closed_form() {
+    let a = 0.025;
+    let square = part(rectangle(a, a), None);
+    let expected = mu_m_g() * a * (2f64.sqrt() + (1.0 + 2f64.sqrt()).ln()) / 6.0;
+    let w = surface(&square, 16_000).wrench_for_rotation_center(Point2::origin(), false);
+    // Clockwise rotation: the friction moment is negative.
+    assert!(
+        (-w.moment_nm / expected - 1.0).abs() < 5e-4,
+        "{} vs {expected}",
+        w.moment_nm
+    );
+    assert!(
+        (rectangle_moment(a, a) / expected - 1.0).abs() < 1e-12,
+        "closed forms agree"
+    );
+}
+
+#[test]
+fn rectangle_spinning_matches_closed_form() {
+    for (w, h) in [(0.04, 0.02), (0.06, 0.015), (0.01, 0.05)] {
+        let rect = part(rectangle(w, h), None);
+        let m = surface(&rect, 16_000)
+            .wrench_for_rotation_center(Point2::origin(), true)
+            .moment_nm;
+        let expected = rectangle_moment(w, h);
+        assert!(
+            (m / expected - 1.0).abs() < 5e-4,
+            "{w}×{h}: {m} vs {expected}"
+        );
+    }
+}
+
+#[test]
+fn quadrature_converges_on_the_square() {
+    let a = 0.025;
+    let square = part(rectangle(a, a), None);
+    let expected = mu_m_g() * a * (2f64.sqrt() + (1.0 + 2f64.sqrt()).ln()) / 6.0;
+    // Spin about an off-centre point so the singular cell is not symmetric.
+    let center = Point2::new(0.0031, -0.0017);
+    let reference = surface(&square, 64_000).wrench_for_rotation_center(center, true);
+    let errors: Vec<f64> = [250, 1000, 4000, 16_000]
+        .iter()
+        .map(|&cells| {
+            let w = surface(&square, cells).wrench_for_rotation_center(center, true);
+            ((w.force_n - reference.force_n).norm() / mu_m_g())
+                .max((w.moment_nm - reference.moment_nm).abs() / expected)
+        })
+        .collect();
+    for pair in errors.windows(2) {
+        assert!(
+            pair[1] < pair[0],
+            "error must shrink with refinement: {errors:?}"
+        );
+    }
+    assert!(errors[3] < 1e-3, "{errors:?}");
+    // And the spin about the centre reaches the closed form.
+    let centre = surface(&square, 64_000).wrench_for_rotation_center(Point2::origin(), true);
+    assert!((centre.moment_nm / expected - 1.0).abs() < 2e-4);
+}
+
+#[test]
+fn pure_translation_gives_mu_m_g_in_the_direction_of_motion() {
+    let l = part(
+        [
+            [0.0, 0.0],
+            [0.06, 0.0],
+            [0.06, 0.01],
+            [0.01, 0.01],
+            [0.01, 0.04],
+            [0.0, 0.04],
+        ]
+        .iter()
+        .map(|p| Point2::new(p[0], p[1]))
+        .collect(),
+        None,
+    );
+    let s = surface(&l, 4000);
+    for angle in [0.0, 1.0, 2.5, 4.0] {
+        let v = Vector2::new(f64::cos(angle), f64::sin(angle));
+        let w = s.wrench_for_twist(&Twist {
+            velocity_m_s: v * 0.01,
+            angular_rad_s: 0.0,
+        });
+        assert!((w.force_n - v * mu_m_g()).norm() < 1e-9 * mu_m_g());
+        assert!(
+            w.moment_nm.abs() < 1e-9 * mu_m_g() * 0.06,
+            "resultant through the centre of mass"
+        );
+    }
+}
+
+#[test]
+fn inverse_solve_recovers_the_centre_of_rotation() {
+    let p = part(rectangle(0.04, 0.02), Some(Point2::new(0.004, -0.002)));
+    let s = surface(&p, 4000);
+    for (cx, cy, ccw) in [
+        (0.05, 0.01, true),
+        (-0.003, 0.004, false),
+        (0.0, -0.2, true),
+        (0.012, 0.0, false),
+    ] {
+        let cor = Point2::new(cx, cy);
+        let wrench = s.wrench_for_rotation_center(cor, ccw);
+        let motion = s.motion_for_wrench(&wrench).expect("solves");
+        let found = motion
+            .twist
+            .center_of_rotation(p.center_of_mass())
+            .expect("rotation");
+        assert!((found - cor).norm() < 1e-6, "{found} vs {cor}");
+        assert_eq!(motion.twist.angular_rad_s > 0.0, ccw);
+        assert!((motion.wrench.force_n - wrench.force_n).norm() < 1e-6 * mu_m_g());
+    }
+}
+
+#[test]
+fn force_through_the_centre_of_mass_translates() {
+    let p = part(regular(7, 0.02), None);
+    let s = surface(&p, 4000);
+    let motion = s
+        .motion_for_wrench(&Wrench {
+            force_n: Vector2::new(-1.0, 0.3),
+            moment_nm: 0.0,
+        })
+        .expect("solves");
+    assert!(motion.twist.angular_rad_s.abs() * 0.02 < 1e-6 * motion.twist.velocity_m_s.norm());
+    assert!((motion.wrench.force_n.norm() / mu_m_g() - 1.0).abs() < 1e-6);
+}
+
+#[test]
+fn every_off_centre_vertex_contact_pushes_below_mu_m_g() {
+    let parts = [
+        part(rectangle(0.04, 0.02), None),
+        part(regular(6, 0.01), None),
+        part(
+            [[0.0, 0.0], [0.08, 0.0], [0.01, 0.012]]
+                .iter()
+                .map(|p| Point2::new(p[0], p[1]))
+                .collect(),
+            None,
+        ),
+        part(rectangle(0.15, 0.012), Some(Point2::new(0.06, 0.0))),
+    ];
+    for p in &parts {
+        let model = PushModel::new(p);
+        let s = surface(p, 2000);
+        for (state, f) in model
+            .states()
+            .iter()
+            .zip(s.ideal_forces(&model).expect("forces"))
+        {
+            for force in [f.cw_n, f.ccw_n] {
+                assert!(
+                    force > 0.0 && force < mu_m_g(),
+                    "state {}: {force} vs μmg {}",
+                    state.id,
+                    mu_m_g()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn rectangle_ideal_forces_are_mirror_symmetric() {
+    // A centred rectangle's CW and CCW landings are mirror images; opposite sides are equal.
+    let p = part(rectangle(0.04, 0.02), None);
+    let model = PushModel::new(&p);
+    let f = surface(&p, 4000).ideal_forces(&model).expect("forces");
+    for j in 0..4 {
+        assert!((f[j].cw_n - f[j].ccw_n).abs() < 1e-6 * mu_m_g());
+        assert!((f[j].cw_n - f[(j + 2) % 4].cw_n).abs() < 1e-6 * mu_m_g());
+    }
+    // Landing on a long side pivots about a far corner: less force than landing on a short side.
+    assert!(f[1].cw_n < f[0].cw_n, "{f:?}");
+}
