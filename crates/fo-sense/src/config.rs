@@ -1,0 +1,249 @@
+//! Configuration of the push observer: fence geometry, sample rate, sensor noise model and
+//! detector thresholds, each with its unit and documented default.
+
+use crate::SenseError;
+
+/// How to turn one push's wrench stream into an observation. Every field has a unit suffix and
+/// a default ([`SenseConfig::default`]); times are converted to sample counts at
+/// `sample_rate_hz`, so the smoothing follows the sensor's rate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SenseConfig {
+    /// Fence face x = x_f in the sensor frame (m, signed). Default −0.05 (50 mm upstream of the
+    /// sensor origin).
+    pub fence_x_m: f64,
+    /// Nominal sample rate (Hz). Default 1000.
+    pub sample_rate_hz: f64,
+    /// Standard deviation of the noise on each force channel f_x, f_y (N), quantisation
+    /// included (a step q per count adds q/√12). Default 0.02.
+    pub force_noise_n: f64,
+    /// Standard deviation of the noise on the moment m_z (N·m). Default 0.001.
+    pub torque_noise_nm: f64,
+    /// f_x at or above which the part is in contact and its contact location is computed (N),
+    /// raised to five standard deviations of the force noise if that is more; contact begins
+    /// after one smoothing window of samples above it and ends when f_x falls below half of
+    /// it (hysteresis). Default 0.1.
+    pub contact_force_n: f64,
+    /// Length of each of the two averaging windows of the step kernel (s): the paper's
+    /// [−1, 0, 1] gradient taken between the mean contact location over this long after a
+    /// sample and the mean over this long before it. Default 0.004.
+    pub smoothing_s: f64,
+    /// A step starts when the gradient exceeds this many standard deviations of its own noise,
+    /// which follows from the contact-location noise of eq. 6. Default 6.
+    pub threshold_sigma: f64,
+    /// Floor of the jump threshold (m). Default 0.001.
+    pub min_jump_m: f64,
+    /// The contact slips along the fence while the part turns (paper §7.1.3), a ramp that the
+    /// gradient sees as (w + 1)·slope. The slope is estimated from two windows of this length
+    /// just before the gradient's own (s) and taken off. Default 0.01.
+    pub slip_window_s: f64,
+    /// Hysteresis: a step ends when the gradient falls below this fraction of the threshold it
+    /// started at, changes sign, or has lasted two smoothing windows (a clean step's gradient
+    /// lasts that long). Default 0.5.
+    pub release_fraction: f64,
+    /// After a step ends, no new step starts for this long (one landing, one step), and the
+    /// steady force is averaged only from then on (s). Default 0.02.
+    pub settle_s: f64,
+    /// Length of the window the force before a step is averaged over (s). Default 0.01.
+    pub force_window_s: f64,
+    /// Gap between the end of that window and the start of the step (s), so that the landing
+    /// transient is left out (paper §8.4). Default 0.002.
+    pub force_guard_s: f64,
+    /// A time step between samples longer than this is reported as a gap (s); never less than
+    /// five sample periods. Default 0.01.
+    pub max_gap_s: f64,
+    /// At most this many steps are kept (the latest); more are counted. Default 16.
+    pub max_steps: usize,
+    /// At most this many event anomalies (contact losses, time gaps) are kept; more are
+    /// counted. Default 16.
+    pub max_anomalies: usize,
+}
+
+impl Default for SenseConfig {
+    fn default() -> Self {
+        Self {
+            fence_x_m: -0.05,
+            sample_rate_hz: 1000.0,
+            force_noise_n: 0.02,
+            torque_noise_nm: 0.001,
+            contact_force_n: 0.1,
+            smoothing_s: 0.004,
+            threshold_sigma: 6.0,
+            min_jump_m: 0.001,
+            slip_window_s: 0.01,
+            release_fraction: 0.5,
+            settle_s: 0.02,
+            force_window_s: 0.01,
+            force_guard_s: 0.002,
+            max_gap_s: 0.01,
+            max_steps: 16,
+            max_anomalies: 16,
+        }
+    }
+}
+
+/// A validated configuration with its times in samples.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Derived {
+    pub smoothing: usize,
+    pub slip_window: usize,
+    pub settle: usize,
+    pub force_window: usize,
+    pub force_guard: usize,
+}
+
+fn finite(field: &'static str, v: f64) -> Result<(), SenseError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(SenseError::config(
+            field,
+            format!("{v} is not a finite number"),
+        ))
+    }
+}
+
+fn non_negative(field: &'static str, v: f64) -> Result<(), SenseError> {
+    finite(field, v)?;
+    if v >= 0.0 {
+        Ok(())
+    } else {
+        Err(SenseError::config(field, format!("{v} is negative")))
+    }
+}
+
+fn positive(field: &'static str, v: f64) -> Result<(), SenseError> {
+    finite(field, v)?;
+    if v > 0.0 {
+        Ok(())
+    } else {
+        Err(SenseError::config(field, format!("{v} must be > 0")))
+    }
+}
+
+/// Longest window in samples: keeps the ring buffer small (a few kB).
+const MAX_WINDOW_SAMPLES: f64 = 1_000_000.0;
+
+fn samples(
+    field: &'static str,
+    seconds: f64,
+    rate_hz: f64,
+    min: usize,
+) -> Result<usize, SenseError> {
+    let n = (seconds * rate_hz).round();
+    if n > MAX_WINDOW_SAMPLES {
+        return Err(SenseError::config(
+            field,
+            format!("{seconds} s is more than {MAX_WINDOW_SAMPLES} samples"),
+        ));
+    }
+    // ok: n is finite, non-negative and at most MAX_WINDOW_SAMPLES here.
+    Ok((n as usize).max(min))
+}
+
+impl SenseConfig {
+    /// Checks every field and converts the times to sample counts.
+    pub(crate) fn derive(&self) -> Result<Derived, SenseError> {
+        finite("fence_x_m", self.fence_x_m)?;
+        positive("sample_rate_hz", self.sample_rate_hz)?;
+        non_negative("force_noise_n", self.force_noise_n)?;
+        non_negative("torque_noise_nm", self.torque_noise_nm)?;
+        positive("contact_force_n", self.contact_force_n)?;
+        positive("smoothing_s", self.smoothing_s)?;
+        positive("threshold_sigma", self.threshold_sigma)?;
+        non_negative("min_jump_m", self.min_jump_m)?;
+        positive("slip_window_s", self.slip_window_s)?;
+        finite("release_fraction", self.release_fraction)?;
+        if !(self.release_fraction > 0.0 && self.release_fraction <= 1.0) {
+            return Err(SenseError::config(
+                "release_fraction",
+                format!("{} is outside (0, 1]", self.release_fraction),
+            ));
+        }
+        non_negative("settle_s", self.settle_s)?;
+        positive("force_window_s", self.force_window_s)?;
+        non_negative("force_guard_s", self.force_guard_s)?;
+        positive("max_gap_s", self.max_gap_s)?;
+        if self.max_steps == 0 {
+            return Err(SenseError::config("max_steps", "must be at least 1"));
+        }
+        let rate = self.sample_rate_hz;
+        Ok(Derived {
+            smoothing: samples("smoothing_s", self.smoothing_s, rate, 1)?,
+            slip_window: samples("slip_window_s", self.slip_window_s, rate, 1)?,
+            settle: samples("settle_s", self.settle_s, rate, 0)?,
+            force_window: samples("force_window_s", self.force_window_s, rate, 1)?,
+            force_guard: samples("force_guard_s", self.force_guard_s, rate, 0)?,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_derives_sample_counts() {
+        let d = SenseConfig::default().derive().unwrap();
+        assert_eq!(
+            d,
+            Derived {
+                smoothing: 4,
+                slip_window: 10,
+                settle: 20,
+                force_window: 10,
+                force_guard: 2
+            }
+        );
+    }
+
+    #[test]
+    fn smoothing_follows_the_sample_rate() {
+        let c = SenseConfig {
+            sample_rate_hz: 7000.0,
+            ..SenseConfig::default()
+        };
+        assert_eq!(c.derive().unwrap().smoothing, 28);
+        let c = SenseConfig {
+            sample_rate_hz: 100.0,
+            ..SenseConfig::default()
+        };
+        assert_eq!(c.derive().unwrap().smoothing, 1);
+    }
+
+    #[test]
+    fn refuses_bad_fields_by_name() {
+        let bad = [
+            SenseConfig {
+                sample_rate_hz: 0.0,
+                ..SenseConfig::default()
+            },
+            SenseConfig {
+                fence_x_m: f64::NAN,
+                ..SenseConfig::default()
+            },
+            SenseConfig {
+                release_fraction: 1.5,
+                ..SenseConfig::default()
+            },
+            SenseConfig {
+                smoothing_s: 1e9,
+                ..SenseConfig::default()
+            },
+            SenseConfig {
+                max_steps: 0,
+                ..SenseConfig::default()
+            },
+        ];
+        let names = [
+            "sample_rate_hz",
+            "fence_x_m",
+            "release_fraction",
+            "smoothing_s",
+            "max_steps",
+        ];
+        for (c, name) in bad.iter().zip(names) {
+            let err = c.derive().unwrap_err().to_string();
+            assert!(err.contains(name), "{err}");
+        }
+    }
+}

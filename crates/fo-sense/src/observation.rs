@@ -1,0 +1,203 @@
+//! The observation of one push: rotation direction, the steps seen, the forces before the
+//! final step and after landing, and the anomalies that make the data untrustworthy.
+
+use serde::{Deserialize, Serialize};
+
+use crate::Direction;
+
+/// One step of the contact location (paper §7.1.2–7.1.3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Step {
+    /// Time of the step (s): the centre sample at the gradient's peak.
+    pub t_s: f64,
+    /// Signed change of the contact location along the fence (m); > 0 is towards +y.
+    pub jump_m: f64,
+    /// CW for a jump towards +y, CCW towards −y (DESIGN.md).
+    pub direction: Direction,
+}
+
+/// Something in the data that makes the observation doubtful; reported instead of guessed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum Anomaly {
+    /// Steps in both directions: a landing goes one way only, so no direction is reported.
+    StepsInBothDirections {
+        /// CW steps seen.
+        cw: usize,
+        /// CCW steps seen.
+        ccw: usize,
+    },
+    /// Contact was lost and found again in the middle of the push (a jittery conveyor, a
+    /// bounce), after it had lasted at least `settle_s` (a bounce at the first impact is not
+    /// reported): a step may have been missed in the gap.
+    ContactLost {
+        /// Time of the last in-contact sample before the loss (s).
+        t_s: f64,
+        /// Time until contact came back (s).
+        duration_s: f64,
+    },
+    /// The contact location jumped within the first samples of a contact, too early to be
+    /// measured as a step (the detector needs 2w samples): the part may have landed as it met
+    /// the fence, so its absence from `steps` is no proof of a flat push.
+    JumpAtContactStart {
+        /// Time (s).
+        t_s: f64,
+        /// Size of the jump (m, signed).
+        jump_m: f64,
+    },
+    /// Samples with a NaN or infinite time or wrench component; they were skipped.
+    NonFiniteSamples {
+        /// How many.
+        count: usize,
+        /// 0-based index of the first in the stream.
+        first_index: usize,
+    },
+    /// Samples with a wrench component beyond ±[`crate::observer::WRENCH_LIMIT`]; skipped.
+    OutOfRangeSamples {
+        /// How many.
+        count: usize,
+        /// 0-based index of the first in the stream.
+        first_index: usize,
+    },
+    /// Samples whose time is earlier than the sample before; they were skipped.
+    TimeWentBackwards {
+        /// How many.
+        count: usize,
+        /// 0-based index of the first in the stream.
+        first_index: usize,
+        /// Its time (s).
+        t_s: f64,
+    },
+    /// A gap in time between consecutive samples longer than `max_gap_s` (at least five sample
+    /// periods): dropped samples.
+    TimeGap {
+        /// Time of the sample after the gap (s).
+        t_s: f64,
+        /// Length of the gap (s).
+        gap_s: f64,
+    },
+    /// The part never pressed on the fence with at least `contact_force_n`.
+    NoContact,
+    /// The push ended while a step was still in progress: the step is reported, the steady
+    /// force after it is not.
+    EndedDuringStep {
+        /// Time of the unfinished step (s).
+        t_s: f64,
+    },
+    /// The final step came too soon after contact began to measure the force before it.
+    NoForceBeforeStep {
+        /// Time of the step (s).
+        t_s: f64,
+    },
+    /// More steps than `max_steps`: only the latest are listed.
+    TooManySteps {
+        /// Steps left out.
+        dropped: usize,
+    },
+    /// More event anomalies than `max_anomalies`: only the first are listed.
+    TooManyAnomalies {
+        /// Anomalies left out.
+        dropped: usize,
+    },
+}
+
+impl std::fmt::Display for Anomaly {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::StepsInBothDirections { cw, ccw } => {
+                write!(
+                    f,
+                    "steps in both directions ({cw} cw, {ccw} ccw): no direction"
+                )
+            }
+            Self::ContactLost { t_s, duration_s } => {
+                write!(
+                    f,
+                    "contact lost at {t_s:.4} s for {:.1} ms",
+                    duration_s * 1e3
+                )
+            }
+            Self::JumpAtContactStart { t_s, jump_m } => write!(
+                f,
+                "the contact jumped {:+.2} mm at {t_s:.4} s, right as contact began (too early to measure as a step)",
+                jump_m * 1e3
+            ),
+            Self::NonFiniteSamples { count, first_index } => {
+                write!(
+                    f,
+                    "{count} sample(s) with NaN or infinity skipped (first: sample {first_index})"
+                )
+            }
+            Self::OutOfRangeSamples { count, first_index } => {
+                write!(
+                    f,
+                    "{count} sample(s) beyond ±1e6 N or N·m skipped (first: sample {first_index})"
+                )
+            }
+            Self::TimeWentBackwards {
+                count,
+                first_index,
+                t_s,
+            } => write!(
+                f,
+                "time went backwards in {count} sample(s), skipped (first: sample {first_index} at {t_s} s)"
+            ),
+            Self::TimeGap { t_s, gap_s } => write!(
+                f,
+                "gap of {:.1} ms in the samples before {t_s:.4} s",
+                gap_s * 1e3
+            ),
+            Self::NoContact => f.write_str("no contact: the part never pressed on the fence"),
+            Self::EndedDuringStep { t_s } => {
+                write!(f, "the push ended during the step at {t_s:.4} s")
+            }
+            Self::NoForceBeforeStep { t_s } => {
+                write!(
+                    f,
+                    "the step at {t_s:.4} s came too soon after contact to measure the force before it"
+                )
+            }
+            Self::TooManySteps { dropped } => {
+                write!(f, "too many steps: the first {dropped} are not listed")
+            }
+            Self::TooManyAnomalies { dropped } => {
+                write!(f, "too many anomalies: {dropped} more not listed")
+            }
+        }
+    }
+}
+
+/// What one push tells: the reading a plan branches on (direction and force), with the
+/// evidence behind it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Observation {
+    /// Rotation direction when at least one step was seen and all steps agree; `None` for "no
+    /// step" (the part met the fence flat) or for steps in both directions (an anomaly).
+    pub direction: Option<Direction>,
+    /// Force the part pressed with just before the final step, before the landing transient
+    /// (paper §8.4; compare with the ideal force) (N).
+    pub force_before_step_n: Option<f64>,
+    /// Mean steady force after the final step has settled, or over the whole settled contact
+    /// when there was no step; ≈ μ·m·g for a translating part (N).
+    pub force_after_n: Option<f64>,
+    /// Every step, in order; for a part with unstable edges several in the same direction, the
+    /// last one the stable edge (paper §7.1.3).
+    pub steps: Vec<Step>,
+    /// Everything doubtful in the data.
+    pub anomalies: Vec<Anomaly>,
+}
+
+impl Observation {
+    /// The final step (the stable edge landing), if any.
+    #[must_use]
+    pub fn final_step(&self) -> Option<&Step> {
+        self.steps.last()
+    }
+
+    /// Whether the push showed no step and nothing doubtful: the part met the fence flat.
+    #[must_use]
+    pub fn is_flat(&self) -> bool {
+        self.steps.is_empty() && self.anomalies.is_empty()
+    }
+}

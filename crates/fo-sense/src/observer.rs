@@ -1,0 +1,371 @@
+//! The streaming push observer: wrench samples in, one [`Observation`] out, with O(1) work and
+//! no allocation per sample (steps and event anomalies go into buffers reserved up front).
+
+use crate::contact::location_variance_m2;
+use crate::detector::{DetectedStep, StepDetector};
+use crate::{Anomaly, Direction, Observation, SenseConfig, SenseError, Step, WrenchSample};
+
+/// Largest magnitude of a wrench component accepted (N, N·m): no conveyor-cell F/T sensor
+/// measures a meganewton, and the running sums stay far from overflow.
+pub const WRENCH_LIMIT: f64 = 1e6;
+
+/// Contact needs f_x at least this many standard deviations of the force noise, so that
+/// noise alone never makes one.
+pub const CONTACT_NOISE_SIGMA: f64 = 5.0;
+
+/// Running count of one kind of skipped sample.
+#[derive(Debug, Clone, Copy, Default)]
+struct Skipped {
+    count: usize,
+    first_index: usize,
+    first_t_s: f64,
+}
+
+impl Skipped {
+    fn note(&mut self, index: usize, t_s: f64) {
+        if self.count == 0 {
+            self.first_index = index;
+            self.first_t_s = t_s;
+        }
+        self.count += 1;
+    }
+}
+
+/// Observes one push, one sample at a time (a cell controller runs it at the sensor's rate).
+///
+/// ```
+/// use fo_sense::{Direction, PushObserver, SenseConfig, WrenchSample};
+///
+/// let config = SenseConfig::default(); // fence at x = −50 mm, 1 kHz
+/// let mut observer = PushObserver::new(&config)?;
+/// for i in 0..300 {
+///     // Contact at y = −10 mm, then the edge lands and the contact jumps to y = +5 mm.
+///     let (y, fx) = if i < 150 { (-0.010, 1.2) } else { (0.005, 1.5) };
+///     observer.push(&WrenchSample::planar(i as f64 / 1000.0, fx, 0.0, -y * fx));
+/// }
+/// let obs = observer.observation();
+/// assert_eq!(obs.direction, Some(Direction::Cw));
+/// assert!((obs.force_before_step_n.unwrap() - 1.2).abs() < 1e-9);
+/// assert!((obs.force_after_n.unwrap() - 1.5).abs() < 1e-9);
+/// # Ok::<(), fo_sense::SenseError>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct PushObserver {
+    fence_x_m: f64,
+    force_noise_n: f64,
+    torque_noise_nm: f64,
+    contact_on_n: f64,
+    contact_off_n: f64,
+    max_gap_s: f64,
+    settle: usize,
+    max_steps: usize,
+    max_anomalies: usize,
+    detector: StepDetector,
+
+    index: usize,
+    last_t_s: Option<f64>,
+    in_contact: bool,
+    had_contact: bool,
+    /// Samples in a row at or above the contact force while not in contact.
+    on_streak: usize,
+    /// Time of the first of them (s).
+    streak_start_t_s: f64,
+    /// Samples in a row that confirm a contact (the smoothing window).
+    confirm: usize,
+    /// Samples in the current contact run.
+    run_samples: usize,
+    /// Whether a loss of contact now is one in the middle of the push: contact had lasted
+    /// the settle time at least once before.
+    loss_counts: bool,
+    last_contact_t_s: f64,
+
+    steps: Vec<Step>,
+    dropped_steps: usize,
+    cw_steps: usize,
+    ccw_steps: usize,
+    last_force_before_n: Option<f64>,
+
+    /// Contact samples still to skip before the steady force is averaged.
+    steady_wait: usize,
+    steady_sum_n: f64,
+    steady_count: usize,
+
+    events: Vec<Anomaly>,
+    dropped_events: usize,
+    non_finite: Skipped,
+    out_of_range: Skipped,
+    backwards: Skipped,
+}
+
+impl PushObserver {
+    /// An observer for one push with this configuration (checked here).
+    pub fn new(config: &SenseConfig) -> Result<Self, SenseError> {
+        let derived = config.derive()?;
+        Ok(Self {
+            fence_x_m: config.fence_x_m,
+            force_noise_n: config.force_noise_n,
+            torque_noise_nm: config.torque_noise_nm,
+            contact_on_n: config
+                .contact_force_n
+                .max(CONTACT_NOISE_SIGMA * config.force_noise_n),
+            contact_off_n: 0.5
+                * config
+                    .contact_force_n
+                    .max(CONTACT_NOISE_SIGMA * config.force_noise_n),
+            max_gap_s: config.max_gap_s.max(5.0 / config.sample_rate_hz),
+            settle: derived.settle,
+            max_steps: config.max_steps,
+            max_anomalies: config.max_anomalies,
+            detector: StepDetector::new(config)?,
+            index: 0,
+            last_t_s: None,
+            in_contact: false,
+            had_contact: false,
+            on_streak: 0,
+            streak_start_t_s: 0.0,
+            confirm: derived.smoothing,
+            run_samples: 0,
+            loss_counts: false,
+            last_contact_t_s: 0.0,
+            steps: Vec::with_capacity(config.max_steps),
+            dropped_steps: 0,
+            cw_steps: 0,
+            ccw_steps: 0,
+            last_force_before_n: None,
+            steady_wait: 0,
+            steady_sum_n: 0.0,
+            steady_count: 0,
+            events: Vec::with_capacity(config.max_anomalies),
+            dropped_events: 0,
+            non_finite: Skipped::default(),
+            out_of_range: Skipped::default(),
+            backwards: Skipped::default(),
+        })
+    }
+
+    fn event(&mut self, anomaly: Anomaly) {
+        if self.events.len() < self.max_anomalies {
+            self.events.push(anomaly);
+        } else {
+            self.dropped_events += 1;
+        }
+    }
+
+    fn record(&mut self, s: DetectedStep) {
+        if self.steps.len() == self.max_steps {
+            // Bounded: only on a step, and max_steps is small.
+            self.steps.remove(0);
+            self.dropped_steps += 1;
+        }
+        self.steps.push(Step {
+            t_s: s.t_s,
+            jump_m: s.jump_m,
+            direction: s.direction,
+        });
+        match s.direction {
+            Direction::Cw => self.cw_steps += 1,
+            Direction::Ccw => self.ccw_steps += 1,
+        }
+        self.last_force_before_n = s.force_before_n;
+        // The steady force is the one after the final step: start again once the detector's
+        // settle time is over.
+        self.steady_sum_n = 0.0;
+        self.steady_count = 0;
+        self.steady_wait = 0;
+    }
+
+    /// Takes the next sample of the push.
+    #[inline]
+    pub fn push(&mut self, sample: &WrenchSample) {
+        let index = self.index;
+        self.index += 1;
+        if !sample.is_finite() {
+            self.non_finite.note(index, sample.t_s);
+            return;
+        }
+        if sample.force_n.amax() > WRENCH_LIMIT || sample.torque_nm.amax() > WRENCH_LIMIT {
+            self.out_of_range.note(index, sample.t_s);
+            return;
+        }
+        let t = sample.t_s;
+        if let Some(prev) = self.last_t_s {
+            if t < prev {
+                self.backwards.note(index, t);
+                return;
+            }
+            if t - prev > self.max_gap_s {
+                self.event(Anomaly::TimeGap {
+                    t_s: t,
+                    gap_s: t - prev,
+                });
+            }
+        }
+        self.last_t_s = Some(t);
+        let fx = sample.force_n.x;
+        if self.in_contact {
+            if fx < self.contact_off_n {
+                self.in_contact = false;
+                // A bounce at the first impact, shorter than the settle time, is no loss in
+                // the middle of the push.
+                self.loss_counts = self.loss_counts || self.run_samples >= self.settle;
+                if let Some(s) = self.detector.break_contact() {
+                    self.record(s);
+                }
+                return;
+            }
+        } else {
+            if fx < self.contact_on_n {
+                self.on_streak = 0;
+                return;
+            }
+            if self.on_streak == 0 {
+                self.streak_start_t_s = t;
+            }
+            self.on_streak += 1;
+            if self.on_streak < self.confirm {
+                return;
+            }
+            self.on_streak = 0;
+            if self.loss_counts {
+                let lost = self.last_contact_t_s;
+                self.event(Anomaly::ContactLost {
+                    t_s: lost,
+                    duration_s: self.streak_start_t_s - lost,
+                });
+            }
+            self.in_contact = true;
+            self.had_contact = true;
+            self.run_samples = 0;
+            self.steady_wait = self.settle;
+        }
+        self.last_contact_t_s = t;
+        self.run_samples += 1;
+        // Paper eq. 6 form: y = (x_f·f_y − m_z)/f_x, with f_x ≥ contact_force_n / 2 > 0.
+        let y = (self.fence_x_m * sample.force_n.y - sample.torque_nm.z) / fx;
+        let var = location_variance_m2(
+            y,
+            fx,
+            self.fence_x_m,
+            self.force_noise_n,
+            self.torque_noise_nm,
+        );
+        if let Some(s) = self.detector.push(t, y, fx, var) {
+            self.record(s);
+        }
+        if let Some(e) = self.detector.take_early_jump() {
+            self.event(Anomaly::JumpAtContactStart {
+                t_s: e.t_s,
+                jump_m: e.jump_m,
+            });
+        }
+        if self.detector.is_busy() {
+            return;
+        }
+        if self.steady_wait > 0 {
+            self.steady_wait -= 1;
+        } else {
+            self.steady_sum_n += fx;
+            self.steady_count += 1;
+        }
+    }
+
+    /// Samples taken so far (skipped ones included).
+    #[must_use]
+    pub fn sample_count(&self) -> usize {
+        self.index
+    }
+
+    /// The observation of the push so far; call it at the end of the push.
+    #[must_use]
+    pub fn observation(&self) -> Observation {
+        let pending = self.detector.pending();
+        let mut steps = self.steps.clone();
+        let (mut cw, mut ccw, mut dropped) = (self.cw_steps, self.ccw_steps, self.dropped_steps);
+        let mut force_before = self.last_force_before_n;
+        if let Some(p) = pending {
+            if steps.len() == self.max_steps {
+                steps.remove(0);
+                dropped += 1;
+            }
+            steps.push(Step {
+                t_s: p.t_s,
+                jump_m: p.jump_m,
+                direction: p.direction,
+            });
+            match p.direction {
+                Direction::Cw => cw += 1,
+                Direction::Ccw => ccw += 1,
+            }
+            force_before = p.force_before_n;
+        }
+
+        let mut anomalies = self.events.clone();
+        if self.non_finite.count > 0 {
+            anomalies.push(Anomaly::NonFiniteSamples {
+                count: self.non_finite.count,
+                first_index: self.non_finite.first_index,
+            });
+        }
+        if self.out_of_range.count > 0 {
+            anomalies.push(Anomaly::OutOfRangeSamples {
+                count: self.out_of_range.count,
+                first_index: self.out_of_range.first_index,
+            });
+        }
+        if self.backwards.count > 0 {
+            anomalies.push(Anomaly::TimeWentBackwards {
+                count: self.backwards.count,
+                first_index: self.backwards.first_index,
+                t_s: self.backwards.first_t_s,
+            });
+        }
+        if !self.had_contact {
+            anomalies.push(Anomaly::NoContact);
+        }
+        if cw > 0 && ccw > 0 {
+            anomalies.push(Anomaly::StepsInBothDirections { cw, ccw });
+        }
+        if let Some(p) = pending {
+            anomalies.push(Anomaly::EndedDuringStep { t_s: p.t_s });
+        }
+        if let Some(last) = steps.last()
+            && force_before.is_none()
+        {
+            anomalies.push(Anomaly::NoForceBeforeStep { t_s: last.t_s });
+        }
+        if dropped > 0 {
+            anomalies.push(Anomaly::TooManySteps { dropped });
+        }
+        if self.dropped_events > 0 {
+            anomalies.push(Anomaly::TooManyAnomalies {
+                dropped: self.dropped_events,
+            });
+        }
+
+        let direction = match (cw, ccw) {
+            (0, 0) => None,
+            (_, 0) => Some(Direction::Cw),
+            (0, _) => Some(Direction::Ccw),
+            _ => None,
+        };
+        let force_after = (pending.is_none() && self.steady_count > 0)
+            .then(|| self.steady_sum_n / self.steady_count as f64);
+        Observation {
+            direction,
+            force_before_step_n: force_before,
+            force_after_n: force_after,
+            steps,
+            anomalies,
+        }
+    }
+}
+
+/// Observes a whole push at once: the same as feeding the samples one by one to a
+/// [`PushObserver`] and asking for its observation.
+pub fn observe(samples: &[WrenchSample], config: &SenseConfig) -> Result<Observation, SenseError> {
+    let mut observer = PushObserver::new(config)?;
+    for s in samples {
+        observer.push(s);
+    }
+    Ok(observer.observation())
+}

@@ -1,0 +1,392 @@
+//! Bad data gives an explicit anomaly, not a guess (issue: steps in both directions, contact
+//! lost mid-push, NaN samples, time going backwards, gaps, no contact, a push cut short).
+
+mod support;
+
+use fo_sense::{Anomaly, Direction, SenseConfig, WrenchSample, observe};
+use support::synth::{Bench, Rng, Scenario, SensorModel, facing_clear_of_events, shipped_parts};
+
+const XF: f64 = -0.05;
+
+/// A frictionless-fence sample with the contact at `y_m` and force `fx_n`.
+fn at(t: f64, y_m: f64, fx_n: f64) -> WrenchSample {
+    WrenchSample::planar(t, fx_n, 0.0, -y_m * fx_n)
+}
+
+/// A clean CW push: contact at −10 mm for 200 ms, the jump to +5 mm, 200 ms more.
+fn clean_push() -> Vec<WrenchSample> {
+    (0..400)
+        .map(|i| {
+            let t = i as f64 * 1e-3;
+            if i < 200 {
+                at(t, -0.010, 2.0)
+            } else {
+                at(t, 0.005, 3.0)
+            }
+        })
+        .collect()
+}
+
+fn config() -> SenseConfig {
+    SenseConfig {
+        fence_x_m: XF,
+        ..SenseConfig::default()
+    }
+}
+
+#[test]
+fn clean_push_has_no_anomaly() {
+    let obs = observe(&clean_push(), &config()).unwrap();
+    assert_eq!(obs.direction, Some(Direction::Cw));
+    assert!(obs.anomalies.is_empty(), "{:?}", obs.anomalies);
+}
+
+#[test]
+fn steps_in_both_directions_give_no_direction() {
+    let mut s = clean_push();
+    // 150 ms after the landing the contact jumps back to −10 mm.
+    for x in s.iter_mut().skip(350) {
+        *x = at(x.t_s, -0.010, 3.0);
+    }
+    let obs = observe(&s, &config()).unwrap();
+    assert_eq!(obs.steps.len(), 2, "{obs:?}");
+    assert_eq!(obs.direction, None);
+    assert!(
+        obs.anomalies
+            .contains(&Anomaly::StepsInBothDirections { cw: 1, ccw: 1 }),
+        "{obs:?}"
+    );
+}
+
+#[test]
+fn contact_lost_mid_push_is_reported_with_its_time_and_length() {
+    let mut s = clean_push();
+    for x in s.iter_mut().skip(100).take(15) {
+        *x = at(x.t_s, 0.0, 0.0);
+    }
+    let obs = observe(&s, &config()).unwrap();
+    let lost: Vec<_> = obs
+        .anomalies
+        .iter()
+        .filter(|a| matches!(a, Anomaly::ContactLost { .. }))
+        .collect();
+    assert_eq!(lost.len(), 1, "{obs:?}");
+    let Anomaly::ContactLost { t_s, duration_s } = lost[0] else {
+        unreachable!()
+    };
+    assert!((t_s - 0.099).abs() < 1e-9);
+    assert!((duration_s - 0.016).abs() < 1e-9);
+    // The landing is still seen.
+    assert_eq!(obs.direction, Some(Direction::Cw));
+}
+
+#[test]
+fn lifting_the_part_at_the_end_is_not_a_loss() {
+    let mut s = clean_push();
+    s.extend((400..450).map(|i| at(i as f64 * 1e-3, 0.0, 0.0)));
+    let obs = observe(&s, &config()).unwrap();
+    assert!(obs.anomalies.is_empty(), "{obs:?}");
+}
+
+#[test]
+fn nan_samples_are_counted_and_skipped() {
+    let mut s = clean_push();
+    s[50].force_n.x = f64::NAN;
+    s[51].torque_nm.z = f64::INFINITY;
+    s[300].t_s = f64::NAN;
+    let obs = observe(&s, &config()).unwrap();
+    assert!(
+        obs.anomalies.contains(&Anomaly::NonFiniteSamples {
+            count: 3,
+            first_index: 50
+        }),
+        "{obs:?}"
+    );
+    assert_eq!(obs.direction, Some(Direction::Cw));
+    assert!((obs.force_before_step_n.unwrap() - 2.0).abs() < 1e-9);
+}
+
+#[test]
+fn time_going_backwards_is_reported() {
+    let mut s = clean_push();
+    s[120].t_s = 0.05;
+    s[121].t_s = 0.06;
+    let obs = observe(&s, &config()).unwrap();
+    assert!(
+        obs.anomalies.contains(&Anomaly::TimeWentBackwards {
+            count: 2,
+            first_index: 120,
+            t_s: 0.05
+        }),
+        "{obs:?}"
+    );
+}
+
+#[test]
+fn a_gap_in_time_is_reported() {
+    let mut s = clean_push();
+    for x in s.iter_mut().skip(250) {
+        x.t_s += 0.05;
+    }
+    let obs = observe(&s, &config()).unwrap();
+    let gaps: Vec<_> = obs
+        .anomalies
+        .iter()
+        .filter(|a| matches!(a, Anomaly::TimeGap { .. }))
+        .collect();
+    assert_eq!(gaps.len(), 1, "{obs:?}");
+    let Anomaly::TimeGap { t_s, gap_s } = gaps[0] else {
+        unreachable!()
+    };
+    assert!((t_s - 0.3).abs() < 1e-9 && (gap_s - 0.051).abs() < 1e-9);
+}
+
+#[test]
+fn no_contact_at_all() {
+    let s: Vec<_> = (0..100).map(|i| at(i as f64 * 1e-3, 0.0, 0.02)).collect();
+    let obs = observe(&s, &config()).unwrap();
+    assert_eq!(obs.anomalies, vec![Anomaly::NoContact]);
+    assert_eq!(
+        (obs.direction, obs.force_before_step_n, obs.force_after_n),
+        (None, None, None)
+    );
+    assert!(!obs.is_flat());
+    let obs = observe(&[], &config()).unwrap();
+    assert_eq!(obs.anomalies, vec![Anomaly::NoContact]);
+}
+
+#[test]
+fn a_push_cut_off_during_the_step() {
+    let s = &clean_push()[..202];
+    let obs = observe(s, &config()).unwrap();
+    assert_eq!(obs.direction, Some(Direction::Cw));
+    assert_eq!(obs.force_after_n, None);
+    assert!(
+        obs.anomalies
+            .iter()
+            .any(|a| matches!(a, Anomaly::EndedDuringStep { .. })),
+        "{obs:?}"
+    );
+}
+
+#[test]
+fn a_step_right_after_contact_has_no_force_before_it() {
+    // Contact begins with no pre-step history long enough for the force window: the force
+    // guard is 2 ms, so a step whose gradient starts within it has no window at all.
+    let config = SenseConfig {
+        force_guard_s: 0.02,
+        ..config()
+    };
+    let s: Vec<_> = (0..200)
+        .map(|i| at(i as f64 * 1e-3, if i < 20 { -0.01 } else { 0.005 }, 2.0))
+        .collect();
+    let obs = observe(&s, &config).unwrap();
+    assert_eq!(obs.direction, Some(Direction::Cw), "{obs:?}");
+    assert_eq!(obs.force_before_step_n, None);
+    assert!(
+        obs.anomalies
+            .iter()
+            .any(|a| matches!(a, Anomaly::NoForceBeforeStep { .. })),
+        "{obs:?}"
+    );
+}
+
+#[test]
+fn too_many_steps_keep_the_latest() {
+    let config = SenseConfig {
+        max_steps: 3,
+        ..config()
+    };
+    // Six CW steps of 5 mm, 100 ms apart.
+    let s: Vec<_> = (0..700)
+        .map(|i| at(i as f64 * 1e-3, -0.02 + 0.005 * (i / 100) as f64, 2.0))
+        .collect();
+    let obs = observe(&s, &config).unwrap();
+    assert_eq!(obs.steps.len(), 3);
+    assert!(
+        obs.anomalies
+            .contains(&Anomaly::TooManySteps { dropped: 3 }),
+        "{obs:?}"
+    );
+    assert!((obs.steps[2].t_s - 0.6).abs() < 0.002, "{:?}", obs.steps);
+    assert_eq!(obs.direction, Some(Direction::Cw));
+}
+
+#[test]
+fn too_many_events_are_counted() {
+    let config = SenseConfig {
+        max_anomalies: 2,
+        ..config()
+    };
+    // Five contact losses.
+    let s: Vec<_> = (0..600)
+        .map(|i| at(i as f64 * 1e-3, 0.0, if i % 100 < 95 { 2.0 } else { 0.0 }))
+        .collect();
+    let obs = observe(&s, &config).unwrap();
+    let lost = obs
+        .anomalies
+        .iter()
+        .filter(|a| matches!(a, Anomaly::ContactLost { .. }))
+        .count();
+    assert_eq!(lost, 2);
+    assert!(
+        obs.anomalies
+            .contains(&Anomaly::TooManyAnomalies { dropped: 3 }),
+        "{obs:?}"
+    );
+}
+
+#[test]
+fn a_jittery_conveyor_on_a_shipped_part_is_flagged() {
+    // Paper §8.3: a jerking conveyor made the sensor vibrate and lose contact. A synthetic
+    // push of a shipped part with the contact broken twice must say so.
+    let part = shipped_parts()
+        .into_iter()
+        .find(|p| p.name() == "block-40x20")
+        .expect("shipped part");
+    let bench = Bench::new(&part, 2.2);
+    let mut rng = Rng::new(5);
+    let phi0 = facing_clear_of_events(&bench.model, 10f64.to_radians(), &mut rng);
+    let sc = Scenario::new(phi0);
+    let (mut samples, _) = bench.push(&sc, &SensorModel::ideal(), &mut rng);
+    let contact: Vec<usize> = (0..samples.len())
+        .filter(|&i| samples[i].force_n.x > 0.5)
+        .collect();
+    for &k in &[contact[contact.len() / 3], contact[2 * contact.len() / 3]] {
+        for s in samples.iter_mut().skip(k).take(5) {
+            s.force_n.x = 0.0;
+            s.torque_nm.z = 0.0;
+        }
+    }
+    let obs = observe(&samples, &support::config_for(&SensorModel::ideal(), &sc)).unwrap();
+    let lost = obs
+        .anomalies
+        .iter()
+        .filter(|a| matches!(a, Anomaly::ContactLost { .. }))
+        .count();
+    assert_eq!(lost, 2, "{obs:?}");
+}
+
+#[test]
+fn anomalies_read_as_one_line() {
+    let all = [
+        Anomaly::StepsInBothDirections { cw: 1, ccw: 2 },
+        Anomaly::ContactLost {
+            t_s: 0.1,
+            duration_s: 0.02,
+        },
+        Anomaly::NonFiniteSamples {
+            count: 3,
+            first_index: 7,
+        },
+        Anomaly::OutOfRangeSamples {
+            count: 1,
+            first_index: 8,
+        },
+        Anomaly::TimeWentBackwards {
+            count: 1,
+            first_index: 9,
+            t_s: 0.004,
+        },
+        Anomaly::TimeGap {
+            t_s: 0.3,
+            gap_s: 0.05,
+        },
+        Anomaly::NoContact,
+        Anomaly::EndedDuringStep { t_s: 0.2 },
+        Anomaly::NoForceBeforeStep { t_s: 0.2 },
+        Anomaly::TooManySteps { dropped: 2 },
+        Anomaly::TooManyAnomalies { dropped: 4 },
+    ];
+    for a in all {
+        let text = a.to_string();
+        assert!(!text.is_empty() && !text.contains('\n'), "{text}");
+        // The JSON form names its kind.
+        let json = serde_json::to_value(&a).unwrap();
+        assert!(json["kind"].is_string(), "{json}");
+    }
+}
+
+#[test]
+fn absurd_magnitudes_are_skipped() {
+    let mut s = clean_push();
+    s[10].force_n.x = 1e300;
+    s[11].torque_nm.z = -1e300;
+    let obs = observe(&s, &config()).unwrap();
+    assert!(
+        obs.anomalies.contains(&Anomaly::OutOfRangeSamples {
+            count: 2,
+            first_index: 10
+        }),
+        "{obs:?}"
+    );
+    assert!((obs.force_before_step_n.unwrap() - 2.0).abs() < 1e-9);
+}
+
+#[test]
+fn a_landing_right_at_contact_is_not_called_flat() {
+    // Contact is confirmed on its 4th sample (one smoothing window); the contact jumps 7
+    // samples later: too early for a step, and not a flat push.
+    let s: Vec<_> = (0..300)
+        .map(|i| at(i as f64 * 1e-3, if i < 10 { -0.008 } else { 0.002 }, 2.0))
+        .collect();
+    let obs = observe(&s, &config()).unwrap();
+    assert!(obs.steps.is_empty(), "{obs:?}");
+    assert!(!obs.is_flat());
+    let early: Vec<_> = obs
+        .anomalies
+        .iter()
+        .filter(|a| matches!(a, Anomaly::JumpAtContactStart { .. }))
+        .collect();
+    assert_eq!(early.len(), 1, "{obs:?}");
+    let Anomaly::JumpAtContactStart { jump_m, .. } = early[0] else {
+        unreachable!()
+    };
+    assert!((jump_m - 0.010).abs() < 1e-9);
+}
+
+#[test]
+fn fast_slip_at_contact_is_not_an_early_jump() {
+    // 0.3 mm per sample of slip from the first sample on: no jump, no step.
+    let s: Vec<_> = (0..300)
+        .map(|i| at(i as f64 * 1e-3, -0.02 + 3e-4 * i as f64, 2.0))
+        .collect();
+    let obs = observe(&s, &config()).unwrap();
+    assert!(obs.is_flat(), "{obs:?}");
+}
+
+#[test]
+fn a_bounce_at_the_first_impact_is_not_a_loss() {
+    // 8 ms of contact, 3 ms off the fence, then the push.
+    let mut s = vec![];
+    for i in 0..11 {
+        s.push(at(i as f64 * 1e-3, -0.01, if i < 8 { 2.0 } else { 0.0 }));
+    }
+    s.extend(clean_push().into_iter().map(|x| WrenchSample {
+        t_s: x.t_s + 0.011,
+        ..x
+    }));
+    let obs = observe(&s, &config()).unwrap();
+    assert!(obs.anomalies.is_empty(), "{obs:?}");
+    assert_eq!(obs.direction, Some(Direction::Cw));
+}
+
+#[test]
+fn a_slow_sensor_is_not_a_gap() {
+    // 100 Hz with jitter: steps of about 10 ms are the sensor's period, not gaps.
+    let config = SenseConfig {
+        sample_rate_hz: 100.0,
+        ..config()
+    };
+    let s: Vec<_> = (0..100)
+        .map(|i| {
+            at(
+                i as f64 * 0.01 + if i % 2 == 0 { 0.0005 } else { 0.0 },
+                -0.01,
+                2.0,
+            )
+        })
+        .collect();
+    let obs = observe(&s, &config).unwrap();
+    assert!(obs.anomalies.is_empty(), "{obs:?}");
+}

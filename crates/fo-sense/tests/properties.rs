@@ -1,0 +1,106 @@
+//! Property tests: arbitrary sample sequences, NaNs and infinities included, never panic and
+//! always give a well-formed observation; streaming equals batch on them too.
+
+mod support;
+
+use fo_sense::{
+    Anomaly, Direction, Observation, PushObserver, SenseConfig, WrenchAxis, contact_location_m,
+    observe,
+};
+use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
+use support::strategies;
+
+fn well_formed(obs: &Observation, config: &SenseConfig) -> Result<(), TestCaseError> {
+    prop_assert!(obs.steps.len() <= config.max_steps);
+    // Events bounded, plus at most one of each summary kind.
+    prop_assert!(obs.anomalies.len() <= config.max_anomalies + 8);
+    for s in &obs.steps {
+        prop_assert!(s.t_s.is_finite() && s.jump_m.is_finite());
+        prop_assert_eq!(Direction::from_jump(s.jump_m), Some(s.direction));
+    }
+    for w in obs.steps.windows(2) {
+        prop_assert!(w[0].t_s <= w[1].t_s);
+    }
+    let cw = obs
+        .steps
+        .iter()
+        .filter(|s| s.direction == Direction::Cw)
+        .count();
+    let ccw = obs.steps.len() - cw;
+    let both = obs
+        .anomalies
+        .iter()
+        .any(|a| matches!(a, Anomaly::StepsInBothDirections { .. }));
+    match obs.direction {
+        // No direction: no step, or steps both ways (some may have been dropped from the list).
+        None => prop_assert!(obs.steps.is_empty() || both),
+        Some(d) => prop_assert!(!both && obs.steps.iter().all(|s| s.direction == d)),
+    }
+    if cw > 0 && ccw > 0 {
+        prop_assert!(both, "steps both ways without the anomaly");
+    }
+    for f in [obs.force_before_step_n, obs.force_after_n]
+        .into_iter()
+        .flatten()
+    {
+        prop_assert!(f.is_finite() && f > 0.0, "force {}", f);
+    }
+    if obs.steps.is_empty() {
+        prop_assert!(obs.force_before_step_n.is_none());
+    }
+    // The JSON form always serialises (no NaN sneaks into a number).
+    let json = serde_json::to_string(obs);
+    prop_assert!(json.is_ok());
+    Ok(())
+}
+
+fn streamed(samples: &[fo_sense::WrenchSample], config: &SenseConfig) -> Observation {
+    let mut o = PushObserver::new(config).unwrap();
+    for s in samples {
+        o.push(s);
+    }
+    o.observation()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        rng_seed: RngSeed::Fixed(0x0f05_e45e),
+        failure_persistence: None,
+        cases: 256,
+        ..ProptestConfig::default()
+    })]
+
+    #[test]
+    fn arbitrary_samples_give_a_well_formed_observation(samples in strategies::samples(400)) {
+        let config = SenseConfig::default();
+        let obs = observe(&samples, &config).unwrap();
+        well_formed(&obs, &config)?;
+        prop_assert_eq!(streamed(&samples, &config), obs);
+    }
+
+    #[test]
+    fn plausible_pushes_give_a_well_formed_observation(samples in strategies::plausible_push()) {
+        let config = SenseConfig { force_noise_n: 0.0, torque_noise_nm: 0.0, ..SenseConfig::default() };
+        let obs = observe(&samples, &config).unwrap();
+        well_formed(&obs, &config)?;
+        prop_assert_eq!(streamed(&samples, &config), obs);
+    }
+
+    #[test]
+    fn equation_5_and_equation_6_forms_agree((sample, xf) in strategies::planar_wrench_and_fence()) {
+        // The wrench axis l0 + λ·f of eq. 5 meets the fence x = x_f at y = (x_f·f_y − m_z)/f_x.
+        let y = contact_location_m(&sample, xf, 0.05).unwrap();
+        let p = WrenchAxis::of(&sample, 0.05).unwrap().fence_point_m(xf).unwrap();
+        let scale = 1.0 + y.abs() + xf.abs();
+        prop_assert!((p.x - xf).abs() < 1e-9 * scale);
+        prop_assert!((p.y - y).abs() < 1e-9 * scale, "{} vs {}", p.y, y);
+    }
+
+    #[test]
+    fn small_buffers_stay_bounded(samples in strategies::plausible_push()) {
+        let config = SenseConfig { max_steps: 1, max_anomalies: 1, force_noise_n: 0.0, torque_noise_nm: 0.0, ..SenseConfig::default() };
+        let obs = observe(&samples, &config).unwrap();
+        well_formed(&obs, &config)?;
+    }
+}

@@ -1,0 +1,42 @@
+//! Typed errors of fo-sim: a configuration or start pose that cannot be simulated, a push that
+//! did not settle, and failures of the model or the sensing it compares against.
+
+/// Why a simulation could not be set up or did not finish.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// A configuration field is out of range; names the field, its value and the range.
+    #[error("{field} = {value}: {why}")]
+    InvalidConfig {
+        /// The field, e.g. `belt_speed_m_s`.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// What the field must be.
+        why: &'static str,
+    },
+    /// The facing angle to start from is NaN or infinite.
+    #[error("facing angle {0} is not finite")]
+    NonFiniteFacing(f64),
+    /// The part did not lie flat and steady on the fence within the time allowed.
+    #[error("the part did not settle on the fence within {limit_s} s of simulated time")]
+    DidNotSettle {
+        /// The simulated-time limit (s).
+        limit_s: f64,
+    },
+    /// The physics state became non-finite.
+    #[error("the simulation diverged at t = {t_s} s")]
+    Diverged {
+        /// Simulated time of the failure (s).
+        t_s: f64,
+    },
+    /// The physics backend refused the scene.
+    #[error("physics backend: {0}")]
+    Backend(String),
+    /// fo-sense refused the simulated wrench stream or its settings.
+    #[error("sensing: {0}")]
+    Sense(String),
+    /// The push model or limit surface could not answer.
+    #[error(transparent)]
+    Geom(#[from] fo_geom::GeomError),
+}
