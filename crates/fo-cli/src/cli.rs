@@ -20,6 +20,18 @@ pub enum Command {
     /// Summarise a part: stable states, basins, ideal forces, symmetry.
     Part(commands::part::Args),
     // (more subcommands are registered here)
+    /// Observe one push from a force/torque trace: direction, steps, forces, anomalies.
+    Sense(commands::sense::Args),
+    /// Check a force/torque sensor against a part with the paper's rules of thumb.
+    SensorCheck(commands::sensor_check::Args),
+    /// Simulate one push of a part from a facing angle and compare it with the push model.
+    Push(commands::push::Args),
+    /// Physics check: simulated pushes over the circle against the push model.
+    Check(commands::check::Args),
+    /// Compute an orienting plan for a part and a sensor model.
+    Plan(commands::plan::Args),
+    /// Compare plan lengths across sensor models and parts (Markdown table).
+    Compare(commands::compare::Args),
 }
 
 #[cfg(test)]
@@ -30,7 +42,7 @@ mod tests {
     fn parses_part_flags() {
         let cli = Cli::try_parse_from(["fo", "part", "parts/a.toml", "--json", "--facing-deg", "-20"])
             .expect("parses");
-        let Command::Part(args) = cli.command;
+        let Command::Part(args) = cli.command else { panic!("expected the part subcommand") };
         assert!(args.json);
         assert_eq!(args.facing_deg, Some(-20.0));
     }

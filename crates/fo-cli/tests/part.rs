@@ -54,7 +54,7 @@ fn every_shipped_part_summarises_as_json() {
         let v = json(&["part", "--json", path]);
         let n = v["n"].as_u64().expect("n") as usize;
         let p = v["period_count"].as_u64().expect("p") as usize;
-        assert!(n >= 1 && n <= 64 && n % p == 0, "{path}: n {n}, p {p}");
+        assert!((1..=64).contains(&n) && n.is_multiple_of(p), "{path}: n {n}, p {p}");
         assert!(v["name"].is_string() && v["area_mm2"].as_f64().unwrap() > 0.0);
         assert_eq!(v["center_of_mass_mm"].as_array().unwrap().len(), 2);
         assert!(v["unstable_edges"].is_array());

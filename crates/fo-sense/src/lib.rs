@@ -36,8 +36,8 @@
 //! assert_eq!(obs.direction, Some(Direction::Ccw));
 //! assert_eq!(obs.steps.len(), 1);
 //! assert!((obs.steps[0].jump_m + 0.0075).abs() < 1e-3);
-//! assert!((obs.force_before_step_n.unwrap() - 0.8).abs() < 1e-9);
-//! assert!((obs.force_after_n.unwrap() - 1.1).abs() < 1e-9);
+//! assert!(obs.force_before_step_n.is_some_and(|f| (f - 0.8).abs() < 1e-9));
+//! assert!(obs.force_after_n.is_some_and(|f| (f - 1.1).abs() < 1e-9));
 //! assert!(obs.anomalies.is_empty());
 //! # Ok::<(), fo_sense::SenseError>(())
 //! ```

@@ -45,8 +45,8 @@ impl Skipped {
 /// }
 /// let obs = observer.observation();
 /// assert_eq!(obs.direction, Some(Direction::Cw));
-/// assert!((obs.force_before_step_n.unwrap() - 1.2).abs() < 1e-9);
-/// assert!((obs.force_after_n.unwrap() - 1.5).abs() < 1e-9);
+/// assert!(obs.force_before_step_n.is_some_and(|f| (f - 1.2).abs() < 1e-9));
+/// assert!(obs.force_after_n.is_some_and(|f| (f - 1.5).abs() < 1e-9));
 /// # Ok::<(), fo_sense::SenseError>(())
 /// ```
 #[derive(Debug, Clone)]

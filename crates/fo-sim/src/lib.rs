@@ -38,7 +38,7 @@
 //! assert_eq!(report.direction_sensed, report.direction_true);
 //! // Quasi-static: the force just before landing is the limit surface's ideal force, and the
 //! // part then slides flat against the fence with μ·m·g.
-//! assert!((report.force_ratio().unwrap() - 1.0).abs() < 0.05);
+//! assert!(report.force_ratio().is_some_and(|r| (r - 1.0).abs() < 0.05));
 //! assert!((report.force_after_n / part.sliding_friction_n() - 1.0).abs() < 0.01);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```

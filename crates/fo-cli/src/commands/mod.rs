@@ -7,10 +7,22 @@ use anyhow::Result;
 use crate::cli::Command;
 
 pub mod part;
+pub mod push;
+pub mod check;
+pub mod plan;
+pub mod compare;
+pub mod sense;
+pub mod sensor_check;
 
 /// Runs one subcommand; only `main` turns the result into an exit code.
 pub fn run(command: Command) -> Result<ExitCode> {
     match command {
         Command::Part(args) => part::run(&args),
+        Command::Push(args) => push::run(&args),
+        Command::Check(args) => check::run(&args),
+        Command::Plan(args) => plan::run(&args),
+        Command::Compare(args) => compare::run(&args),
+        Command::Sense(args) => sense::run(&args),
+        Command::SensorCheck(args) => sensor_check::run(&args),
     }
 }
