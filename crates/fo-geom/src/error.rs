@@ -33,6 +33,8 @@ pub enum PartErrorKind {
     EmptyName,
     /// Fewer than three outline vertices.
     TooFewVertices(usize),
+    /// A point is not a pair `[x, y]`; holds how many numbers it had.
+    NotAPoint(usize),
     /// A coordinate is NaN or infinite.
     NonFinite,
     /// A coordinate or the part's size is outside what fo can mean (0.1 mm to 10 m).
@@ -129,6 +131,7 @@ impl fmt::Display for PartErrorKind {
             Self::UnknownUnits(u) => write!(f, "unknown units \"{u}\" (expected \"mm\" or \"m\")"),
             Self::EmptyName => write!(f, "must not be empty"),
             Self::TooFewVertices(n) => write!(f, "needs at least 3 vertices, got {n}"),
+            Self::NotAPoint(k) => write!(f, "expected a point [x, y], got {k} numbers"),
             Self::NonFinite => write!(f, "coordinate is not a finite number"),
             Self::Absurd(why) => write!(f, "{why}"),
             Self::RepeatedVertex { index, next } => write!(
@@ -141,9 +144,10 @@ impl fmt::Display for PartErrorKind {
                 f,
                 "edges {a} and {b} intersect: the outline must be a simple polygon"
             ),
-            Self::CenterOfMassOutsideHull => {
-                write!(f, "lies outside (or on) the convex hull of the outline")
-            }
+            Self::CenterOfMassOutsideHull => write!(
+                f,
+                "lies outside the convex hull of the outline, or within 0.1% of the part's size of its boundary"
+            ),
             Self::NonPositiveMass(m) => {
                 write!(f, "must be a positive number of kilograms, got {m}")
             }

@@ -17,14 +17,11 @@ pub(crate) fn convex_hull(points: &[Point2<f64>]) -> Vec<Point2<f64>> {
     remove_collinear(hull)
 }
 
-/// Drops hull vertices that lie on the segment between their neighbours, so that every hull
-/// edge is a maximal flat side of the part (a stable state needs the whole side).
+/// Drops hull vertices where the outline turns by less than [`MIN_TURN_RAD`], so that every
+/// hull edge is a maximal flat side of the part (a stable state needs the whole side) and a
+/// sub-micrometre bump does not split a side into two states a fraction of a millidegree apart.
+/// The test is an angle, so it does not depend on where the part sits.
 fn remove_collinear(mut hull: Vec<Point2<f64>>) -> Vec<Point2<f64>> {
-    let scale = hull
-        .iter()
-        .map(|p| p.coords.norm())
-        .fold(0.0_f64, f64::max)
-        .max(f64::MIN_POSITIVE);
     let mut changed = true;
     while changed && hull.len() > 3 {
         changed = false;
@@ -33,8 +30,9 @@ fn remove_collinear(mut hull: Vec<Point2<f64>>) -> Vec<Point2<f64>> {
             let a = hull[(i + n - 1) % n];
             let b = hull[i];
             let c = hull[(i + 1) % n];
-            let cross = (b - a).perp(&(c - b));
-            if cross.abs() <= 1e-12 * scale * scale {
+            let (u, v) = (b - a, c - b);
+            let turn = u.perp(&v).atan2(u.dot(&v));
+            if turn.abs() < MIN_TURN_RAD {
                 hull.remove(i);
                 changed = true;
                 break;
@@ -43,6 +41,10 @@ fn remove_collinear(mut hull: Vec<Point2<f64>>) -> Vec<Point2<f64>> {
     }
     hull
 }
+
+/// Hull vertices turning less than this are dropped (rad): the symmetry tolerance, below which
+/// two side normals count as one direction.
+const MIN_TURN_RAD: f64 = crate::symmetry::SYMMETRY_TOLERANCE_RAD;
 
 #[cfg(test)]
 mod tests {

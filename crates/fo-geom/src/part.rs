@@ -13,6 +13,13 @@ use crate::{hull, polygon, push};
 pub const MAX_COORDINATE_M: f64 = 10.0;
 /// Smallest part size accepted (m): 0.1 mm across.
 pub const MIN_EXTENT_M: f64 = 1e-4;
+/// Lightest part accepted (kg): 1 mg.
+pub const MIN_MASS_KG: f64 = 1e-6;
+/// Heaviest part accepted (kg): 10 t.
+pub const MAX_MASS_KG: f64 = 1e4;
+/// The centre of mass must lie inside the hull by at least this fraction of the part's extent:
+/// closer to an edge the part balances on that edge and the support pressure collapses onto it.
+pub const MIN_COM_MARGIN: f64 = 1e-3;
 /// Most stable states a part may have: state sets are `u64` bitsets.
 pub const MAX_STABLE_STATES: usize = 64;
 
@@ -53,9 +60,9 @@ struct PartFile {
     units: Option<String>,
     mass_kg: f64,
     friction: f64,
-    outline: Vec<[f64; 2]>,
+    outline: Vec<Vec<f64>>,
     #[serde(default)]
-    center_of_mass: Option<[f64; 2]>,
+    center_of_mass: Option<Vec<f64>>,
 }
 
 impl Part {
@@ -89,6 +96,15 @@ impl Part {
         if !(spec.mass_kg.is_finite() && spec.mass_kg > 0.0) {
             return Err(err("mass_kg", PartErrorKind::NonPositiveMass(spec.mass_kg)));
         }
+        if !(MIN_MASS_KG..=MAX_MASS_KG).contains(&spec.mass_kg) {
+            return Err(err(
+                "mass_kg",
+                PartErrorKind::Absurd(format!(
+                    "{} kg is outside what a conveyor carries ({MIN_MASS_KG} to {MAX_MASS_KG} kg)",
+                    spec.mass_kg
+                )),
+            ));
+        }
         if !(spec.friction.is_finite() && spec.friction > 0.0 && spec.friction <= 2.0) {
             return Err(err(
                 "friction",
@@ -104,7 +120,7 @@ impl Part {
             Some(c) => c,
             None => centroid,
         };
-        if !strictly_inside_convex(&hull, center_of_mass, 1e-9 * extent) {
+        if !strictly_inside_convex(&hull, center_of_mass, MIN_COM_MARGIN * extent) {
             return Err(err(
                 "center_of_mass",
                 PartErrorKind::CenterOfMassOutsideHull,
@@ -188,11 +204,29 @@ impl Part {
                 ));
             }
         };
-        let to_m = |p: [f64; 2]| Point2::new(p[0] * scale, p[1] * scale);
+        let point = |p: &[f64], field: String| match p {
+            [x, y] => Ok(Point2::new(x * scale, y * scale)),
+            _ => Err(PartError::new(
+                origin,
+                Some(&field),
+                PartErrorKind::NotAPoint(p.len()),
+            )),
+        };
+        let outline_m = file
+            .outline
+            .iter()
+            .enumerate()
+            .map(|(i, p)| point(p, format!("outline[{i}]")))
+            .collect::<Result<Vec<_>, _>>()?;
+        let center_of_mass_m = file
+            .center_of_mass
+            .as_deref()
+            .map(|c| point(c, "center_of_mass".into()))
+            .transpose()?;
         let spec = PartSpec {
             name: file.name,
-            outline_m: file.outline.into_iter().map(to_m).collect(),
-            center_of_mass_m: file.center_of_mass.map(to_m),
+            outline_m,
+            center_of_mass_m,
             mass_kg: file.mass_kg,
             friction: file.friction,
         };
@@ -311,7 +345,7 @@ fn validate_vertices(outline: &[Point2<f64>]) -> Result<(), (String, PartErrorKi
             return Err((
                 format!("outline[{i}]"),
                 PartErrorKind::Absurd(format!(
-                    "coordinate ({:.6}, {:.6}) m is more than {MAX_COORDINATE_M} m from the origin",
+                    "coordinate ({:.6}, {:.6}) m is more than {MAX_COORDINATE_M} m from the origin along an axis",
                     p.x, p.y
                 )),
             ));

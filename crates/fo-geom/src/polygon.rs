@@ -48,6 +48,62 @@ pub fn central_second_moment(outline: &[Point2<f64>]) -> Matrix2<f64> {
     Matrix2::new(ixx / 12.0, ixy / 24.0, ixy / 24.0, iyy / 12.0)
 }
 
+/// Area moments of a counter-clockwise polygon about the origin: ∫1, ∫r and ∫r rᵀ dA
+/// (m², m³, m⁴), by Green's theorem over its edges.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Moments {
+    /// ∫ dA (m²).
+    pub area: f64,
+    /// ∫ r dA (m³).
+    pub first: Vector2<f64>,
+    /// ∫ r rᵀ dA (m⁴).
+    pub second: Matrix2<f64>,
+}
+
+/// Exact area moments of a counter-clockwise polygon (any number of vertices, possibly empty).
+#[must_use]
+pub fn moments(poly: &[Point2<f64>]) -> Moments {
+    let n = poly.len();
+    let (mut area, mut sx, mut sy, mut ixx, mut iyy, mut ixy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for i in 0..n {
+        let a = poly[i].coords;
+        let b = poly[(i + 1) % n].coords;
+        let cross = a.perp(&b);
+        area += cross;
+        sx += (a.x + b.x) * cross;
+        sy += (a.y + b.y) * cross;
+        ixx += (a.x * a.x + a.x * b.x + b.x * b.x) * cross;
+        iyy += (a.y * a.y + a.y * b.y + b.y * b.y) * cross;
+        ixy += (2.0 * a.x * a.y + a.x * b.y + b.x * a.y + 2.0 * b.x * b.y) * cross;
+    }
+    Moments {
+        area: area / 2.0,
+        first: Vector2::new(sx, sy) / 6.0,
+        second: Matrix2::new(ixx / 12.0, ixy / 24.0, ixy / 24.0, iyy / 12.0),
+    }
+}
+
+/// The part of a convex polygon where the linear function `a + b·r` is positive
+/// (Sutherland–Hodgman against one half-plane); counter-clockwise in, counter-clockwise out.
+#[must_use]
+pub fn clip_positive(poly: &[Point2<f64>], a: f64, b: &Vector2<f64>) -> Vec<Point2<f64>> {
+    let n = poly.len();
+    let value = |p: &Point2<f64>| a + b.dot(&p.coords);
+    let mut out = Vec::with_capacity(n + 1);
+    for i in 0..n {
+        let (p, q) = (poly[i], poly[(i + 1) % n]);
+        let (vp, vq) = (value(&p), value(&q));
+        if vp > 0.0 {
+            out.push(p);
+        }
+        if (vp > 0.0) != (vq > 0.0) {
+            let t = vp / (vp - vq);
+            out.push(p + (q - p) * t);
+        }
+    }
+    out
+}
+
 /// The first pair of edges `(i, j)` (edge `i` runs from vertex `i` to `i + 1`) that touch or
 /// cross although they are not neighbours, or neighbours that fold back onto each other.
 #[must_use]

@@ -300,6 +300,8 @@ impl PushModel {
         if !phi_rad.is_finite() {
             return Err(GeomError::NonFiniteAngle(phi_rad));
         }
+        // Wrap first: subtracting a basin limit from a huge angle would lose the limit.
+        let phi_rad = wrap_2pi(phi_rad);
         let n = self.n();
         for (j, s) in self.states.iter().enumerate() {
             let width = s.basin.hi_rad - s.basin.lo_rad;

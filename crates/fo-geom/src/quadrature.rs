@@ -14,20 +14,29 @@ pub struct Cell {
     pub area_m2: f64,
 }
 
-/// About `target` cells covering a simple counter-clockwise `outline` (m): every triangle of the
-/// triangulation is split N ways along its edges, N proportional to its longest edge, so all
-/// cells have about the same diameter h and the centroid rule's error is O(h²).
+/// About `target` cells covering a simple counter-clockwise `outline` (m); see
+/// [`cells_of_triangles`].
 #[must_use]
 pub fn cells(outline: &[Point2<f64>], target: usize) -> Vec<Cell> {
-    let triangles = polygon::triangulate(outline);
+    cells_of_triangles(&polygon::triangulate(outline), target)
+}
+
+/// About `target` cells covering counter-clockwise `triangles` (m): every triangle is split N
+/// ways along its edges, N proportional to its longest edge, so all cells have about the same
+/// diameter h and the centroid rule's error is O(h²).
+#[must_use]
+pub fn cells_of_triangles(triangles: &[[Point2<f64>; 3]], target: usize) -> Vec<Cell> {
     let longest =
         |[a, b, c]: &[Point2<f64>; 3]| (b - a).norm().max((c - b).norm()).max((a - c).norm());
     let sum_sq: f64 = triangles.iter().map(|t| longest(t).powi(2)).sum();
     let max_edge_m = (sum_sq / target.max(1) as f64).sqrt();
     let mut out = Vec::with_capacity(target + 2 * triangles.len());
-    for t in &triangles {
+    for t in triangles {
         let [a, b, c] = *t;
         let longest = longest(t);
+        if longest.is_nan() || longest <= 0.0 {
+            continue;
+        }
         let n = (longest / max_edge_m).ceil().max(1.0) as usize;
         let area = polygon::signed_area(&[a, b, c]) / (n * n) as f64;
         let (u, v) = ((b - a) / n as f64, (c - a) / n as f64);

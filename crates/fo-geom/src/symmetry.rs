@@ -8,7 +8,8 @@ use crate::push::StableState;
 
 /// Angles that agree this closely are equal for symmetry (rad, about 0.006°): far above the
 /// floating-point noise of outlines built from cos/sin and the rounding of coordinates written
-/// to 0.01 mm on a 10 mm part, far below any deliberate asymmetry or a measurable rotation.
+/// to 0.001 mm on a 10 mm part (coarser rounding is an asymmetry of that size), far below any
+/// deliberate asymmetry or a measurable rotation.
 pub const SYMMETRY_TOLERANCE_RAD: f64 = 1e-4;
 
 /// Number p of periods of the push function. The push function is fixed by the stable angles ψ_j

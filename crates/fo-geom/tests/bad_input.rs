@@ -259,3 +259,27 @@ fn either_orientation_is_accepted() {
     assert!((a.area_m2() - b.area_m2()).abs() < 1e-15);
     assert!((a.area_m2() - 400e-6).abs() < 1e-15, "mm by default");
 }
+
+#[test]
+fn a_point_with_three_numbers() {
+    let (msg, kind) = refusal(
+        "xyz.toml",
+        &format!("{GOOD_HEAD}outline = [[0, 0, 9], [10, 0], [0, 10]]\n"),
+    );
+    assert_eq!(kind, PartErrorKind::NotAPoint(3));
+    assert_mentions(&msg, &["outline[0]", "[x, y]"]);
+    let json = "{\"name\":\"p\",\"mass_kg\":1,\"friction\":0.3,\"outline\":[[0,0],[10,0],[0,10]],\"center_of_mass\":[1,1,1]}";
+    let (msg, kind) = refusal("xyz.json", json);
+    assert_eq!(kind, PartErrorKind::NotAPoint(3));
+    assert_mentions(&msg, &["center_of_mass"]);
+}
+
+#[test]
+fn absurd_mass() {
+    for mass in ["1e308", "1e-300", "20000"] {
+        let text = format!("name = \"p\"\nmass_kg = {mass}\nfriction = 0.3\n{SQUARE}");
+        let (msg, kind) = refusal("heavy.toml", &text);
+        assert!(matches!(kind, PartErrorKind::Absurd(_)), "{mass}: {kind:?}");
+        assert_mentions(&msg, &["field \"mass_kg\"", "kg"]);
+    }
+}

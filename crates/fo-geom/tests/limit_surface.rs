@@ -278,3 +278,98 @@ fn rectangle_ideal_forces_are_mirror_symmetric() {
     // Landing on a long side pivots about a far corner: less force than landing on a short side.
     assert!(f[1].cw_n < f[0].cw_n, "{f:?}");
 }
+
+/// A thin rod of length `l` with linear pressure p(x) ∝ 1 + k·x (k = 12e/l², resultant at the
+/// centre-of-mass offset e), pushed perpendicularly at `x_c`: solve the 1-D limit surface by
+/// bisection on the centre of rotation x0 along the rod. Friction per length is
+/// μmg·p(x)/l·sign(x − x0); the moment about the centre of mass must equal (x_c − e)·F.
+/// Returns |F| / μmg. Independent of fo-geom: closed-form antiderivatives, no quadrature.
+fn thin_rod_force(l: f64, e: f64, x_c: f64) -> f64 {
+    let k = 12.0 * e / (l * l);
+    let p_int = |x: f64| x + k * x * x / 2.0; // ∫ p dx
+    let xp_int = |x: f64| x * x / 2.0 + k * x.powi(3) / 3.0; // ∫ x p dx
+    let (lo, hi) = (-l / 2.0, l / 2.0);
+    let force = |x0: f64| ((p_int(hi) - p_int(x0)) - (p_int(x0) - p_int(lo))) / l;
+    let moment = |x0: f64| {
+        let m = |a: f64, b: f64| (xp_int(b) - xp_int(a)) - e * (p_int(b) - p_int(a));
+        (m(x0, hi) - m(lo, x0)) / l
+    };
+    let balance = |x0: f64| moment(x0) - (x_c - e) * force(x0);
+    // The centre of rotation lies on the far side of the centre of mass from the contact.
+    let (mut a, mut b) = if x_c > e { (lo, e) } else { (e, hi) };
+    for _ in 0..200 {
+        let m = (a + b) / 2.0;
+        if balance(a).signum() == balance(m).signum() {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    force((a + b) / 2.0).abs()
+}
+
+#[test]
+fn thin_rod_pushed_at_its_end_gives_sqrt2_minus_one_mu_m_g() {
+    // Closed form for a uniform rod: the centre of rotation sits at (√2 − 1)·l/2 from the centre
+    // and the end force is (√2 − 1)·μmg.
+    let l = 0.1;
+    assert!((thin_rod_force(l, 0.0, l / 2.0) - (2f64.sqrt() - 1.0)).abs() < 1e-12);
+    let rod = part(rectangle(l, 0.0005), None);
+    let model = PushModel::new(&rod);
+    let forces = surface(&rod, 8000).ideal_forces(&model).expect("forces");
+    // States 1 and 3 lie on the long sides; the contact before landing is a rod end.
+    for j in [1, 3] {
+        for f in [forces[j].cw_n, forces[j].ccw_n] {
+            assert!((f / mu_m_g() - (2f64.sqrt() - 1.0)).abs() < 1e-3, "{f}");
+        }
+    }
+}
+
+#[test]
+fn offset_rod_tells_cw_from_ccw() {
+    // Centre of mass 8 mm towards +x on a 100 mm rod. Lying on its top side (ψ = 90°, edge
+    // from (+l/2, t/2) to (−l/2, t/2) in CCW order) the part arriving CW touches last at +l/2,
+    // close to the centre of mass (short arm, large force); arriving CCW at −l/2 (long arm).
+    let (l, e) = (0.1, 0.008);
+    let rod = part(rectangle(l, 0.0005), Some(Point2::new(e, 0.0)));
+    let model = PushModel::new(&rod);
+    let top = model
+        .states()
+        .iter()
+        .find(|s| (s.psi_rad.to_degrees() - 90.0).abs() < 1e-6)
+        .unwrap();
+    let f = surface(&rod, 8000).ideal_forces(&model).expect("forces")[top.id];
+    let (cw, ccw) = (
+        thin_rod_force(l, e, l / 2.0),
+        thin_rod_force(l, e, -l / 2.0),
+    );
+    assert!(
+        cw > ccw + 0.05,
+        "the 1-D model separates them: {cw} vs {ccw}"
+    );
+    assert!(
+        (f.cw_n / mu_m_g() - cw).abs() < 2e-3,
+        "{} vs {cw}",
+        f.cw_n / mu_m_g()
+    );
+    assert!(
+        (f.ccw_n / mu_m_g() - ccw).abs() < 2e-3,
+        "{} vs {ccw}",
+        f.ccw_n / mu_m_g()
+    );
+}
+
+#[test]
+fn clipped_pressure_converges_near_a_corner() {
+    // Centre of mass 0.5 mm from a corner of a 40 × 20 mm block: the pressure is clipped to a
+    // small loaded region near the corner. Coarse and fine quadrature must agree.
+    let p = part(rectangle(0.04, 0.02), Some(Point2::new(-0.0195, -0.0095)));
+    let model = PushModel::new(&p);
+    let coarse = surface(&p, 2000).ideal_forces(&model).expect("forces");
+    let fine = surface(&p, 32_000).ideal_forces(&model).expect("forces");
+    for (a, b) in coarse.iter().zip(&fine) {
+        for (x, y) in [(a.cw_n, b.cw_n), (a.ccw_n, b.ccw_n)] {
+            assert!((x - y).abs() < 5e-3 * mu_m_g(), "{x} vs {y}");
+        }
+    }
+}

@@ -173,3 +173,27 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(strategies::config(32))]
+
+    #[test]
+    fn offset_centres_of_mass_balance_and_push_below_mu_m_g(
+        outline in strategies::outline(),
+        vertex in 0usize..16,
+        fraction in 0.0f64..0.97,
+    ) {
+        let Some(part) = strategies::part_with_offset_com(outline, vertex, fraction) else { return Ok(()) };
+        let patches = fo_geom::pressure::support_patches(&part, 1500).expect("pressure");
+        let weight = part.mass_kg() * fo_geom::GRAVITY_M_S2;
+        let total: f64 = patches.iter().map(|p| p.normal_force_n).sum();
+        let moment = patches.iter().fold(Vector2::zeros(), |m, p| m + p.center_m.coords * p.normal_force_n);
+        prop_assert!((total / weight - 1.0).abs() < 1e-9);
+        prop_assert!((moment / total - part.center_of_mass().coords).norm() < 1e-9 * part.extent_m());
+        prop_assert!(patches.iter().all(|p| p.normal_force_n >= 0.0));
+        let model = PushModel::new(&part);
+        for (a, b) in forces(&part, &model) {
+            prop_assert!(a > 0.0 && a < part.sliding_friction_n() && b > 0.0 && b < part.sliding_friction_n());
+        }
+    }
+}

@@ -180,3 +180,34 @@ fn pressure_is_uniform_at_the_centroid_and_balanced_when_offset() {
         );
     }
 }
+
+#[test]
+fn a_sub_micrometre_bump_does_not_split_a_side_wherever_the_part_is() {
+    // A 0.5 µm bump in the middle of a 40 mm side turns the hull by 2·0.5e-6/0.02 = 5e-5 rad at
+    // the bump: still one side, whether the part sits at the origin or 9 m away.
+    for shift in [0.0, 9.0] {
+        let pts = [
+            [0.0, 0.0],
+            [0.04, 0.0],
+            [0.04, 0.02],
+            [0.02, 0.020_000_5],
+            [0.0, 0.02],
+        ]
+        .map(|p| [p[0] + shift, p[1] + shift]);
+        let m = PushModel::new(&part_with(&pts, None));
+        assert_eq!(m.n(), 4, "shift {shift}");
+    }
+}
+
+#[test]
+fn huge_facing_angles_wrap() {
+    let m = PushModel::new(&part_with(
+        &[[0.0, 0.0], [0.04, 0.0], [0.04, 0.02], [0.0, 0.02]],
+        None,
+    ));
+    let a = m.push(1e6 + 0.3).expect("defined");
+    let b = m
+        .push(fo_geom::angle::wrap_2pi(1e6 + 0.3))
+        .expect("defined");
+    assert_eq!(a, b);
+}

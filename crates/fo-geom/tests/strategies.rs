@@ -63,3 +63,21 @@ pub fn config(cases: u32) -> ProptestConfig {
         ..ProptestConfig::default()
     }
 }
+
+/// A part from an outline with its centre of mass moved from the centroid towards a hull vertex
+/// by `fraction` of the way (0 ≤ fraction < 1); `None` when validation refuses it.
+pub fn part_with_offset_com(
+    outline: Vec<Point2<f64>>,
+    vertex: usize,
+    fraction: f64,
+) -> Option<Part> {
+    let base = part(outline)?;
+    let hull = base.hull();
+    let target = hull[vertex % hull.len()];
+    let g = base.centroid();
+    Part::new(PartSpec {
+        center_of_mass_m: Some(g + (target - g) * fraction),
+        ..base.to_spec()
+    })
+    .ok()
+}

@@ -177,7 +177,8 @@ fn print_text(s: &Summary) {
 /// Runs `fo part`.
 pub fn run(args: &Args) -> Result<ExitCode> {
     let part = load::part(&args.part)?;
-    let summary = summarise(&part, args.facing_deg)?;
+    let summary = summarise(&part, args.facing_deg)
+        .with_context(|| format!("{}", args.part.display()))?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
