@@ -22,7 +22,12 @@ fn shipped_parts() -> Vec<String> {
         .expect("parts/")
         .filter_map(|e| e.ok())
         .map(|e| e.path())
-        .filter(|p| matches!(p.extension().and_then(|e| e.to_str()), Some("toml" | "json")))
+        .filter(|p| {
+            matches!(
+                p.extension().and_then(|e| e.to_str()),
+                Some("toml" | "json")
+            )
+        })
         .map(|p| format!("parts/{}", p.file_name().unwrap().to_string_lossy()))
         .collect();
     parts.sort();
@@ -31,7 +36,11 @@ fn shipped_parts() -> Vec<String> {
 
 fn json(args: &[&str]) -> Value {
     let out = fo(args);
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).expect("valid JSON")
 }
 
@@ -42,7 +51,10 @@ fn refused(args: &[&str], needle: &str) {
     assert!(!out.status.success(), "{args:?} must fail");
     assert_eq!(stderr.lines().count(), 1, "one line: {stderr}");
     assert!(stderr.starts_with("fo: error: "), "{stderr}");
-    assert!(stderr.contains(needle), "{stderr:?} should mention {needle:?}");
+    assert!(
+        stderr.contains(needle),
+        "{stderr:?} should mention {needle:?}"
+    );
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
 
@@ -54,7 +66,10 @@ fn every_shipped_part_summarises_as_json() {
         let v = json(&["part", "--json", path]);
         let n = v["n"].as_u64().expect("n") as usize;
         let p = v["period_count"].as_u64().expect("p") as usize;
-        assert!((1..=64).contains(&n) && n.is_multiple_of(p), "{path}: n {n}, p {p}");
+        assert!(
+            (1..=64).contains(&n) && n.is_multiple_of(p),
+            "{path}: n {n}, p {p}"
+        );
         assert!(v["name"].is_string() && v["area_mm2"].as_f64().unwrap() > 0.0);
         assert_eq!(v["center_of_mass_mm"].as_array().unwrap().len(), 2);
         assert!(v["unstable_edges"].is_array());
@@ -65,15 +80,24 @@ fn every_shipped_part_summarises_as_json() {
         for (i, s) in states.iter().enumerate() {
             assert_eq!(s["id"].as_u64(), Some(i as u64));
             let psi = s["psi_deg"].as_f64().unwrap();
-            assert!(psi > last_psi && psi < 360.0, "{path}: numbered by increasing ψ");
+            assert!(
+                psi > last_psi && psi < 360.0,
+                "{path}: numbered by increasing ψ"
+            );
             last_psi = psi;
             let basin = s["basin_deg"].as_array().unwrap();
             let (lo, hi) = (basin[0].as_f64().unwrap(), basin[1].as_f64().unwrap());
-            assert!(lo < psi && psi < hi, "{path}: basin [{lo}, {hi}] around {psi}");
+            assert!(
+                lo < psi && psi < hi,
+                "{path}: basin [{lo}, {hi}] around {psi}"
+            );
             assert_eq!(s["edge_mm"].as_array().unwrap().len(), 2);
             for dir in ["cw", "ccw"] {
                 let f = s["ideal_force_n"][dir].as_f64().unwrap();
-                assert!(f > 0.0 && f < mu_m_g, "{path}: state {i} {dir} force {f} vs μmg {mu_m_g}");
+                assert!(
+                    f > 0.0 && f < mu_m_g,
+                    "{path}: state {i} {dir} force {f} vs μmg {mu_m_g}"
+                );
             }
         }
         // The basins tile the circle.
@@ -81,7 +105,10 @@ fn every_shipped_part_summarises_as_json() {
             .iter()
             .map(|s| s["basin_deg"][1].as_f64().unwrap() - s["basin_deg"][0].as_f64().unwrap())
             .sum();
-        assert!((total - 360.0).abs() < 1e-6, "{path}: basins cover {total}°");
+        assert!(
+            (total - 360.0).abs() < 1e-6,
+            "{path}: basins cover {total}°"
+        );
     }
 }
 
@@ -99,22 +126,61 @@ fn facing_angle_predicts_one_push() {
     // 40 × 20 mm block: the corner directions from the centre are ±26.565° about the short
     // sides' normals, so 20° lies in state 0's basin (ψ = 0°) above ψ and turns CCW, while 30°
     // lies in state 1's (ψ = 90°) below ψ and turns CW.
-    let v = json(&["part", "--json", "--facing-deg", "20", "parts/block-40x20.toml"]);
+    let v = json(&[
+        "part",
+        "--json",
+        "--facing-deg",
+        "20",
+        "parts/block-40x20.toml",
+    ]);
     assert_eq!(v["push"]["final_state"], 0);
     assert_eq!(v["push"]["direction"], "ccw");
-    let v = json(&["part", "--json", "--facing-deg", "30", "parts/block-40x20.toml"]);
+    let v = json(&[
+        "part",
+        "--json",
+        "--facing-deg",
+        "30",
+        "parts/block-40x20.toml",
+    ]);
     assert_eq!(v["push"]["final_state"], 1);
     assert_eq!(v["push"]["direction"], "cw");
-    let v = json(&["part", "--json", "--facing-deg", "-20", "parts/block-40x20.toml"]);
-    assert_eq!((v["push"]["final_state"].as_u64(), v["push"]["direction"].as_str()), (Some(0), Some("cw")));
+    let v = json(&[
+        "part",
+        "--json",
+        "--facing-deg",
+        "-20",
+        "parts/block-40x20.toml",
+    ]);
+    assert_eq!(
+        (
+            v["push"]["final_state"].as_u64(),
+            v["push"]["direction"].as_str()
+        ),
+        (Some(0), Some("cw"))
+    );
 }
 
 #[test]
 fn facing_angle_on_a_boundary_or_stable_angle_is_refused() {
     let corner = 0.5f64.atan().to_degrees().to_string();
-    refused(&["part", "--json", "--facing-deg", &corner, "parts/block-40x20.toml"], "basin boundary");
-    refused(&["part", "--facing-deg", "90", "parts/block-40x20.toml"], "stable angle");
-    refused(&["part", "--facing-deg", "NaN", "parts/block-40x20.toml"], "not finite");
+    refused(
+        &[
+            "part",
+            "--json",
+            "--facing-deg",
+            &corner,
+            "parts/block-40x20.toml",
+        ],
+        "basin boundary",
+    );
+    refused(
+        &["part", "--facing-deg", "90", "parts/block-40x20.toml"],
+        "stable angle",
+    );
+    refused(
+        &["part", "--facing-deg", "NaN", "parts/block-40x20.toml"],
+        "not finite",
+    );
 }
 
 #[test]
@@ -123,10 +189,26 @@ fn bad_part_files_get_one_line() {
     std::fs::create_dir_all(&dir).unwrap();
     let cases = [
         ("syntax.toml", "name = \n", "syntax.toml:1"),
-        ("units.toml", "name = \"p\"\nunits = \"ft\"\nmass_kg = 1\nfriction = 0.3\noutline = [[0,0],[1,0],[0,1]]\n", "units"),
-        ("mass.toml", "name = \"p\"\nmass_kg = -1\nfriction = 0.3\noutline = [[0,0],[10,0],[0,10]]\n", "mass_kg"),
-        ("bowtie.toml", "name = \"p\"\nmass_kg = 1\nfriction = 0.3\noutline = [[0,0],[10,10],[10,0],[0,10]]\n", "intersect"),
-        ("com.json", "{\"name\":\"p\",\"mass_kg\":1,\"friction\":0.3,\"outline\":[[0,0],[10,0],[0,10]],\"center_of_mass\":[9,9]}", "center_of_mass"),
+        (
+            "units.toml",
+            "name = \"p\"\nunits = \"ft\"\nmass_kg = 1\nfriction = 0.3\noutline = [[0,0],[1,0],[0,1]]\n",
+            "units",
+        ),
+        (
+            "mass.toml",
+            "name = \"p\"\nmass_kg = -1\nfriction = 0.3\noutline = [[0,0],[10,0],[0,10]]\n",
+            "mass_kg",
+        ),
+        (
+            "bowtie.toml",
+            "name = \"p\"\nmass_kg = 1\nfriction = 0.3\noutline = [[0,0],[10,10],[10,0],[0,10]]\n",
+            "intersect",
+        ),
+        (
+            "com.json",
+            "{\"name\":\"p\",\"mass_kg\":1,\"friction\":0.3,\"outline\":[[0,0],[10,0],[0,10]],\"center_of_mass\":[9,9]}",
+            "center_of_mass",
+        ),
     ];
     for (name, text, needle) in cases {
         let path = dir.join(name);

@@ -91,7 +91,11 @@ fn summarise(part: &Part, facing_deg: Option<f64>) -> Result<Summary> {
                     out.state
                 );
             };
-            Some(PushJson { facing_deg: phi, final_state: out.state, direction: direction.as_str() })
+            Some(PushJson {
+                facing_deg: phi,
+                final_state: out.state,
+                direction: direction.as_str(),
+            })
         }
     };
     Ok(Summary {
@@ -107,7 +111,10 @@ fn summarise(part: &Part, facing_deg: Option<f64>) -> Result<Summary> {
         unstable_edges: model
             .unstable_edges()
             .iter()
-            .map(|e| UnstableJson { edge_mm: e.edge_m.map(mm), normal_deg: e.normal_rad.to_degrees() })
+            .map(|e| UnstableJson {
+                edge_mm: e.edge_m.map(mm),
+                normal_deg: e.normal_rad.to_degrees(),
+            })
             .collect(),
         stable_states: model
             .states()
@@ -120,7 +127,10 @@ fn summarise(part: &Part, facing_deg: Option<f64>) -> Result<Summary> {
                 edge_length_mm: s.edge_length_m() * 1e3,
                 basin_deg: [s.basin.lo_rad.to_degrees(), s.basin.hi_rad.to_degrees()],
                 width_mm: model.width(s.psi_rad) * 1e3,
-                ideal_force_n: ForcesJson { cw: f.cw_n, ccw: f.ccw_n },
+                ideal_force_n: ForcesJson {
+                    cw: f.cw_n,
+                    ccw: f.ccw_n,
+                },
             })
             .collect(),
         push,
@@ -131,9 +141,17 @@ fn print_text(s: &Summary) {
     println!("part {}", s.name);
     println!(
         "  area {:.1} mm², centre of mass ({:.3}, {:.3}) mm, mass {} kg, friction {}, μmg {:.4} N",
-        s.area_mm2, s.center_of_mass_mm[0], s.center_of_mass_mm[1], s.mass_kg, s.friction, s.sliding_friction_n
+        s.area_mm2,
+        s.center_of_mass_mm[0],
+        s.center_of_mass_mm[1],
+        s.mass_kg,
+        s.friction,
+        s.sliding_friction_n
     );
-    println!("  stable states n = {}, push-function periods p = {}", s.n, s.period_count);
+    println!(
+        "  stable states n = {}, push-function periods p = {}",
+        s.n, s.period_count
+    );
     if s.unstable_edges.is_empty() {
         println!("  unstable edges: none");
     } else {
@@ -170,15 +188,18 @@ fn print_text(s: &Summary) {
     }
     if let Some(p) = &s.push {
         println!();
-        println!("  push from facing {}°: lands on state {} turning {}", p.facing_deg, p.final_state, p.direction);
+        println!(
+            "  push from facing {}°: lands on state {} turning {}",
+            p.facing_deg, p.final_state, p.direction
+        );
     }
 }
 
 /// Runs `fo part`.
 pub fn run(args: &Args) -> Result<ExitCode> {
     let part = load::part(&args.part)?;
-    let summary = summarise(&part, args.facing_deg)
-        .with_context(|| format!("{}", args.part.display()))?;
+    let summary =
+        summarise(&part, args.facing_deg).with_context(|| format!("{}", args.part.display()))?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
