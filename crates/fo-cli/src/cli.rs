@@ -40,9 +40,18 @@ mod tests {
 
     #[test]
     fn parses_part_flags() {
-        let cli = Cli::try_parse_from(["fo", "part", "parts/a.toml", "--json", "--facing-deg", "-20"])
-            .expect("parses");
-        let Command::Part(args) = cli.command else { panic!("expected the part subcommand") };
+        let cli = Cli::try_parse_from([
+            "fo",
+            "part",
+            "parts/a.toml",
+            "--json",
+            "--facing-deg",
+            "-20",
+        ])
+        .expect("parses");
+        let Command::Part(args) = cli.command else {
+            panic!("expected the part subcommand")
+        };
         assert!(args.json);
         assert_eq!(args.facing_deg, Some(-20.0));
     }

@@ -6,11 +6,11 @@ use anyhow::Result;
 
 use crate::cli::Command;
 
-pub mod part;
-pub mod push;
 pub mod check;
-pub mod plan;
 pub mod compare;
+pub mod part;
+pub mod plan;
+pub mod push;
 pub mod sense;
 pub mod sensor_check;
 

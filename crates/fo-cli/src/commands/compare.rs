@@ -1,0 +1,115 @@
+//! `fo compare`: a Markdown table of plan lengths per sensor model for several parts, as the
+//! paper's comparison table (§6.6), with greedy lengths and planning times.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use fo_geom::{LimitSurface, LimitSurfaceConfig, PushModel};
+use fo_plan::{Algorithm, Plan, Planner, PlannerInput, SensorKind};
+
+use crate::commands::plan::sensor_params;
+use crate::load;
+
+/// Flags of `fo compare`.
+#[derive(Debug, clap::Args, PartialEq)]
+pub struct Args {
+    /// Part files (.toml, or .json).
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// Relative force tolerance, in (0, 1) (default 0.4).
+    #[arg(long, allow_hyphen_values = true)]
+    pub tolerance: Option<f64>,
+    /// Diameter sensor width uncertainty (mm, ≥ 0; default 0.5).
+    #[arg(long, allow_hyphen_values = true)]
+    pub delta_mm: Option<f64>,
+}
+
+/// One cell: the plan length, and the length when the first push rotates if that differs.
+fn cell(plan: &Plan) -> String {
+    if plan.length == plan.length_if_first_push_rotates {
+        plan.length.to_string()
+    } else {
+        format!("{} ({})", plan.length, plan.length_if_first_push_rotates)
+    }
+}
+
+/// Runs `fo compare`.
+pub fn run(args: &Args) -> Result<ExitCode> {
+    let models = SensorKind::ALL
+        .iter()
+        .map(|&k| sensor_params(k, args.tolerance, args.delta_mm))
+        .collect::<Result<Vec<_>>>()?;
+    println!(
+        "| part | n | p | m | none | direction | force | diameter | greedy none | greedy direction | greedy force | greedy diameter | optimal ms | greedy ms |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for path in &args.parts {
+        let part = load::part(path)?;
+        let where_ = || path.display().to_string();
+        let model = PushModel::new(&part);
+        // Without ideal forces the force column says why instead of failing the whole table.
+        let forces = LimitSurface::new(&part, &LimitSurfaceConfig::default())
+            .and_then(|s| s.ideal_forces(&model));
+        if let Err(e) = &forces {
+            eprintln!(
+                "fo: warning: {}: no ideal forces ({e}); force column left empty",
+                where_()
+            );
+        }
+        let forces = forces.ok();
+        let mut optimal = Vec::new();
+        let mut greedy = Vec::new();
+        let (mut optimal_ms, mut greedy_ms) = (0.0, 0.0);
+        let mut m = String::from("—");
+        for &sensor in &models {
+            if sensor.kind() == SensorKind::Force && forces.is_none() {
+                optimal.push("—".to_owned());
+                greedy.push("—".to_owned());
+                continue;
+            }
+            let planner = Planner::from_model(&PlannerInput {
+                part: &part,
+                model: &model,
+                ideal_forces: forces.as_deref(),
+                sensor,
+            })
+            .with_context(where_)?;
+            if sensor.kind() == SensorKind::Force {
+                m = planner.largest_indistinguishable_set().to_string();
+            }
+            for (algorithm, cells, ms) in [
+                (Algorithm::Optimal, &mut optimal, &mut optimal_ms),
+                (Algorithm::Greedy, &mut greedy, &mut greedy_ms),
+            ] {
+                let t = Instant::now();
+                let plan = planner.plan(algorithm);
+                *ms += t.elapsed().as_secs_f64() * 1e3;
+                match plan {
+                    Ok(plan) => cells.push(cell(&plan)),
+                    // The optimal search gave up: say so in the cell, keep the table going.
+                    Err(e @ fo_plan::PlanError::SearchLimit { .. }) => {
+                        eprintln!(
+                            "fo: warning: {}: {} {}: {e}",
+                            where_(),
+                            sensor.kind(),
+                            algorithm
+                        );
+                        cells.push("limit".to_owned());
+                    }
+                    Err(e) => return Err(e).with_context(where_),
+                }
+            }
+        }
+        println!(
+            "| {} | {} | {} | {m} | {} | {} | {optimal_ms:.1} | {greedy_ms:.1} |",
+            part.name(),
+            model.n(),
+            model.period_count(),
+            optimal.join(" | "),
+            greedy.join(" | "),
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,264 @@
+//! `fo sensor-check`: the paper's two rules of thumb for choosing a force/torque sensor
+//! (§7.1.4), checked for every stable edge of a part.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Result, bail};
+use fo_geom::{LimitSurface, LimitSurfaceConfig, PushModel, Rotation};
+use fo_sense::sensitivity::{EdgeLoad, RulesOfThumb, SensorCheck, SensorResolution};
+use serde::Serialize;
+
+use crate::load;
+
+/// Lever arm (m) that turns the force resolution into the default torque resolution.
+const DEFAULT_TORQUE_ARM_M: f64 = 0.05;
+
+/// Flags of `fo sensor-check`.
+#[derive(Debug, clap::Args, PartialEq)]
+pub struct Args {
+    /// Part file (.toml, or .json).
+    pub part: PathBuf,
+    /// Force resolution of the sensor (N), e.g. 0.04 for the paper's sensor.
+    #[arg(long, value_name = "R")]
+    pub resolution_n: f64,
+    /// Fence face x = X in the sensor frame (mm, signed).
+    #[arg(long, value_name = "X", allow_hyphen_values = true)]
+    pub fence_x_mm: f64,
+    /// Torque resolution about z (N·m); default: the force resolution times 50 mm.
+    #[arg(long, value_name = "NM")]
+    pub torque_resolution_nm: Option<f64>,
+    /// Where the centre of mass meets the fence, across it, from the sensor axis (mm).
+    #[arg(
+        long,
+        value_name = "Y",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
+    pub offset_y_mm: f64,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One stable edge in the JSON report (field names are a stable interface).
+#[derive(Debug, Serialize)]
+struct EdgeJson {
+    state: usize,
+    psi_deg: f64,
+    edge_length_mm: f64,
+    /// Contact jump on landing, CW and CCW: the contact vertex's distance to the foot of the
+    /// centre of mass (mm).
+    jump_mm: [f64; 2],
+    ideal_force_n: [f64; 2],
+    /// Worst contact-location uncertainty of the two arrivals (mm, eq. 6).
+    contact_uncertainty_mm: f64,
+    edge_ratio: f64,
+    force_ratio: f64,
+    edge_ok: bool,
+    force_ok: bool,
+}
+
+#[derive(Debug, Serialize)]
+struct Report {
+    part: String,
+    resolution_n: f64,
+    torque_resolution_nm: f64,
+    fence_x_mm: f64,
+    offset_y_mm: f64,
+    edge_factor: f64,
+    force_factor: f64,
+    edges: Vec<EdgeJson>,
+}
+
+fn finite(name: &str, v: f64) -> Result<()> {
+    if !v.is_finite() {
+        bail!("--{name}: {v} is not a finite number");
+    }
+    Ok(())
+}
+
+fn positive(name: &str, v: f64) -> Result<()> {
+    finite(name, v)?;
+    if v <= 0.0 {
+        bail!("--{name}: {v} must be > 0");
+    }
+    Ok(())
+}
+
+fn report(args: &Args) -> Result<Report> {
+    positive("resolution-n", args.resolution_n)?;
+    finite("fence-x-mm", args.fence_x_mm)?;
+    finite("offset-y-mm", args.offset_y_mm)?;
+    let torque = args
+        .torque_resolution_nm
+        .unwrap_or(args.resolution_n * DEFAULT_TORQUE_ARM_M);
+    positive("torque-resolution-nm", torque)?;
+    let part = load::part(&args.part)?;
+    let model = PushModel::new(&part);
+    let surface = LimitSurface::new(&part, &LimitSurfaceConfig::default())?;
+    let forces = surface.ideal_forces(&model)?;
+    let rules = RulesOfThumb::default();
+    let check = SensorCheck {
+        resolution: SensorResolution {
+            force_n: args.resolution_n,
+            torque_nm: torque,
+        },
+        fence_x_m: args.fence_x_mm * 1e-3,
+        rules,
+    };
+    let c = part.center_of_mass();
+    let mut edges = Vec::new();
+    for (st, f) in model.states().iter().zip(&forces) {
+        let [a, b] = st.edge_m;
+        let d = b - a;
+        let foot = a + d * ((c - a).dot(&d) / d.norm_squared());
+        let mut worst: Option<fo_sense::EdgeCheck> = None;
+        let mut jumps = [0.0; 2];
+        for (k, dir) in Rotation::BOTH.into_iter().enumerate() {
+            let jump_m = (st.contact_vertex(dir) - foot).norm();
+            jumps[k] = jump_m * 1e3;
+            let edge = EdgeLoad {
+                edge_length_m: st.edge_length_m(),
+                force_n: f.for_direction(dir),
+                // Before landing the contact is at the vertex, up to the jump away from the
+                // foot of the centre of mass, on either side of the offset.
+                contact_y_m: args.offset_y_mm.abs() * 1e-3 + jump_m,
+            };
+            let e = check.edge(&edge)?;
+            worst = Some(match worst {
+                None => e,
+                Some(w) => fo_sense::EdgeCheck {
+                    contact_uncertainty_m: w.contact_uncertainty_m.max(e.contact_uncertainty_m),
+                    edge_ratio: w.edge_ratio.min(e.edge_ratio),
+                    force_ratio: w.force_ratio.min(e.force_ratio),
+                    edge_ok: w.edge_ok && e.edge_ok,
+                    force_ok: w.force_ok && e.force_ok,
+                },
+            });
+        }
+        let Some(w) = worst else { continue };
+        edges.push(EdgeJson {
+            state: st.id,
+            psi_deg: st.psi_rad.to_degrees(),
+            edge_length_mm: st.edge_length_m() * 1e3,
+            jump_mm: jumps,
+            ideal_force_n: [f.cw_n, f.ccw_n],
+            contact_uncertainty_mm: w.contact_uncertainty_m * 1e3,
+            edge_ratio: w.edge_ratio,
+            force_ratio: w.force_ratio,
+            edge_ok: w.edge_ok,
+            force_ok: w.force_ok,
+        });
+    }
+    Ok(Report {
+        part: part.name().to_owned(),
+        resolution_n: args.resolution_n,
+        torque_resolution_nm: torque,
+        fence_x_mm: args.fence_x_mm,
+        offset_y_mm: args.offset_y_mm,
+        edge_factor: rules.edge_factor,
+        force_factor: rules.force_factor,
+        edges,
+    })
+}
+
+fn yes_no(ok: bool) -> &'static str {
+    if ok { "yes" } else { "NO" }
+}
+
+fn print_text(r: &Report) {
+    println!(
+        "sensor check for part {} (paper §7.1.4 rules of thumb)",
+        r.part
+    );
+    println!(
+        "  resolution {} N, {} N·m; fence at x = {} mm; centre of mass {} mm off the sensor axis",
+        r.resolution_n, r.torque_resolution_nm, r.fence_x_mm, r.offset_y_mm
+    );
+    println!(
+        "  rule 1: edge ≥ {}× contact uncertainty δy (eq. 6 at the ideal force); rule 2: force ≥ {}× resolution",
+        r.edge_factor, r.force_factor
+    );
+    println!();
+    println!(
+        "  {:>5} {:>8} {:>9} {:>17} {:>17} {:>8} {:>8} {:>6} {:>8} {:>6}",
+        "state",
+        "ψ (°)",
+        "edge (mm)",
+        "jump cw/ccw (mm)",
+        "f cw/ccw (N)",
+        "δy (mm)",
+        "edge/δy",
+        "rule 1",
+        "f/R",
+        "rule 2"
+    );
+    for e in &r.edges {
+        println!(
+            "  {:>5} {:>8.2} {:>9.2} {:>8.2}/{:<8.2} {:>8.3}/{:<8.3} {:>8.3} {:>8.1} {:>6} {:>8.1} {:>6}",
+            e.state,
+            e.psi_deg,
+            e.edge_length_mm,
+            e.jump_mm[0],
+            e.jump_mm[1],
+            e.ideal_force_n[0],
+            e.ideal_force_n[1],
+            e.contact_uncertainty_mm,
+            e.edge_ratio,
+            yes_no(e.edge_ok),
+            e.force_ratio,
+            yes_no(e.force_ok)
+        );
+    }
+    let n = r.edges.len();
+    let edge_ok = r.edges.iter().filter(|e| e.edge_ok).count();
+    let force_ok = r.edges.iter().filter(|e| e.force_ok).count();
+    println!();
+    println!("  rule 1 holds for {edge_ok} of {n} stable edges, rule 2 for {force_ok} of {n}");
+}
+
+/// Runs `fo sensor-check`.
+pub fn run(args: &Args) -> Result<ExitCode> {
+    let r = report(args)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+    } else {
+        print_text(&r);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use crate::cli::{Cli, Command};
+
+    #[test]
+    fn parses_sensor_check_flags() {
+        let cli = Cli::try_parse_from([
+            "fo",
+            "sensor-check",
+            "p.toml",
+            "--resolution-n",
+            "0.04",
+            "--fence-x-mm",
+            "-50",
+            "--offset-y-mm",
+            "-3",
+        ])
+        .expect("parses");
+        let Command::SensorCheck(args) = cli.command else {
+            panic!("expected the sensor-check subcommand")
+        };
+        assert_eq!(
+            (args.resolution_n, args.fence_x_mm, args.offset_y_mm),
+            (0.04, -50.0, -3.0)
+        );
+        assert_eq!(args.torque_resolution_nm, None);
+        assert!(
+            Cli::try_parse_from(["fo", "sensor-check", "p.toml", "--fence-x-mm", "-50"]).is_err()
+        );
+    }
+}

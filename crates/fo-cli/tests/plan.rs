@@ -1,0 +1,209 @@
+//! `fo plan` and `fo compare` as processes: output, files written, and one-line errors.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn fo(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fo"))
+        .args(args)
+        .output()
+        .expect("runs fo")
+}
+
+fn parts() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../parts")
+}
+
+fn write_part(name: &str, body: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("fo-plan-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, body).unwrap();
+    path
+}
+
+const RECT: &str = "name = \"rect\"\nmass_kg = 0.2\nfriction = 0.4\noutline = [[0, 0], [40, 0], [40, 20], [0, 20]]\n";
+const L: &str = "name = \"l\"\nmass_kg = 0.2\nfriction = 0.4\noutline = [[0, 0], [60, 0], [60, 10], [10, 10], [10, 40], [0, 40]]\n";
+
+fn stderr_line(out: &Output) -> String {
+    let text = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(text.lines().count(), 1, "one line: {text}");
+    text
+}
+
+#[test]
+fn plan_prints_tree_length_and_time() {
+    let part = write_part("rect.toml", RECT);
+    let out = fo(&["plan", part.to_str().unwrap(), "--sensor", "none"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("plan for rect"));
+    assert!(text.contains("rotate 45.00° CCW"), "{text}");
+    assert!(text.contains("length 2 pushes"), "{text}");
+    assert!(text.contains("planned in"));
+}
+
+#[test]
+fn plan_json_output_and_files() {
+    let part = write_part("l.toml", L);
+    let dir = part.parent().unwrap().to_path_buf();
+    let json_path = dir.join("l-plan.json");
+    let dot_path = dir.join("l-plan.dot");
+    let out = fo(&[
+        "plan",
+        part.to_str().unwrap(),
+        "--sensor",
+        "force",
+        "--tolerance",
+        "0.3",
+        "--planner",
+        "greedy",
+        "--json",
+        "-o",
+        json_path.to_str().unwrap(),
+        "--dot",
+        dot_path.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    assert_eq!(v["format"], "fo-plan/1");
+    assert_eq!(v["planner"], "greedy");
+    assert_eq!(v["sensor"]["tolerance"], 0.3);
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json_path).unwrap()).unwrap();
+    assert_eq!(file, v);
+    assert!(
+        std::fs::read_to_string(&dot_path)
+            .unwrap()
+            .starts_with("digraph plan")
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("planned in"));
+}
+
+#[test]
+fn plan_diameter_with_delta() {
+    let part = write_part("rect2.toml", RECT);
+    let out = fo(&[
+        "plan",
+        part.to_str().unwrap(),
+        "--sensor",
+        "diameter",
+        "--delta-mm",
+        "0.2",
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("width 39.800–40.200 mm"), "{text}");
+}
+
+#[test]
+fn bad_flags_give_one_line_errors() {
+    let part = write_part("rect3.toml", RECT);
+    let p = part.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["plan", p, "--sensor", "sonar"], "unknown sensor"),
+        (
+            vec!["plan", p, "--sensor", "force", "--tolerance", "0"],
+            "tolerance",
+        ),
+        (
+            vec!["plan", p, "--sensor", "force", "--tolerance", "1.5"],
+            "tolerance",
+        ),
+        (
+            vec!["plan", p, "--sensor", "diameter", "--delta-mm", "-1"],
+            "--delta-mm",
+        ),
+        (
+            vec!["plan", p, "--sensor", "direction", "--tolerance", "0.2"],
+            "--tolerance",
+        ),
+        (
+            vec!["plan", p, "--sensor", "direction", "--planner", "best"],
+            "unknown planner",
+        ),
+        (
+            vec!["plan", "/nonexistent/part.toml", "--sensor", "direction"],
+            "part.toml",
+        ),
+    ] {
+        let out = fo(&args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        let line = stderr_line(&out);
+        assert!(
+            line.starts_with("fo: error: ") && line.contains(needle),
+            "{args:?}: {line}"
+        );
+    }
+}
+
+#[test]
+fn too_many_states_is_refused() {
+    let pts: Vec<String> = (0..70)
+        .map(|j| {
+            let a = std::f64::consts::TAU * f64::from(j) / 70.0;
+            let r = 50.0;
+            format!("[{:.6}, {:.6}]", r * a.cos(), r * a.sin())
+        })
+        .collect();
+    let body = format!(
+        "name = \"many\"\nmass_kg = 0.2\nfriction = 0.4\noutline = [{}]\n",
+        pts.join(", ")
+    );
+    let part = write_part("many.toml", &body);
+    let out = fo(&["plan", part.to_str().unwrap(), "--sensor", "direction"]);
+    assert_eq!(out.status.code(), Some(1));
+    let line = stderr_line(&out);
+    assert!(line.contains("many.toml") && line.contains("70"), "{line}");
+}
+
+#[test]
+fn compare_prints_a_markdown_table() {
+    let rect = write_part("rect4.toml", RECT);
+    let l = write_part("l4.toml", L);
+    let out = fo(&["compare", rect.to_str().unwrap(), l.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 4, "{text}");
+    assert!(lines[0].starts_with("| part | n | p | m | none | direction | force | diameter |"));
+    assert!(lines[2].starts_with("| rect | 4 | 2 |"), "{}", lines[2]);
+    assert!(lines[3].starts_with("| l | 3 | 1 |"), "{}", lines[3]);
+}
+
+#[test]
+fn plans_every_library_part_with_direction() {
+    for entry in std::fs::read_dir(parts()).unwrap() {
+        let path = entry.unwrap().path();
+        let ext = path.extension().and_then(|e| e.to_str());
+        if !matches!(ext, Some("toml" | "json")) {
+            continue;
+        }
+        let out = fo(&[
+            "plan",
+            path.to_str().unwrap(),
+            "--sensor",
+            "direction",
+            "--planner",
+            "greedy",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            path.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}

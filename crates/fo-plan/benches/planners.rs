@@ -1,0 +1,108 @@
+//! Planner speed (issue targets): optimal plans for every part in `parts/` and sensor model
+//! (push model and ideal forces prebuilt, < 50 ms each), the optimal direction-only plan of a
+//! 40-sided irregular part (< 1 s), the greedy plan of a 64-state part (< 10 ms).
+#![allow(missing_docs)] // criterion_group! generates an undocumented function
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use std::time::{Duration, Instant};
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use fo_geom::{LimitSurface, LimitSurfaceConfig, Part, PushModel};
+use fo_plan::{Algorithm, Planner, PlannerInput, SensorKind, SensorModel};
+
+fn planner(part: &Part, sensor: SensorModel) -> Option<Planner> {
+    let model = PushModel::new(part);
+    let forces = LimitSurface::new(part, &LimitSurfaceConfig::default())
+        .and_then(|s| s.ideal_forces(&model))
+        .ok();
+    Planner::from_model(&PlannerInput {
+        part,
+        model: &model,
+        ideal_forces: forces.as_deref(),
+        sensor,
+    })
+    .ok()
+}
+
+fn library_parts() -> Vec<Part> {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../parts");
+    let mut paths: Vec<_> = std::fs::read_dir(dir)
+        .map(|d| d.filter_map(|e| e.ok().map(|e| e.path())).collect())
+        .unwrap_or_default();
+    paths.sort();
+    paths
+        .into_iter()
+        .filter(|p| {
+            matches!(
+                p.extension().and_then(|e| e.to_str()),
+                Some("toml" | "json")
+            )
+        })
+        .filter_map(|p| Part::from_path(&p).ok())
+        .collect()
+}
+
+fn bench_library(c: &mut Criterion) {
+    let mut group = c.benchmark_group("optimal-library");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(1))
+        .warm_up_time(Duration::from_millis(200));
+    for part in library_parts() {
+        if PushModel::new(&part).n() > 16 {
+            // The many-state rough discs are timed with single `fo plan` runs (docs/bench).
+            continue;
+        }
+        for kind in SensorKind::ALL {
+            let Some(p) = planner(&part, SensorModel::with_defaults(kind)) else {
+                continue;
+            };
+            // One trial run first: searches that take seconds are reported, not sampled.
+            let t = Instant::now();
+            let ok = p.plan(Algorithm::Optimal).is_ok();
+            let once = t.elapsed();
+            if !ok || once > Duration::from_millis(500) {
+                eprintln!(
+                    "optimal-library/{}/{kind}: single run {:.1} ms{}",
+                    part.name(),
+                    once.as_secs_f64() * 1e3,
+                    if ok { "" } else { " (search limit)" }
+                );
+                continue;
+            }
+            group.bench_function(format!("{}/{kind}", part.name()), |b| {
+                b.iter(|| p.plan(Algorithm::Optimal))
+            });
+        }
+    }
+    group.finish();
+}
+
+fn bench_large(c: &mut Criterion) {
+    let mut group = c.benchmark_group("large");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(2))
+        .warm_up_time(Duration::from_millis(200));
+    let forty = common::irregular_40();
+    if let Some(p) = planner(&forty, SensorModel::Direction) {
+        group.bench_function(
+            format!("irregular-40 (n = {})/optimal direction", p.n()),
+            |b| b.iter(|| p.plan(Algorithm::Optimal)),
+        );
+    }
+    let sixty_four = common::sixty_four();
+    for kind in [SensorKind::Direction, SensorKind::Force] {
+        if let Some(p) = planner(&sixty_four, SensorModel::with_defaults(kind)) {
+            group.bench_function(format!("sixty-four (n = {})/greedy {kind}", p.n()), |b| {
+                b.iter(|| p.plan(Algorithm::Greedy))
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_large, bench_library);
+criterion_main!(benches);

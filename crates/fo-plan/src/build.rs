@@ -1,0 +1,237 @@
+//! Planning entry points: choose the planner, run it over the first push's outcomes (or a
+//! given state subset), and build the plan tree in the `fo-plan/1` format.
+
+use std::collections::HashMap;
+use std::fmt;
+use std::str::FromStr;
+
+use crate::error::PlanError;
+use crate::greedy::{no_plan_cap, plan_greedy};
+use crate::plan::{
+    Action, Branch, DoneNode, Node, PLAN_FORMAT, PartRef, Plan, PushNode, SensorSpec, StateEntry,
+};
+use crate::planner::{Outcome, Planner, RepresentativeAction};
+use crate::search::{Decisions, Search};
+use crate::sensorless::{recenter, sensorless_plan};
+use crate::set::StateSet;
+
+/// Which planner to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Algorithm {
+    /// Minimal worst-case length (paper §5.1). The default.
+    #[default]
+    Optimal,
+    /// The greedy polynomial planner (paper §6.4).
+    Greedy,
+}
+
+impl Algorithm {
+    /// `"optimal"` or `"greedy"`.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Optimal => "optimal",
+            Self::Greedy => "greedy",
+        }
+    }
+}
+
+impl fmt::Display for Algorithm {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl FromStr for Algorithm {
+    type Err = PlanError;
+    fn from_str(s: &str) -> Result<Self, PlanError> {
+        match s {
+            "optimal" => Ok(Self::Optimal),
+            "greedy" => Ok(Self::Greedy),
+            other => Err(PlanError::UnknownPlanner(other.to_owned())),
+        }
+    }
+}
+
+impl Planner {
+    /// Plans from unknown orientation: the root is the first push (`rotate_ccw_deg: 0`) with
+    /// its outcomes, the no-step branch included where the model reads the direction.
+    pub fn plan(&self, algorithm: Algorithm) -> Result<Plan, PlanError> {
+        let mut first = Vec::new();
+        self.first_push_outcomes(&mut first);
+        let roots: Vec<StateSet> = first.iter().map(|o| o.states).collect();
+        let decisions = self.decide(&roots, algorithm)?;
+        let branches = first
+            .iter()
+            .map(|o| self.branch(o, &decisions, 1))
+            .collect::<Result<Vec<_>, _>>()?;
+        let rotating = |b: &&Branch| !self.sensor.senses_direction() || b.direction.is_some();
+        let worst =
+            |bs: &mut dyn Iterator<Item = &Branch>| bs.map(|b| b.node.depth()).max().unwrap_or(0);
+        let length = 1 + worst(&mut branches.iter());
+        let length_if_first_push_rotates = 1 + worst(&mut branches.iter().filter(rotating));
+        let root = Node::Push(PushNode {
+            states: self.all_states().to_vec(),
+            action: Action {
+                rotate_ccw_deg: 0.0,
+                margin_deg: 180.0,
+            },
+            branches,
+        });
+        Ok(self.wrap(algorithm, root, length, length_if_first_push_rotates))
+    }
+
+    /// Plans from a known subset of states (the part lies on one of them after a push), e.g.
+    /// to re-plan from what the readings so far still allow.
+    pub fn plan_from(&self, states: StateSet, algorithm: Algorithm) -> Result<Plan, PlanError> {
+        if states.is_empty() || !states.is_subset(self.all_states()) {
+            return Err(PlanError::BadStates {
+                states: states.to_string(),
+                n: self.n(),
+            });
+        }
+        let decisions = self.decide(&[states], algorithm)?;
+        let root = self.node(states, &decisions, 0)?;
+        let length = root.depth();
+        Ok(self.wrap(algorithm, root, length, length))
+    }
+
+    fn wrap(&self, algorithm: Algorithm, root: Node, length: usize, rotating: usize) -> Plan {
+        Plan {
+            format: PLAN_FORMAT.to_owned(),
+            part: PartRef {
+                name: self.part_name.clone(),
+                hash: self.part_hash.clone(),
+            },
+            sensor: SensorSpec::of(self.sensor),
+            planner: algorithm.as_str().to_owned(),
+            length,
+            length_if_first_push_rotates: rotating,
+            goal: self.goal_kind().as_str().to_owned(),
+            states: self
+                .push_model()
+                .states()
+                .iter()
+                .map(|s| StateEntry {
+                    id: s.id,
+                    psi_deg: s.psi_rad.to_degrees(),
+                })
+                .collect(),
+            root,
+        }
+    }
+
+    /// Decisions (an action per non-goal set) planning every set of `roots`.
+    fn decide(&self, roots: &[StateSet], algorithm: Algorithm) -> Result<Decisions, PlanError> {
+        if self.sensor == crate::sensor::SensorModel::None && algorithm == Algorithm::Optimal {
+            return self.decide_sensorless(roots);
+        }
+        let mut search = Search::new(self);
+        let mut greedy = Decisions::new();
+        let mut depths: HashMap<StateSet, u16> = HashMap::new();
+        for &r in roots {
+            plan_greedy(self, r, &mut greedy, &mut depths, &mut search)?;
+        }
+        if algorithm == Algorithm::Greedy {
+            return Ok(greedy);
+        }
+        // The greedy plan bounds every set in it from above.
+        for (&s, &d) in &depths {
+            search.note_upper_bound(s, d);
+        }
+        let mut optimal = Decisions::new();
+        let mut sorted: Vec<StateSet> = roots.to_vec();
+        sorted.sort();
+        sorted.dedup();
+        for r in sorted {
+            let cap = depths.get(&r).copied().unwrap_or_else(|| no_plan_cap(self));
+            let v = search.value(r, cap);
+            if search.expansions >= search.limit {
+                return Err(PlanError::SearchLimit {
+                    states: r.to_string(),
+                    expansions: search.expansions,
+                });
+            }
+            let v = v.ok_or_else(|| PlanError::NoPlan {
+                states: r.to_string(),
+                max_pushes: usize::from(cap),
+            })?;
+            search.extract(r, v, &mut optimal);
+            if search.expansions >= search.limit {
+                return Err(PlanError::SearchLimit {
+                    states: r.to_string(),
+                    expansions: search.expansions,
+                });
+            }
+        }
+        Ok(optimal)
+    }
+
+    /// Optimal sensorless decisions: one branch per push, so the shortest sequence.
+    fn decide_sensorless(&self, roots: &[StateSet]) -> Result<Decisions, PlanError> {
+        // One branch per push: the optimal plan is the shortest sequence.
+        let mut optimal = Decisions::new();
+        for &r in roots {
+            let cap = usize::from(no_plan_cap(self));
+            let seq = sensorless_plan(self, r, cap).ok_or_else(|| PlanError::NoPlan {
+                states: r.to_string(),
+                max_pushes: cap,
+            })?;
+            let mut cur = r;
+            for action in seq {
+                if self.is_goal(cur) {
+                    break;
+                }
+                let here = recenter(self, cur, action.theta_rad);
+                optimal.entry(cur).or_insert(here);
+                cur = here.cw | here.ccw;
+            }
+        }
+        Ok(optimal)
+    }
+
+    fn branch(
+        &self,
+        o: &Outcome,
+        decisions: &Decisions,
+        level: usize,
+    ) -> Result<Branch, PlanError> {
+        Ok(Branch {
+            direction: o.direction,
+            force_n: o.force_n,
+            width_mm: o.width_m.map(|[lo, hi]| [lo * 1e3, hi * 1e3]),
+            node: self.node(o.states, decisions, level)?,
+        })
+    }
+
+    fn node(&self, set: StateSet, decisions: &Decisions, level: usize) -> Result<Node, PlanError> {
+        if self.is_goal(set) {
+            return Ok(Node::Done(DoneNode {
+                states: set.to_vec(),
+                done: true,
+            }));
+        }
+        let internal = || PlanError::NoPlan {
+            states: set.to_string(),
+            max_pushes: level,
+        };
+        if level > 4 * 64 {
+            return Err(internal());
+        }
+        let action: RepresentativeAction = *decisions.get(&set).ok_or_else(internal)?;
+        let mut outcomes = Vec::new();
+        self.outcomes(action.cw, action.ccw, &mut outcomes);
+        let branches = outcomes
+            .iter()
+            .map(|o| self.branch(o, decisions, level + 1))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Node::Push(PushNode {
+            states: set.to_vec(),
+            action: Action {
+                rotate_ccw_deg: action.theta_rad.to_degrees(),
+                margin_deg: action.margin_rad.to_degrees(),
+            },
+            branches,
+        }))
+    }
+}

@@ -1,0 +1,74 @@
+//! Typed errors of fo-plan: bad sensor parameters, planning failures, plan files and execution.
+
+use fo_geom::GeomError;
+
+/// Why a planner, a plan file or a plan check was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlanError {
+    /// The sensor name is not one of `none`, `direction`, `force`, `diameter`.
+    #[error("unknown sensor \"{0}\": expected none, direction, force or diameter")]
+    UnknownSensor(String),
+    /// The planner name is not `optimal` or `greedy`.
+    #[error("unknown planner \"{0}\": expected optimal or greedy")]
+    UnknownPlanner(String),
+    /// The force tolerance is outside (0, 1).
+    #[error("force tolerance {0} is outside (0, 1)")]
+    BadTolerance(f64),
+    /// The diameter sensor's delta is negative or not finite.
+    #[error("diameter delta {0} mm must be finite and ≥ 0")]
+    BadDelta(f64),
+    /// The push model could not answer a query.
+    #[error("push model: {0}")]
+    Geom(#[from] GeomError),
+    /// No plan reaches the goal from these states within the depth searched.
+    #[error("no plan orients states {states} within {max_pushes} pushes")]
+    NoPlan {
+        /// The states (ids, as `{a,b,…}`) that cannot be oriented.
+        states: String,
+        /// The largest plan length searched.
+        max_pushes: usize,
+    },
+    /// The optimal search expanded more state sets than its limit allows (the greedy planner
+    /// still gives a plan).
+    #[error(
+        "optimal search for states {states} stopped after {expansions} set expansions; try --planner greedy"
+    )]
+    SearchLimit {
+        /// The states being planned.
+        states: String,
+        /// Sets expanded.
+        expansions: u64,
+    },
+    /// A state set named a state the part does not have, or was empty.
+    #[error("state set {states} is not a non-empty set of the part's {n} states")]
+    BadStates {
+        /// The states asked for.
+        states: String,
+        /// The part's number of stable states.
+        n: usize,
+    },
+    /// The ideal forces given do not match the part's states.
+    #[error("{got} ideal forces given for {n} stable states")]
+    ForceCount {
+        /// Forces given.
+        got: usize,
+        /// States of the part.
+        n: usize,
+    },
+    /// A plan file could not be parsed or is inconsistent.
+    #[error("plan: {0}")]
+    BadPlan(String),
+    /// The plan was made for another part (content hash differs).
+    #[error("plan was made for part \"{plan_part}\" ({plan_hash}), not for \"{part}\" ({hash})")]
+    WrongPart {
+        /// Part name in the plan.
+        plan_part: String,
+        /// Part hash in the plan.
+        plan_hash: String,
+        /// This part's name.
+        part: String,
+        /// This part's hash.
+        hash: String,
+    },
+}

@@ -1,0 +1,154 @@
+//! The greedy polynomial planner (paper §6.4): at each set, the representative action whose
+//! largest branch is smallest (ties to the larger margin); branches are planned the same way.
+//! With direction or force readings an action always removes at least one state (Lemmas 6.3,
+//! 6.4), so the plan has at most n levels. Where no single action shrinks a set (possible
+//! without direction readings, where states only merge), that set is planned by the optimal
+//! search instead, so the planner is complete.
+
+use std::collections::HashMap;
+
+use crate::error::PlanError;
+use crate::planner::{Outcome, Planner, RepresentativeAction};
+use crate::search::{Candidate, Decisions, Search};
+use crate::sensorless::{recenter, sensorless_plan};
+use crate::set::StateSet;
+
+/// Plans greedily from `set`, adding decisions; returns the plan's length (pushes).
+pub(crate) fn plan_greedy(
+    planner: &Planner,
+    set: StateSet,
+    decisions: &mut Decisions,
+    depths: &mut HashMap<StateSet, u16>,
+    search: &mut Search<'_>,
+) -> Result<u16, PlanError> {
+    let mut outcomes: Vec<Outcome> = Vec::new();
+    greedy(planner, set, decisions, depths, search, &mut outcomes)
+}
+
+fn greedy(
+    planner: &Planner,
+    set: StateSet,
+    decisions: &mut Decisions,
+    depths: &mut HashMap<StateSet, u16>,
+    search: &mut Search<'_>,
+    outcomes: &mut Vec<Outcome>,
+) -> Result<u16, PlanError> {
+    if planner.is_goal(set) {
+        return Ok(0);
+    }
+    if let Some(&d) = depths.get(&set) {
+        return Ok(d);
+    }
+    // The action whose largest branch is smallest, ties to the larger margin, scanning the
+    // overlap ranges directly (no merging needed to pick the best).
+    let mut best: Option<(usize, RepresentativeAction)> = None;
+    let mut last_key = (StateSet::EMPTY, StateSet::EMPTY, usize::MAX);
+    planner.for_each_overlap_range(set, |a| {
+        let largest = if (a.cw, a.ccw) == (last_key.0, last_key.1) {
+            last_key.2
+        } else {
+            planner.largest_outcome(a.cw, a.ccw)
+        };
+        last_key = (a.cw, a.ccw, largest);
+        if largest >= set.len() {
+            return;
+        }
+        let better = match &best {
+            None => true,
+            Some((l, b)) => largest < *l || (largest == *l && a.margin_rad > b.margin_rad),
+        };
+        if better {
+            best = Some((largest, a));
+        }
+    });
+    let best = best.map(|(_, action)| {
+        planner.outcomes(action.cw, action.ccw, outcomes);
+        let mut children: Vec<StateSet> = outcomes.iter().map(|o| o.states).collect();
+        children.sort();
+        children.dedup();
+        Candidate {
+            action,
+            max_child: 0,
+            children,
+        }
+    });
+    let depth = match best {
+        Some(c) => {
+            decisions.insert(set, c.action);
+            let mut worst = 0;
+            for child in c.children {
+                worst = worst.max(greedy(planner, child, decisions, depths, search, outcomes)?);
+            }
+            worst + 1
+        }
+        None if !planner.sensor().senses_direction() => {
+            // No single push shrinks the set (states only merge without direction readings):
+            // follow the shortest sensorless sequence from it; every branch lies inside the
+            // sensorless image, so the rest of the sequence orients it too.
+            let cap = usize::from(no_plan_cap(planner));
+            let seq = sensorless_plan(planner, set, cap).ok_or_else(|| PlanError::NoPlan {
+                states: set.to_string(),
+                max_pushes: cap,
+            })?;
+            follow(planner, set, &seq, decisions, depths, outcomes)?
+        }
+        None => {
+            // With direction readings Lemmas 6.3/6.4 promise progress; if it is missing anyway,
+            // plan the set by the complete optimal search.
+            let cap = no_plan_cap(planner);
+            let v = search.value(set, cap).ok_or_else(|| PlanError::NoPlan {
+                states: set.to_string(),
+                max_pushes: usize::from(cap),
+            })?;
+            let mut sub = Decisions::new();
+            search.extract(set, v, &mut sub);
+            for (s, a) in sub {
+                decisions.entry(s).or_insert(a);
+            }
+            v
+        }
+    };
+    depths.insert(set, depth);
+    Ok(depth)
+}
+
+/// The longest plan searched before a set is declared impossible: sensorless plans need at
+/// most 2n − 1 pushes (DESIGN.md), and readings only shorten plans; with margin.
+pub(crate) fn no_plan_cap(planner: &Planner) -> u16 {
+    2 * planner.n() as u16 + 2
+}
+
+/// Plans `set` by the fixed action sequence `seq`, branching on the readings; returns the
+/// length. Sets already decided keep their decision.
+fn follow(
+    planner: &Planner,
+    set: StateSet,
+    seq: &[RepresentativeAction],
+    decisions: &mut Decisions,
+    depths: &mut HashMap<StateSet, u16>,
+    outcomes: &mut Vec<Outcome>,
+) -> Result<u16, PlanError> {
+    if planner.is_goal(set) {
+        return Ok(0);
+    }
+    if let Some(&d) = depths.get(&set) {
+        return Ok(d);
+    }
+    let Some((first, rest)) = seq.split_first() else {
+        return Err(PlanError::NoPlan {
+            states: set.to_string(),
+            max_pushes: 0,
+        });
+    };
+    let action = recenter(planner, set, first.theta_rad);
+    let (cw, ccw) = (action.cw, action.ccw);
+    decisions.insert(set, action);
+    planner.outcomes(cw, ccw, outcomes);
+    let children: Vec<StateSet> = outcomes.iter().map(|o| o.states).collect();
+    let mut worst = 0;
+    for child in children {
+        worst = worst.max(follow(planner, child, rest, decisions, depths, outcomes)?);
+    }
+    depths.insert(set, worst + 1);
+    Ok(worst + 1)
+}

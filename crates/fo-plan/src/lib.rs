@@ -1,0 +1,65 @@
+//! Orienting planners of **fo** (paper §4.4–6; DESIGN.md "Sensor models and readings", "What a
+//! plan means"): state sets as `u64` bitsets, sensor models, representative actions, the
+//! optimal AND/OR planner and the greedy polynomial planner, the `fo-plan/1` plan format with a
+//! tree printer and Graphviz export, an [`Executor`] for a cell controller and plan
+//! verification by replay in the push model.
+//!
+//! ```
+//! use fo_geom::Part;
+//! use fo_plan::{Algorithm, Executor, Planner, Reading, SensorModel, Step};
+//!
+//! let part = Part::from_toml_str(
+//!     r#"
+//!     name = "block"
+//!     mass_kg = 0.2
+//!     friction = 0.37
+//!     outline = [[0, 0], [40, 0], [40, 20], [0, 20]]
+//!     "#,
+//!     "block.toml",
+//! )?;
+//! // A rectangle's push function has two periods: direction readings orient it to symmetry.
+//! let planner = Planner::new(&part, SensorModel::Direction)?;
+//! let plan = planner.plan(Algorithm::Optimal)?;
+//! assert_eq!(plan.goal, "symmetry-class");
+//! assert!(plan.length <= planner.n() / planner.push_model().period_count());
+//!
+//! // A controller follows it with the readings of each push.
+//! let mut exec = Executor::new(plan);
+//! let Step::Push { rotate_ccw_deg, .. } = exec.next_step() else { unreachable!() };
+//! assert_eq!(rotate_ccw_deg, 0.0);
+//! let mut step = exec.observe(&Reading::direction(fo_geom::Rotation::Cw))?;
+//! while let Step::Push { .. } = step {
+//!     step = exec.observe(&Reading::direction(fo_geom::Rotation::Ccw))?;
+//! }
+//! assert!(matches!(step, Step::Done { .. }));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+#![deny(missing_docs)]
+
+pub mod build;
+pub mod error;
+pub mod executor;
+mod greedy;
+pub mod plan;
+pub mod planner;
+mod readings;
+pub mod render;
+mod search;
+pub mod sensor;
+mod sensorless;
+pub mod set;
+pub mod verify;
+
+pub use build::Algorithm;
+pub use error::PlanError;
+pub use executor::{ExecError, Executor, Reading, Step};
+pub use plan::{
+    Action, Branch, DoneNode, Node, PLAN_FORMAT, PartRef, Plan, PushNode, SensorSpec, StateEntry,
+};
+pub use planner::{
+    GoalKind, MIN_OVERLAP_WIDTH_RAD, Outcome, Planner, PlannerInput, RepresentativeAction,
+};
+pub use sensor::{DEFAULT_DIAMETER_DELTA_M, DEFAULT_FORCE_TOLERANCE, SensorKind, SensorModel};
+pub use set::StateSet;
+pub use verify::{VerifyConfig, VerifyReport, verify};

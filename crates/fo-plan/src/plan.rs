@@ -1,0 +1,284 @@
+//! The plan format `fo-plan/1` (DESIGN.md "What a plan means"): a stable, versioned JSON tree
+//! of push-align operations and reading conditions.
+
+use fo_geom::Rotation;
+use serde::{Deserialize, Serialize};
+
+use crate::error::PlanError;
+use crate::sensor::{SensorKind, SensorModel};
+
+/// The format tag of plan files written by this version.
+pub const PLAN_FORMAT: &str = "fo-plan/1";
+
+/// A conditional orienting plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plan {
+    /// Always [`PLAN_FORMAT`].
+    pub format: String,
+    /// The part it was made for.
+    pub part: PartRef,
+    /// The sensor model it assumes.
+    pub sensor: SensorSpec,
+    /// `"optimal"` or `"greedy"`.
+    pub planner: String,
+    /// Worst-case number of pushes, the very first push included and every branch (the
+    /// no-step branch of the first push too).
+    pub length: usize,
+    /// Worst-case number of pushes when the first push rotates the part (the no-step branch
+    /// left out).
+    pub length_if_first_push_rotates: usize,
+    /// `"state"` or `"symmetry-class"`.
+    pub goal: String,
+    /// The part's stable states.
+    pub states: Vec<StateEntry>,
+    /// The first node: for a plan from unknown orientation, the first push with
+    /// `rotate_ccw_deg: 0`.
+    pub root: Node,
+}
+
+/// The part a plan was made for.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PartRef {
+    /// Part name.
+    pub name: String,
+    /// `Part::content_hash()`: 16 hex digits.
+    pub hash: String,
+}
+
+/// The sensor model of a plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSpec {
+    /// `"none"`, `"direction"`, `"force"` or `"diameter"`.
+    pub kind: String,
+    /// Relative force tolerance (for `force`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
+    /// Width uncertainty (mm, for `diameter`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delta_mm: Option<f64>,
+}
+
+impl SensorSpec {
+    /// The spec of a sensor model.
+    #[must_use]
+    pub fn of(model: SensorModel) -> Self {
+        let (tolerance, delta_mm) = match model {
+            SensorModel::Force { tolerance } => (Some(tolerance), None),
+            SensorModel::Diameter { delta_m } => (None, Some(delta_m * 1e3)),
+            _ => (None, None),
+        };
+        Self {
+            kind: model.kind().as_str().to_owned(),
+            tolerance,
+            delta_mm,
+        }
+    }
+
+    /// The sensor model it describes.
+    pub fn model(&self) -> Result<SensorModel, PlanError> {
+        let kind: SensorKind = self.kind.parse()?;
+        match kind {
+            SensorKind::None => Ok(SensorModel::None),
+            SensorKind::Direction => Ok(SensorModel::Direction),
+            SensorKind::Force => SensorModel::force(
+                self.tolerance
+                    .ok_or_else(|| PlanError::BadPlan("sensor.tolerance missing".into()))?,
+            ),
+            SensorKind::Diameter => SensorModel::diameter(
+                self.delta_mm
+                    .ok_or_else(|| PlanError::BadPlan("sensor.delta_mm missing".into()))?
+                    * 1e-3,
+            ),
+        }
+    }
+}
+
+/// A stable state as listed in a plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StateEntry {
+    /// State id.
+    pub id: usize,
+    /// Stable facing angle ψ (degrees, [0, 360)).
+    pub psi_deg: f64,
+}
+
+/// A node of the plan tree.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Node {
+    /// Rotate, push, and follow the branch that matches the reading.
+    Push(PushNode),
+    /// The goal is reached.
+    Done(DoneNode),
+}
+
+/// A node that pushes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PushNode {
+    /// States the part may be in before this push.
+    pub states: Vec<usize>,
+    /// The rotation before the push.
+    pub action: Action,
+    /// One branch per reading condition.
+    pub branches: Vec<Branch>,
+}
+
+/// A goal node.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DoneNode {
+    /// The state, or the symmetry class of states, the part is in.
+    pub states: Vec<usize>,
+    /// Always `true`.
+    pub done: bool,
+}
+
+/// The rotation of a push-align operation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Action {
+    /// Counter-clockwise rotation of the part before the push (degrees, [0, 360)).
+    pub rotate_ccw_deg: f64,
+    /// Half the width of the overlap range the action was taken from (degrees): how far the
+    /// rotation may err and still give the planned outcomes.
+    pub margin_deg: f64,
+}
+
+/// A reading condition and the node to go on with.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Branch {
+    /// Rotation direction read; `null` for "no step seen" (or, where the model reads no
+    /// direction, for any direction).
+    #[serde(default)]
+    pub direction: Option<Rotation>,
+    /// Force readings (N, closed interval) of this branch, for `force`.
+    #[serde(default)]
+    pub force_n: Option<[f64; 2]>,
+    /// Width readings (mm, closed interval) of this branch, for `diameter`.
+    #[serde(default)]
+    pub width_mm: Option<[f64; 2]>,
+    /// Where to go on.
+    pub node: Node,
+}
+
+impl Node {
+    /// States the part may be in at this node.
+    #[must_use]
+    pub fn states(&self) -> &[usize] {
+        match self {
+            Node::Push(p) => &p.states,
+            Node::Done(d) => &d.states,
+        }
+    }
+
+    /// Worst-case number of pushes from this node to a goal.
+    #[must_use]
+    pub fn depth(&self) -> usize {
+        match self {
+            Node::Done(_) => 0,
+            Node::Push(p) => 1 + p.branches.iter().map(|b| b.node.depth()).max().unwrap_or(0),
+        }
+    }
+
+    /// Number of nodes in the tree below and including this one.
+    #[must_use]
+    pub fn size(&self) -> usize {
+        match self {
+            Node::Done(_) => 1,
+            Node::Push(p) => 1 + p.branches.iter().map(|b| b.node.size()).sum::<usize>(),
+        }
+    }
+}
+
+impl Plan {
+    /// The plan as pretty JSON.
+    pub fn to_json(&self) -> Result<String, PlanError> {
+        serde_json::to_string_pretty(self).map_err(|e| PlanError::BadPlan(e.to_string()))
+    }
+
+    /// Parses and checks a plan file's JSON: format tag, sensor, state ids, goal nodes.
+    pub fn from_json(text: &str) -> Result<Self, PlanError> {
+        let plan: Plan =
+            serde_json::from_str(text).map_err(|e| PlanError::BadPlan(e.to_string()))?;
+        plan.check()?;
+        Ok(plan)
+    }
+
+    /// Checks the plan's consistency (as [`Plan::from_json`] does).
+    pub fn check(&self) -> Result<(), PlanError> {
+        if self.format != PLAN_FORMAT {
+            return Err(PlanError::BadPlan(format!(
+                "format \"{}\" is not \"{PLAN_FORMAT}\"",
+                self.format
+            )));
+        }
+        self.sensor.model()?;
+        if !matches!(self.planner.as_str(), "optimal" | "greedy") {
+            return Err(PlanError::UnknownPlanner(self.planner.clone()));
+        }
+        if !matches!(self.goal.as_str(), "state" | "symmetry-class") {
+            return Err(PlanError::BadPlan(format!(
+                "goal \"{}\" is not state or symmetry-class",
+                self.goal
+            )));
+        }
+        let n = self.states.len();
+        if n == 0 || n > 64 || self.states.iter().enumerate().any(|(k, s)| s.id != k) {
+            return Err(PlanError::BadPlan(
+                "states must list ids 0..n−1 in order, n ≤ 64".into(),
+            ));
+        }
+        check_node(&self.root, n, 0)?;
+        if self.root.depth() != self.length {
+            return Err(PlanError::BadPlan(format!(
+                "length {} but the tree is {} pushes deep",
+                self.length,
+                self.root.depth()
+            )));
+        }
+        Ok(())
+    }
+
+    /// The ψ of a state (degrees).
+    #[must_use]
+    pub fn psi_deg(&self, id: usize) -> Option<f64> {
+        self.states.get(id).map(|s| s.psi_deg)
+    }
+}
+
+fn check_node(node: &Node, n: usize, level: usize) -> Result<(), PlanError> {
+    if level > 4 * 64 {
+        return Err(PlanError::BadPlan(
+            "tree deeper than any plan can be".into(),
+        ));
+    }
+    if node.states().is_empty() || node.states().iter().any(|&s| s >= n) {
+        return Err(PlanError::BadPlan(format!(
+            "node states {:?} are not ids below {n}",
+            node.states()
+        )));
+    }
+    match node {
+        Node::Done(d) if !d.done => {
+            Err(PlanError::BadPlan("a goal node must say done: true".into()))
+        }
+        Node::Done(_) => Ok(()),
+        Node::Push(p) => {
+            if p.branches.is_empty() {
+                return Err(PlanError::BadPlan("a push node has no branches".into()));
+            }
+            if !(p.action.rotate_ccw_deg.is_finite() && p.action.margin_deg.is_finite()) {
+                return Err(PlanError::BadPlan("action angles must be finite".into()));
+            }
+            p.branches
+                .iter()
+                .try_for_each(|b| check_node(&b.node, n, level + 1))
+        }
+    }
+}

@@ -1,0 +1,561 @@
+//! The planning model of one part and sensor: per-state sensor action ranges (cached, sorted),
+//! reading intervals, goal classes under symmetry, representative actions (paper §4.4–4.5) and
+//! the outcomes of an action.
+
+use std::f64::consts::TAU;
+
+use fo_geom::{IdealForces, LimitSurface, LimitSurfaceConfig, Part, PushModel, Rotation};
+
+use crate::error::PlanError;
+use crate::readings::{Channel, Clique};
+use crate::sensor::SensorModel;
+use crate::set::StateSet;
+
+/// Overlap ranges narrower than this are dropped (rad): their midpoint would sit within the
+/// push model's boundary tolerance (1e-9 rad) of a range endpoint.
+pub const MIN_OVERLAP_WIDTH_RAD: f64 = 1e-8;
+
+/// What a plan's goal is (DESIGN.md "What a plan means").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum GoalKind {
+    /// One state.
+    State,
+    /// One class of states equivalent under the push function's symmetry that the model's
+    /// readings can never separate.
+    SymmetryClass,
+}
+
+impl GoalKind {
+    /// `"state"` or `"symmetry-class"`.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::State => "state",
+            Self::SymmetryClass => "symmetry-class",
+        }
+    }
+}
+
+/// A sensor representative action (paper §4.5): the midpoint of an overlap range of the
+/// sensor action ranges of a state set, with the outcome it leads to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RepresentativeAction {
+    /// CCW rotation before the push (rad, in [0, 2π)): the overlap range's midpoint.
+    pub theta_rad: f64,
+    /// Half the overlap range's width (rad): how far the rotation may err.
+    pub margin_rad: f64,
+    /// States reached with CW rotation.
+    pub cw: StateSet,
+    /// States reached with CCW rotation.
+    pub ccw: StateSet,
+}
+
+/// One outcome (branch) of a push: the reading condition and the states it leaves possible.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outcome {
+    /// Rotation direction read; `None` where the model reads none or no step was seen.
+    pub direction: Option<Rotation>,
+    /// Force readings assigned to this branch (N), for `force`.
+    pub force_n: Option<[f64; 2]>,
+    /// Width readings assigned to this branch (m), for `diameter`.
+    pub width_m: Option<[f64; 2]>,
+    /// States possible after this reading.
+    pub states: StateSet,
+}
+
+/// Everything the planners need, built once per part and sensor model.
+#[derive(Debug, Clone)]
+pub struct Planner {
+    pub(crate) part_name: String,
+    pub(crate) part_hash: String,
+    pub(crate) sensor: SensorModel,
+    pub(crate) model: PushModel,
+    pub(crate) ideal_forces: Option<Vec<IdealForces>>,
+    n: usize,
+    /// Per state, the start angles of its sensor action ranges, sorted, and where each leads:
+    /// `(start_rad, to_state, direction index 0 = CW / 1 = CCW)`.
+    ranges: Vec<Vec<(f64, u8, u8)>>,
+    /// All range starts of all states sorted by angle: `(angle, state, range index)`.
+    events: Vec<(f64, u8, u8)>,
+    /// Reading channels: `force` has CW and CCW, `diameter` one.
+    channels: Vec<Channel>,
+    /// Per state, the goal class it belongs to.
+    class_of: Vec<StateSet>,
+    goal: GoalKind,
+    /// Goal classes are the residues of state ids modulo this (n for single states).
+    class_step: usize,
+    /// Whether no push can ever land two distinct states on the same state with the same
+    /// direction (every two stable angles are at least the widest half-basin apart).
+    no_merge: bool,
+}
+
+/// Inputs of [`Planner::from_model`], for callers that already built the push model and ideal
+/// forces (building a limit surface costs tens of milliseconds).
+#[derive(Debug, Clone, Copy)]
+pub struct PlannerInput<'a> {
+    /// The part.
+    pub part: &'a Part,
+    /// Its push model.
+    pub model: &'a PushModel,
+    /// Its ideal forces per state; required for `force`, ignored otherwise.
+    pub ideal_forces: Option<&'a [IdealForces]>,
+    /// The sensor model.
+    pub sensor: SensorModel,
+}
+
+const DIRS: [Rotation; 2] = [Rotation::Cw, Rotation::Ccw];
+
+impl Planner {
+    /// Builds the planning model of `part` for `sensor`, computing the push model and, for
+    /// `force`, the ideal forces from the limit surface with default settings.
+    pub fn new(part: &Part, sensor: SensorModel) -> Result<Self, PlanError> {
+        let model = PushModel::new(part);
+        let forces = match sensor {
+            SensorModel::Force { .. } => {
+                let surface = LimitSurface::new(part, &LimitSurfaceConfig::default())?;
+                Some(surface.ideal_forces(&model)?)
+            }
+            _ => None,
+        };
+        Self::from_model(&PlannerInput {
+            part,
+            model: &model,
+            ideal_forces: forces.as_deref(),
+            sensor,
+        })
+    }
+
+    /// Builds the planning model from a prebuilt push model and ideal forces.
+    pub fn from_model(input: &PlannerInput<'_>) -> Result<Self, PlanError> {
+        let sensor = input.sensor.validate()?;
+        let model = input.model.clone();
+        let n = model.n();
+        if n == 0 || n > 64 {
+            return Err(PlanError::BadStates {
+                states: "{}".into(),
+                n,
+            });
+        }
+        let mut ranges = Vec::with_capacity(n);
+        for i in 0..n {
+            let mut r: Vec<(f64, u8, u8)> = model
+                .action_ranges(i)?
+                .iter()
+                .map(|a| {
+                    (
+                        a.start_rad,
+                        a.to_state as u8,
+                        u8::from(a.direction == Rotation::Ccw),
+                    )
+                })
+                .collect();
+            r.sort_by(|a, b| a.0.total_cmp(&b.0));
+            ranges.push(r);
+        }
+        let mut events: Vec<(f64, u8, u8)> = ranges
+            .iter()
+            .enumerate()
+            .flat_map(|(i, r)| {
+                r.iter()
+                    .enumerate()
+                    .map(move |(k, e)| (e.0, i as u8, k as u8))
+            })
+            .collect();
+        events.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let ideal_forces = match sensor {
+            SensorModel::Force { .. } => match input.ideal_forces {
+                Some(f) if f.len() == n => Some(f.to_vec()),
+                Some(f) => return Err(PlanError::ForceCount { got: f.len(), n }),
+                None => return Err(PlanError::ForceCount { got: 0, n }),
+            },
+            _ => input
+                .ideal_forces
+                .filter(|f| f.len() == n)
+                .map(<[IdealForces]>::to_vec),
+        };
+        let channels = match sensor {
+            SensorModel::Force { tolerance } => {
+                let forces = ideal_forces.as_deref().unwrap_or(&[]);
+                DIRS.iter()
+                    .map(|&d| {
+                        // Paper §4.2, §7.2.2: a reading lies within f_ideal·(1 ± tolerance).
+                        Channel::new(
+                            forces
+                                .iter()
+                                .map(|f| {
+                                    let v = f.for_direction(d);
+                                    [v * (1.0 - tolerance), v * (1.0 + tolerance)]
+                                })
+                                .collect(),
+                        )
+                    })
+                    .collect()
+            }
+            SensorModel::Diameter { delta_m } => {
+                let widths: Vec<f64> = model
+                    .states()
+                    .iter()
+                    .map(|s| model.width(s.psi_rad))
+                    .collect();
+                vec![Channel::new(
+                    widths.iter().map(|w| [w - delta_m, w + delta_m]).collect(),
+                )]
+            }
+            _ => Vec::new(),
+        };
+        let (class_of, goal, class_step) = goal_classes(&model, &channels);
+        let no_merge = no_merge(&model);
+        Ok(Self {
+            part_name: input.part.name().to_owned(),
+            part_hash: input.part.content_hash(),
+            sensor,
+            model,
+            ideal_forces,
+            n,
+            ranges,
+            events,
+            channels,
+            class_of,
+            goal,
+            class_step,
+            no_merge,
+        })
+    }
+
+    /// Number of stable states n.
+    #[must_use]
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// The sensor model.
+    #[must_use]
+    pub fn sensor(&self) -> SensorModel {
+        self.sensor
+    }
+
+    /// The push model.
+    #[must_use]
+    pub fn push_model(&self) -> &PushModel {
+        &self.model
+    }
+
+    /// The ideal forces per state (N), when known.
+    #[must_use]
+    pub fn ideal_forces(&self) -> Option<&[IdealForces]> {
+        self.ideal_forces.as_deref()
+    }
+
+    /// Name of the part.
+    #[must_use]
+    pub fn part_name(&self) -> &str {
+        &self.part_name
+    }
+
+    /// Content hash of the part (`Part::content_hash`).
+    #[must_use]
+    pub fn part_hash(&self) -> &str {
+        &self.part_hash
+    }
+
+    /// All states.
+    #[must_use]
+    pub fn all_states(&self) -> StateSet {
+        StateSet::all(self.n)
+    }
+
+    /// What the goal is: one state, or one symmetry class.
+    #[must_use]
+    pub fn goal_kind(&self) -> GoalKind {
+        self.goal
+    }
+
+    /// The goal class of state `id` (just `{id}` when the goal is one state).
+    #[must_use]
+    pub fn goal_class(&self, id: usize) -> StateSet {
+        self.class_of.get(id).copied().unwrap_or(StateSet::EMPTY)
+    }
+
+    /// Whether `set` is a goal: non-empty and inside one goal class.
+    #[must_use]
+    pub fn is_goal(&self, set: StateSet) -> bool {
+        set.first()
+            .is_some_and(|f| self.class_of.get(f).is_some_and(|c| set.is_subset(*c)))
+    }
+
+    /// A lower bound on the pushes `set` needs (0 for a goal). With direction readings only and
+    /// no merges possible (see `no_merge`), a push splits the goal classes present into at most
+    /// two branches without losing any, so at least ⌈log₂(classes)⌉ pushes remain.
+    pub(crate) fn lower_bound(&self, set: StateSet) -> u16 {
+        if self.is_goal(set) {
+            return 0;
+        }
+        if self.no_merge && self.sensor == SensorModel::Direction {
+            let mut residues = 0u64;
+            for id in set.iter() {
+                residues |= 1u64 << (id % self.class_step);
+            }
+            let classes = residues.count_ones();
+            return (u32::BITS - (classes - 1).leading_zeros()).max(1) as u16;
+        }
+        1
+    }
+
+    /// Size m of the largest set of states with indistinguishable readings (paper §6.3): for
+    /// `force` the largest maximal set over both directions, for `diameter` over widths (m_d),
+    /// otherwise n.
+    #[must_use]
+    pub fn largest_indistinguishable_set(&self) -> usize {
+        let mut out = Vec::new();
+        let mut m = 0;
+        for ch in &self.channels {
+            ch.cliques(self.all_states(), &mut out);
+            m = m.max(out.iter().map(|c| c.set.len()).max().unwrap_or(0));
+        }
+        if self.channels.is_empty() { self.n } else { m }
+    }
+
+    /// Where state `from` goes under action θ (rad): `(state, direction)`, from the cached
+    /// sensor action ranges. θ must not be a range endpoint (representative actions never are).
+    #[must_use]
+    pub fn transition(&self, from: usize, theta_rad: f64) -> Option<(usize, Rotation)> {
+        let r = self.ranges.get(from)?;
+        let t = fo_geom::angle::wrap_2pi(theta_rad);
+        let k = r.partition_point(|e| e.0 <= t);
+        let e = if k == 0 { r.last()? } else { &r[k - 1] };
+        Some((usize::from(e.1), DIRS[usize::from(e.2)]))
+    }
+
+    /// Calls `visit` with every overlap range of `set`'s sensor action ranges (midpoint,
+    /// half-width and outcome), unmerged, in increasing angle after the one wrapping through 0.
+    pub(crate) fn for_each_overlap_range(
+        &self,
+        set: StateSet,
+        mut visit: impl FnMut(RepresentativeAction),
+    ) {
+        let set = set & self.all_states();
+        // count[2·to + dir]: how many states of `set` currently go to `to` via `dir`.
+        let mut count = [0u16; 128];
+        let mut masks = [0u64; 2];
+        let mut current = [0u8; 64];
+        for i in set.iter() {
+            let k = self.ranges[i].len() - 1; // the range wrapping past 2π
+            current[i] = k as u8;
+            let (_, to, d) = self.ranges[i][k];
+            let c = 2 * usize::from(to) + usize::from(d);
+            count[c] += 1;
+            masks[usize::from(d)] |= 1u64 << to;
+        }
+        let mut first_angle = f64::NAN;
+        let mut last_angle = f64::NAN;
+        let wrap_masks = masks;
+        let mut pending: Option<f64> = None;
+        for &(angle, i, k) in &self.events {
+            if !set.contains(usize::from(i)) {
+                continue;
+            }
+            if let Some(prev) = pending {
+                if angle - prev >= MIN_OVERLAP_WIDTH_RAD {
+                    visit(RepresentativeAction {
+                        theta_rad: 0.5 * (prev + angle),
+                        margin_rad: 0.5 * (angle - prev),
+                        cw: StateSet(masks[0]),
+                        ccw: StateSet(masks[1]),
+                    });
+                }
+            } else {
+                first_angle = angle;
+            }
+            let i = usize::from(i);
+            let (_, old_to, old_d) = self.ranges[i][usize::from(current[i])];
+            let c = 2 * usize::from(old_to) + usize::from(old_d);
+            count[c] -= 1;
+            if count[c] == 0 {
+                masks[usize::from(old_d)] &= !(1u64 << old_to);
+            }
+            current[i] = k;
+            let (_, to, d) = self.ranges[i][usize::from(k)];
+            let c = 2 * usize::from(to) + usize::from(d);
+            count[c] += 1;
+            masks[usize::from(d)] |= 1u64 << to;
+            pending = Some(angle);
+            last_angle = angle;
+        }
+        // The range wrapping through 2π.
+        if pending.is_some() {
+            let width = first_angle + TAU - last_angle;
+            if width >= MIN_OVERLAP_WIDTH_RAD {
+                visit(RepresentativeAction {
+                    theta_rad: fo_geom::angle::wrap_2pi(last_angle + 0.5 * width),
+                    margin_rad: 0.5 * width,
+                    cw: StateSet(wrap_masks[0]),
+                    ccw: StateSet(wrap_masks[1]),
+                });
+            }
+        }
+    }
+
+    /// The distinct representative actions of `set` (paper §4.5): the endpoints of the action
+    /// ranges of all its states are merged; each overlap range between consecutive distinct
+    /// endpoints gives its midpoint as action and half its width as margin. Actions with the
+    /// same outcome are merged, keeping the largest margin. Never an endpoint: ranges narrower
+    /// than [`MIN_OVERLAP_WIDTH_RAD`] are dropped.
+    pub fn representative_actions(&self, set: StateSet, out: &mut Vec<RepresentativeAction>) {
+        out.clear();
+        let set = set & self.all_states();
+        self.for_each_overlap_range(set, |a| out.push(a));
+        // Merge actions with the same outcome, keeping the largest margin.
+        out.sort_unstable_by(|a, b| {
+            (a.cw, a.ccw)
+                .cmp(&(b.cw, b.ccw))
+                .then(b.margin_rad.total_cmp(&a.margin_rad))
+        });
+        out.dedup_by(|later, earlier| (later.cw, later.ccw) == (earlier.cw, earlier.ccw));
+    }
+
+    /// The outcomes of an action whose CW and CCW target sets are `cw` and `ccw`: one for
+    /// `none`, one per direction for `direction`, per direction the maximal sets of
+    /// indistinguishable forces for `force`, the maximal sets of indistinguishable widths for
+    /// `diameter` (paper §4.2, §5.1).
+    pub fn outcomes(&self, cw: StateSet, ccw: StateSet, out: &mut Vec<Outcome>) {
+        out.clear();
+        let mut cliques: Vec<Clique> = Vec::new();
+        match self.sensor {
+            SensorModel::None => {
+                let all = cw | ccw;
+                if !all.is_empty() {
+                    out.push(Outcome {
+                        direction: None,
+                        force_n: None,
+                        width_m: None,
+                        states: all,
+                    });
+                }
+            }
+            SensorModel::Direction => {
+                for (d, set) in [(Rotation::Cw, cw), (Rotation::Ccw, ccw)] {
+                    if !set.is_empty() {
+                        out.push(Outcome {
+                            direction: Some(d),
+                            force_n: None,
+                            width_m: None,
+                            states: set,
+                        });
+                    }
+                }
+            }
+            SensorModel::Force { .. } => {
+                for (k, (d, set)) in [(Rotation::Cw, cw), (Rotation::Ccw, ccw)]
+                    .into_iter()
+                    .enumerate()
+                {
+                    self.channels[k].cliques(set, &mut cliques);
+                    out.extend(cliques.iter().map(|c| Outcome {
+                        direction: Some(d),
+                        force_n: Some(c.range),
+                        width_m: None,
+                        states: c.set,
+                    }));
+                }
+            }
+            SensorModel::Diameter { .. } => {
+                self.channels[0].cliques(cw | ccw, &mut cliques);
+                out.extend(cliques.iter().map(|c| Outcome {
+                    direction: None,
+                    force_n: None,
+                    width_m: Some(c.range),
+                    states: c.set,
+                }));
+            }
+        }
+    }
+
+    /// The size of the largest outcome of an action with CW and CCW target sets `cw`, `ccw`
+    /// (as [`Planner::outcomes`] would give, without building them).
+    pub(crate) fn largest_outcome(&self, cw: StateSet, ccw: StateSet) -> usize {
+        match self.sensor {
+            SensorModel::None => (cw | ccw).len(),
+            SensorModel::Direction => cw.len().max(ccw.len()),
+            SensorModel::Force { .. } => self.channels[0]
+                .max_clique(cw)
+                .max(self.channels[1].max_clique(ccw)),
+            SensorModel::Diameter { .. } => self.channels[0].max_clique(cw | ccw),
+        }
+    }
+
+    /// The outcomes of the first push of a part in unknown orientation (DESIGN.md "What a plan
+    /// means"): every state can be reached with either direction, split by the readings the
+    /// model takes, plus — where the model reads the direction — the no-step branch (the part
+    /// met the fence flat: all states, no information). The diameter sensor reads the width
+    /// whether or not the part turned, so it has no separate no-step branch.
+    pub fn first_push_outcomes(&self, out: &mut Vec<Outcome>) {
+        let all = self.all_states();
+        match self.sensor {
+            SensorModel::None => self.outcomes(all, StateSet::EMPTY, out),
+            SensorModel::Diameter { .. } => self.outcomes(all, all, out),
+            SensorModel::Direction | SensorModel::Force { .. } => {
+                self.outcomes(all, all, out);
+                out.push(Outcome {
+                    direction: None,
+                    force_n: None,
+                    width_m: None,
+                    states: all,
+                });
+            }
+        }
+    }
+}
+
+/// Goal classes (paper §4.1, Lemmas 6.2 and 6.4; DESIGN.md "What a plan means"). A symmetry
+/// shift s (a multiple of n/p, p = `period_count`) maps every state j to j + s and commutes
+/// with the push function, so states j and j + s always reach equivalent states with the same
+/// direction; the readings can separate them only if for some state and channel the reading
+/// intervals of j and j + s are disjoint. The shifts that never separate generate a subgroup of
+/// the rotations; its orbits are the goal classes. With no readings (`none`) or directions only,
+/// that is every shift, so the classes are those of `fo_geom::symmetry::equivalent`.
+fn goal_classes(model: &PushModel, channels: &[Channel]) -> (Vec<StateSet>, GoalKind, usize) {
+    let n = model.n();
+    let p = model.period_count().max(1);
+    let unit = n / p;
+    let mut step = n; // generator of the subgroup of inseparable shifts
+    for k in 1..p {
+        let s = k * unit;
+        let inseparable = channels
+            .iter()
+            .all(|ch| (0..n).all(|j| ch.overlap(j, (j + s) % n)));
+        if inseparable {
+            step = gcd(step, s);
+        }
+    }
+    let class_of: Vec<StateSet> = (0..n)
+        .map(|i| StateSet::from_ids((0..n).filter(|&j| (j + n - i).is_multiple_of(step))))
+        .collect();
+    let goal = if step == n {
+        GoalKind::State
+    } else {
+        GoalKind::SymmetryClass
+    };
+    (class_of, goal, step)
+}
+
+/// Whether no action can ever take two distinct states to the same state with the same
+/// direction: two sources land together only if their facing angles ψ_i − θ, ψ_j − θ lie in one
+/// open half-basin (a sensor resting range, paper §4.3), so that needs |ψ_i − ψ_j| below the
+/// widest half-basin.
+fn no_merge(model: &PushModel) -> bool {
+    let states = model.states();
+    let widest = states
+        .iter()
+        .map(|s| (s.psi_rad - s.basin.lo_rad).max(s.basin.hi_rad - s.psi_rad))
+        .fold(0.0_f64, f64::max);
+    let n = states.len();
+    (0..n).all(|i| {
+        let next = states[(i + 1) % n].psi_rad;
+        let gap = fo_geom::angle::wrap_2pi(next - states[i].psi_rad);
+        n == 1 || gap >= widest
+    })
+}
+
+fn gcd(a: usize, b: usize) -> usize {
+    if b == 0 { a } else { gcd(b, a % b) }
+}

@@ -1,0 +1,162 @@
+//! Human-readable output of a plan: an indented tree and Graphviz DOT.
+
+use std::fmt::Write;
+
+use crate::executor::describe;
+use crate::plan::{Node, Plan};
+use crate::sensor::SensorModel;
+
+fn senses_direction(plan: &Plan) -> bool {
+    plan.sensor.model().is_ok_and(SensorModel::senses_direction)
+}
+
+fn ids(states: &[usize]) -> String {
+    let s: Vec<String> = states.iter().map(usize::to_string).collect();
+    format!("{{{}}}", s.join(","))
+}
+
+fn sensor_text(plan: &Plan) -> String {
+    let mut s = plan.sensor.kind.clone();
+    if let Some(t) = plan.sensor.tolerance {
+        let _ = write!(s, " ±{:.0}%", t * 100.0);
+    }
+    if let Some(d) = plan.sensor.delta_mm {
+        let _ = write!(s, " ±{d} mm");
+    }
+    s
+}
+
+/// The plan as an indented tree, one line per node, with a header giving its lengths.
+#[must_use]
+pub fn tree_text(plan: &Plan) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "plan for {} ({} planner, sensor {}): {} pushes worst case, {} if the first push rotates; goal: {}",
+        plan.part.name,
+        plan.planner,
+        sensor_text(plan),
+        plan.length,
+        plan.length_if_first_push_rotates,
+        plan.goal
+    );
+    let states: Vec<String> = plan
+        .states
+        .iter()
+        .map(|s| format!("{}: {:.2}°", s.id, s.psi_deg))
+        .collect();
+    let _ = writeln!(out, "states (ψ): {}", states.join(", "));
+    let dir = senses_direction(plan);
+    write_node(&mut out, plan, &plan.root, "", dir);
+    out
+}
+
+fn node_label(plan: &Plan, node: &Node) -> String {
+    match node {
+        Node::Done(d) => match d.states.as_slice() {
+            [one] => format!(
+                "{} done: state {one} (ψ = {:.2}°)",
+                ids(&d.states),
+                plan.psi_deg(*one).unwrap_or(f64::NAN)
+            ),
+            [] => "{} done".to_owned(),
+            more @ [first, ..] => format!(
+                "{} done: symmetry class of state {first} (ψ = {:.2}°)",
+                ids(more),
+                plan.psi_deg(*first).unwrap_or(f64::NAN)
+            ),
+        },
+        Node::Push(p) => format!(
+            "{} rotate {:.2}° CCW (±{:.2}°), push",
+            ids(&p.states),
+            p.action.rotate_ccw_deg,
+            p.action.margin_deg
+        ),
+    }
+}
+
+fn write_node(out: &mut String, plan: &Plan, node: &Node, indent: &str, dir: bool) {
+    if indent.is_empty() {
+        let _ = writeln!(out, "{}", node_label(plan, node));
+    }
+    if let Node::Push(p) = node {
+        let count = p.branches.len();
+        for (k, b) in p.branches.iter().enumerate() {
+            let last = k + 1 == count;
+            let _ = writeln!(
+                out,
+                "{indent}{}{} → {}",
+                if last { "└─ " } else { "├─ " },
+                describe(b, dir),
+                node_label(plan, &b.node)
+            );
+            let deeper = format!("{indent}{}", if last { "   " } else { "│  " });
+            write_node_children(out, plan, &b.node, &deeper, dir);
+        }
+    }
+}
+
+fn write_node_children(out: &mut String, plan: &Plan, node: &Node, indent: &str, dir: bool) {
+    if matches!(node, Node::Push(_)) {
+        write_node(out, plan, node, indent, dir);
+    }
+}
+
+/// The plan as a Graphviz digraph: one box per push node, one ellipse per goal, edges labelled
+/// with the reading conditions.
+#[must_use]
+pub fn dot(plan: &Plan) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "digraph plan {{");
+    let _ = writeln!(
+        out,
+        "  label=\"{} — {} planner, sensor {}, {} pushes\";",
+        plan.part.name.replace('"', "'"),
+        plan.planner,
+        sensor_text(plan),
+        plan.length
+    );
+    let _ = writeln!(out, "  node [fontname=\"Helvetica\"];");
+    let mut next = 0usize;
+    dot_node(
+        &mut out,
+        plan,
+        &plan.root,
+        &mut next,
+        senses_direction(plan),
+    );
+    let _ = writeln!(out, "}}");
+    out
+}
+
+fn dot_node(out: &mut String, plan: &Plan, node: &Node, next: &mut usize, dir: bool) -> usize {
+    let id = *next;
+    *next += 1;
+    match node {
+        Node::Done(d) => {
+            let _ = writeln!(
+                out,
+                "  n{id} [shape=ellipse, label=\"{}\\ndone, ψ = {:.2}°\"];",
+                ids(&d.states),
+                d.states
+                    .first()
+                    .and_then(|&s| plan.psi_deg(s))
+                    .unwrap_or(f64::NAN)
+            );
+        }
+        Node::Push(p) => {
+            let _ = writeln!(
+                out,
+                "  n{id} [shape=box, label=\"{}\\nrotate {:.2}° (±{:.2}°)\"];",
+                ids(&p.states),
+                p.action.rotate_ccw_deg,
+                p.action.margin_deg
+            );
+            for b in &p.branches {
+                let child = dot_node(out, plan, &b.node, next, dir);
+                let _ = writeln!(out, "  n{id} -> n{child} [label=\"{}\"];", describe(b, dir));
+            }
+        }
+    }
+    id
+}

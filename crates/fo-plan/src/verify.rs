@@ -1,0 +1,174 @@
+//! Plan verification: replay a plan in the push model (fo-geom `push`) from many initial
+//! orientations, feeding the readings the model predicts, and check every run reaches the goal
+//! within the plan's length.
+
+use std::f64::consts::TAU;
+
+use fo_geom::{Rotation, angle::wrap_2pi};
+
+use crate::error::PlanError;
+use crate::executor::{Executor, Reading, Step};
+use crate::plan::Plan;
+use crate::planner::Planner;
+use crate::sensor::SensorModel;
+
+/// Initial orientations closer than this to a basin boundary are skipped (rad): there the push
+/// model has no defined outcome.
+const BOUNDARY_CLEARANCE_RAD: f64 = 1e-6;
+
+/// Settings of [`verify`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VerifyConfig {
+    /// Initial facing angles tried for a plan from unknown orientation, evenly spaced (plus
+    /// every stable angle ψ exactly, for the no-step branch). Default 720.
+    pub samples: usize,
+}
+
+impl Default for VerifyConfig {
+    fn default() -> Self {
+        Self { samples: 720 }
+    }
+}
+
+/// What a replay found.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct VerifyReport {
+    /// Runs replayed.
+    pub runs: usize,
+    /// Most pushes any run took.
+    pub max_pushes: usize,
+    /// One line per failed run.
+    pub failures: Vec<String>,
+}
+
+impl VerifyReport {
+    /// Whether every run reached the goal within the plan's length.
+    #[must_use]
+    pub fn ok(&self) -> bool {
+        self.failures.is_empty()
+    }
+}
+
+/// Replays `plan` with the push model of `planner` (which must be for the same part). A plan
+/// whose root holds every state and rotates by 0 starts from unknown orientation (evenly spaced
+/// facing angles and every ψ exactly); any other plan starts from each of its root's states.
+pub fn verify(
+    plan: &Plan,
+    planner: &Planner,
+    config: &VerifyConfig,
+) -> Result<VerifyReport, PlanError> {
+    if plan.part.hash != planner.part_hash() {
+        return Err(PlanError::WrongPart {
+            plan_part: plan.part.name.clone(),
+            plan_hash: plan.part.hash.clone(),
+            part: planner.part_name().to_owned(),
+            hash: planner.part_hash().to_owned(),
+        });
+    }
+    plan.check()?;
+    let model = planner.push_model();
+    let unknown = plan.root.states().len() == planner.n()
+        && matches!(&plan.root, crate::plan::Node::Push(p) if p.action.rotate_ccw_deg == 0.0);
+    let starts: Vec<(f64, Option<usize>)> = if unknown {
+        let k = config.samples.max(1);
+        let mut v: Vec<(f64, Option<usize>)> = (0..k)
+            .map(|s| (TAU * (s as f64 + 0.37) / k as f64, None))
+            .collect();
+        v.extend(model.states().iter().map(|s| (s.psi_rad, None)));
+        v
+    } else {
+        plan.root
+            .states()
+            .iter()
+            .map(|&id| (f64::NAN, Some(id)))
+            .collect()
+    };
+    let mut report = VerifyReport::default();
+    for (phi0, lying_on) in starts {
+        if lying_on.is_none() && near_boundary(planner, phi0) {
+            continue;
+        }
+        report.runs += 1;
+        let mut exec = Executor::new(plan.clone());
+        let mut state = lying_on;
+        let mut step = exec.next_step();
+        let mut pushes = 0;
+        let outcome: Result<(), String> = loop {
+            match step {
+                Step::Done { states, .. } => {
+                    break match state {
+                        Some(s) if states.contains(&s) => Ok(()),
+                        other => Err(format!("ended in {states:?} but the part is in {other:?}")),
+                    };
+                }
+                Step::Push { rotate_ccw_deg, .. } => {
+                    if pushes >= plan.length {
+                        break Err(format!("not done after {pushes} pushes"));
+                    }
+                    let phi = match state {
+                        Some(s) => {
+                            wrap_2pi(model.states()[s].psi_rad - rotate_ccw_deg.to_radians())
+                        }
+                        None => phi0,
+                    };
+                    let out = match model.push(phi) {
+                        Ok(o) => o,
+                        Err(e) => break Err(format!("push {}: {e}", pushes + 1)),
+                    };
+                    pushes += 1;
+                    state = Some(out.state);
+                    let reading = predicted_reading(planner, out.state, out.direction);
+                    match exec.observe(&reading) {
+                        Ok(next) => step = next,
+                        Err(e) => break Err(format!("push {pushes}: {e}")),
+                    }
+                }
+            }
+        };
+        report.max_pushes = report.max_pushes.max(pushes);
+        if let Err(why) = outcome {
+            let start = match lying_on {
+                Some(s) => format!("from state {s}"),
+                None => format!("from facing {:.4}°", phi0.to_degrees()),
+            };
+            report.failures.push(format!("{start}: {why}"));
+        }
+    }
+    Ok(report)
+}
+
+/// The reading the model predicts for landing on `state` via `direction`: the direction (where
+/// sensed), the ideal force (for `force`, when the part turned) and the state's width.
+fn predicted_reading(planner: &Planner, state: usize, direction: Option<Rotation>) -> Reading {
+    let model = planner.push_model();
+    match planner.sensor() {
+        SensorModel::None => Reading::no_step(),
+        SensorModel::Direction => Reading {
+            direction,
+            ..Reading::default()
+        },
+        SensorModel::Force { .. } => Reading {
+            direction,
+            force_n: direction.and_then(|d| {
+                planner
+                    .ideal_forces()
+                    .and_then(|f| f.get(state))
+                    .map(|f| f.for_direction(d))
+            }),
+            width_mm: None,
+        },
+        SensorModel::Diameter { .. } => Reading {
+            direction,
+            force_n: None,
+            width_mm: model.state_width(state).ok().map(|w| w * 1e3),
+        },
+    }
+}
+
+fn near_boundary(planner: &Planner, phi: f64) -> bool {
+    planner.push_model().states().iter().any(|s| {
+        [s.basin.lo_rad, s.basin.hi_rad]
+            .iter()
+            .any(|&b| fo_geom::angle::circular_distance(phi, b) < BOUNDARY_CLEARANCE_RAD)
+    })
+}
