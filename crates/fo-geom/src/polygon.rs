@@ -35,17 +35,8 @@ pub fn centroid(outline: &[Point2<f64>]) -> Point2<f64> {
 #[must_use]
 pub fn central_second_moment(outline: &[Point2<f64>]) -> Matrix2<f64> {
     let g = centroid(outline).coords;
-    let n = outline.len();
-    let (mut ixx, mut iyy, mut ixy) = (0.0, 0.0, 0.0);
-    for i in 0..n {
-        let a = outline[i].coords - g;
-        let b = outline[(i + 1) % n].coords - g;
-        let cross = a.perp(&b);
-        ixx += cross * (a.x * a.x + a.x * b.x + b.x * b.x);
-        iyy += cross * (a.y * a.y + a.y * b.y + b.y * b.y);
-        ixy += cross * (2.0 * a.x * a.y + a.x * b.y + b.x * a.y + 2.0 * b.x * b.y);
-    }
-    Matrix2::new(ixx / 12.0, ixy / 24.0, ixy / 24.0, iyy / 12.0)
+    let shifted: Vec<Point2<f64>> = outline.iter().map(|p| Point2::from(p.coords - g)).collect();
+    moments(&shifted).second
 }
 
 /// Area moments of a counter-clockwise polygon about the origin: ∫1, ∫r and ∫r rᵀ dA
