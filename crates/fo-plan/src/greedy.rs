@@ -42,22 +42,29 @@ fn greedy(
     // The action whose largest branch is smallest, ties to the larger margin, scanning the
     // overlap ranges directly (no merging needed to pick the best).
     let mut best: Option<(usize, RepresentativeAction)> = None;
-    let mut last_key = (StateSet::EMPTY, StateSet::EMPTY, usize::MAX);
+    // The last action's largest branch: (cw, ccw, value, exact). Consecutive overlap ranges
+    // often share their target sets.
+    let mut last: Option<(StateSet, StateSet, usize, bool)> = None;
     planner.for_each_overlap_range(set, |a| {
-        let largest = if (a.cw, a.ccw) == (last_key.0, last_key.1) {
-            last_key.2
-        } else {
-            planner.largest_outcome(a.cw, a.ccw)
+        // Only a largest branch below `cap` can beat the best so far (or, for the first
+        // action, shrink the set), so the sweeps may stop at `cap`.
+        let cap = match &best {
+            None => set.len(),
+            Some((l, b)) if a.margin_rad > b.margin_rad => (*l + 1).min(set.len()),
+            Some((l, _)) => *l,
         };
-        last_key = (a.cw, a.ccw, largest);
-        if largest >= set.len() {
-            return;
-        }
-        let better = match &best {
-            None => true,
-            Some((l, b)) => largest < *l || (largest == *l && a.margin_rad > b.margin_rad),
+        let known = match last {
+            Some((cw, ccw, v, exact)) if (cw, ccw) == (a.cw, a.ccw) && (exact || v >= cap) => {
+                Some(v)
+            }
+            _ => None,
         };
-        if better {
+        let largest = known.unwrap_or_else(|| {
+            let v = planner.largest_outcome_up_to(a.cw, a.ccw, cap);
+            last = Some((a.cw, a.ccw, v, v < cap));
+            v
+        });
+        if largest < cap {
             best = Some((largest, a));
         }
     });

@@ -472,14 +472,21 @@ impl Planner {
 
     /// The size of the largest outcome of an action with CW and CCW target sets `cw`, `ccw`
     /// (as [`Planner::outcomes`] would give, without building them).
-    pub(crate) fn largest_outcome(&self, cw: StateSet, ccw: StateSet) -> usize {
+    /// Capped at `cap`: the exact size when it is below `cap`, else `cap` (the sweeps stop early
+    /// once a branch that large is seen).
+    pub(crate) fn largest_outcome_up_to(&self, cw: StateSet, ccw: StateSet, cap: usize) -> usize {
         match self.sensor {
-            SensorModel::None => (cw | ccw).len(),
-            SensorModel::Direction => cw.len().max(ccw.len()),
-            SensorModel::Force { .. } => self.channels[0]
-                .max_clique(cw)
-                .max(self.channels[1].max_clique(ccw)),
-            SensorModel::Diameter { .. } => self.channels[0].max_clique(cw | ccw),
+            SensorModel::None => (cw | ccw).len().min(cap),
+            SensorModel::Direction => cw.len().max(ccw.len()).min(cap),
+            SensorModel::Force { .. } => {
+                let first = self.channels[0].max_clique_up_to(cw, cap);
+                if first >= cap {
+                    cap
+                } else {
+                    first.max(self.channels[1].max_clique_up_to(ccw, cap))
+                }
+            }
+            SensorModel::Diameter { .. } => self.channels[0].max_clique_up_to(cw | ccw, cap),
         }
     }
 

@@ -50,9 +50,11 @@ impl Channel {
         x[0] <= y[1] && y[0] <= x[1]
     }
 
-    /// The size of the largest set of `members` with a common reading (the largest clique).
-    pub fn max_clique(&self, members: StateSet) -> usize {
-        let (mut alive, mut best) = (0u32, 0u32);
+    /// The size of the largest set of `members` with a common reading (the largest clique),
+    /// except that the sweep stops as soon as a clique of `cap` states is seen and then returns
+    /// `cap`: callers that only compare against `cap` need no more.
+    pub fn max_clique_up_to(&self, members: StateSet, cap: usize) -> usize {
+        let (mut alive, mut best) = (0usize, 0usize);
         for &(_, is_end, j) in &self.events {
             if members.0 >> j & 1 == 0 {
                 continue;
@@ -62,9 +64,12 @@ impl Channel {
             } else {
                 alive += 1;
                 best = best.max(alive);
+                if best >= cap {
+                    return cap;
+                }
             }
         }
-        best as usize
+        best
     }
 
     /// The distinct maximal sets of states of `members` with a common reading, in increasing
