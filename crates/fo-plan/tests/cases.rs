@@ -136,19 +136,7 @@ fn benchmark_parts() {
 /// it says, and the action is never within the push model's tolerance of a basin boundary.
 #[test]
 fn representative_actions_agree_with_the_push_function() {
-    let part = part_mm(
-        "l",
-        &[
-            [0.0, 0.0],
-            [60.0, 0.0],
-            [60.0, 10.0],
-            [10.0, 10.0],
-            [10.0, 40.0],
-            [0.0, 40.0],
-        ],
-        None,
-    )
-    .unwrap();
+    let part = common::l_bracket();
     let forty = common::irregular_40();
     for part in [part, forty] {
         let planner = Planner::new(&part, SensorModel::Direction).unwrap();

@@ -3,28 +3,12 @@
 
 mod common;
 
-use common::part_mm;
+use common::{l_bracket, part_mm};
 use fo_geom::Rotation;
 use fo_plan::{
     Algorithm, ExecError, Executor, Node, Plan, PlanError, Planner, Reading, SensorKind,
     SensorModel, Step,
 };
-
-fn l_part() -> fo_geom::Part {
-    part_mm(
-        "l",
-        &[
-            [0.0, 0.0],
-            [60.0, 0.0],
-            [60.0, 10.0],
-            [10.0, 10.0],
-            [10.0, 40.0],
-            [0.0, 40.0],
-        ],
-        None,
-    )
-    .unwrap()
-}
 
 /// A reading that satisfies `b`'s condition: the middle of its intervals.
 fn reading_for(b: &fo_plan::Branch) -> Reading {
@@ -71,7 +55,7 @@ fn walk(plan: &Plan, node: &Node, prefix: &[Reading], count: &mut usize) {
 
 #[test]
 fn every_branch_is_followed() {
-    let part = l_part();
+    let part = l_bracket();
     for kind in SensorKind::ALL {
         let planner = Planner::new(&part, SensorModel::with_defaults(kind)).unwrap();
         for algorithm in [Algorithm::Optimal, Algorithm::Greedy] {
@@ -86,7 +70,7 @@ fn every_branch_is_followed() {
 #[test]
 fn predicted_readings_are_followed_with_ideal_forces() {
     // The verification replays with the ideal forces, directions and widths of the model.
-    let part = l_part();
+    let part = l_bracket();
     for kind in SensorKind::ALL {
         let planner = Planner::new(&part, SensorModel::with_defaults(kind)).unwrap();
         let plan = planner.plan(Algorithm::Optimal).unwrap();
@@ -98,7 +82,7 @@ fn predicted_readings_are_followed_with_ideal_forces() {
 
 #[test]
 fn bad_readings_give_an_error_value_and_replanning_recovers() {
-    let part = l_part();
+    let part = l_bracket();
     let planner = Planner::new(&part, SensorModel::force(0.2).unwrap()).unwrap();
     let plan = planner.plan(Algorithm::Optimal).unwrap();
     let mut exec = Executor::new(plan.clone());
@@ -133,7 +117,7 @@ fn bad_readings_give_an_error_value_and_replanning_recovers() {
 
 #[test]
 fn direction_plan_rejects_unknown_direction_after_the_first_push() {
-    let part = l_part();
+    let part = l_bracket();
     let planner = Planner::new(&part, SensorModel::Direction).unwrap();
     let plan = planner.plan(Algorithm::Optimal).unwrap();
     let mut exec = Executor::new(plan);
@@ -165,7 +149,7 @@ fn done_plan_refuses_more_readings() {
 
 #[test]
 fn json_round_trip_is_lossless() {
-    let part = l_part();
+    let part = l_bracket();
     for kind in SensorKind::ALL {
         let planner = Planner::new(&part, SensorModel::with_defaults(kind)).unwrap();
         let plan = planner.plan(Algorithm::Optimal).unwrap();
@@ -180,7 +164,7 @@ fn json_round_trip_is_lossless() {
 
 #[test]
 fn plan_json_has_the_documented_shape() {
-    let part = l_part();
+    let part = l_bracket();
     let planner = Planner::new(&part, SensorModel::force(0.4).unwrap()).unwrap();
     let plan = planner.plan(Algorithm::Optimal).unwrap();
     let v: serde_json::Value = serde_json::from_str(&plan.to_json().unwrap()).unwrap();
@@ -198,7 +182,7 @@ fn plan_json_has_the_documented_shape() {
 
 #[test]
 fn bad_plan_files_are_refused() {
-    let part = l_part();
+    let part = l_bracket();
     let planner = Planner::new(&part, SensorModel::Direction).unwrap();
     let text = planner.plan(Algorithm::Optimal).unwrap().to_json().unwrap();
     let bad = text.replace("fo-plan/1", "fo-plan/9");
@@ -241,7 +225,7 @@ fn bad_input_is_refused() {
         Err(PlanError::BadDelta(_))
     ));
     // A bad model passed in directly is refused too.
-    let part = l_part();
+    let part = l_bracket();
     let bad = SensorModel::Force { tolerance: 2.0 };
     assert!(matches!(
         Planner::new(&part, bad),
@@ -264,7 +248,7 @@ fn bad_input_is_refused() {
 
 #[test]
 fn printer_and_dot_show_the_tree() {
-    let part = l_part();
+    let part = l_bracket();
     let planner = Planner::new(&part, SensorModel::Direction).unwrap();
     let plan = planner.plan(Algorithm::Optimal).unwrap();
     let text = fo_plan::render::tree_text(&plan);

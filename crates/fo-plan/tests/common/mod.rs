@@ -7,6 +7,23 @@ use fo_geom::{Part, PartError, PartSpec};
 use nalgebra::Point2;
 use proptest::prelude::*;
 
+/// The L-shaped bracket of `parts/l-bracket.toml` (60 × 40 mm, 10 mm legs): three states.
+pub fn l_bracket() -> Part {
+    part_mm(
+        "l",
+        &[
+            [0.0, 0.0],
+            [60.0, 0.0],
+            [60.0, 10.0],
+            [10.0, 10.0],
+            [10.0, 40.0],
+            [0.0, 40.0],
+        ],
+        None,
+    )
+    .expect("a valid L")
+}
+
 /// A part from an outline in millimetres (centroid as centre of mass unless given).
 pub fn part_mm(
     name: &str,
