@@ -9,7 +9,7 @@ use std::collections::HashMap;
 
 use crate::error::PlanError;
 use crate::planner::{Outcome, Planner, RepresentativeAction};
-use crate::search::{Candidate, Decisions, Search};
+use crate::search::{Decisions, Search};
 use crate::sensorless::{recenter, sensorless_plan};
 use crate::set::StateSet;
 
@@ -73,17 +73,13 @@ fn greedy(
         let mut children: Vec<StateSet> = outcomes.iter().map(|o| o.states).collect();
         children.sort();
         children.dedup();
-        Candidate {
-            action,
-            max_child: 0,
-            children,
-        }
+        (action, children)
     });
     let depth = match best {
-        Some(c) => {
-            decisions.insert(set, c.action);
+        Some((action, children)) => {
+            decisions.insert(set, action);
             let mut worst = 0;
-            for child in c.children {
+            for child in children {
                 worst = worst.max(greedy(planner, child, decisions, depths, search, outcomes)?);
             }
             worst + 1

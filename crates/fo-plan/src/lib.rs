@@ -40,7 +40,9 @@
 pub mod build;
 pub mod error;
 pub mod executor;
+mod family;
 mod greedy;
+mod leaves;
 pub mod plan;
 pub mod planner;
 mod readings;

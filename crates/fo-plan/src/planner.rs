@@ -315,6 +315,42 @@ impl Planner {
         if self.channels.is_empty() { self.n } else { m }
     }
 
+    /// The most branches one push can have (B): 1 for `none`, 2 for `direction`, the number
+    /// of maximal indistinguishable sets of all states summed over both directions for `force`
+    /// and over widths for `diameter`. A set's maximal sets map one-to-one into maximal sets of
+    /// any superset (a clique of the subset lies in one of the superset, and two distinct ones
+    /// cannot lie in the same), so no action on any set has more.
+    pub(crate) fn max_branches(&self) -> usize {
+        match self.sensor {
+            SensorModel::None => 1,
+            SensorModel::Direction => 2,
+            SensorModel::Force { .. } | SensorModel::Diameter { .. } => {
+                let mut out = Vec::new();
+                self.channels
+                    .iter()
+                    .map(|ch| {
+                        ch.cliques(self.all_states(), &mut out);
+                        out.len()
+                    })
+                    .sum()
+            }
+        }
+    }
+
+    /// Whether two states reached by one push, `(state, direction)` each, can have readings in
+    /// a common branch: always for `none`; the same direction for `direction`; the same
+    /// direction and overlapping force intervals for `force`; overlapping widths for `diameter`.
+    pub(crate) fn may_share_branch(&self, a: (usize, Rotation), b: (usize, Rotation)) -> bool {
+        match self.sensor {
+            SensorModel::None => true,
+            SensorModel::Direction => a.1 == b.1,
+            SensorModel::Force { .. } => {
+                a.1 == b.1 && self.channels[usize::from(a.1 == Rotation::Ccw)].overlap(a.0, b.0)
+            }
+            SensorModel::Diameter { .. } => self.channels[0].overlap(a.0, b.0),
+        }
+    }
+
     /// Where state `from` goes under action θ (rad): `(state, direction)`, from the cached
     /// sensor action ranges. θ must not be a range endpoint (representative actions never are).
     #[must_use]

@@ -16,6 +16,8 @@ pub(crate) struct Channel {
     /// Endpoint events `(value, is_end, state)` sorted by value, starts before ends at ties
     /// (touching closed intervals share a value).
     events: Vec<(f64, bool, u8)>,
+    /// Whether all intervals share a reading (then every set of states is one clique).
+    common: bool,
 }
 
 /// One maximal set of states whose readings share a value, with the interval of readings that
@@ -41,7 +43,18 @@ impl Channel {
             .flat_map(|(j, &[lo, hi])| [(lo, false, j as u8), (hi, true, j as u8)])
             .collect();
         events.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        Self { intervals, events }
+        // Intervals pairwise overlap exactly when the largest start is at most the smallest end
+        // (Helly's theorem on the line).
+        let common = intervals
+            .iter()
+            .map(|i| i[0])
+            .fold(f64::NEG_INFINITY, f64::max)
+            <= intervals.iter().map(|i| i[1]).fold(f64::INFINITY, f64::min);
+        Self {
+            intervals,
+            events,
+            common,
+        }
     }
 
     /// Whether the intervals of states `a` and `b` overlap.
@@ -54,6 +67,9 @@ impl Channel {
     /// except that the sweep stops as soon as a clique of `cap` states is seen and then returns
     /// `cap`: callers that only compare against `cap` need no more.
     pub fn max_clique_up_to(&self, members: StateSet, cap: usize) -> usize {
+        if self.common {
+            return members.len().min(cap);
+        }
         let (mut alive, mut best) = (0usize, 0usize);
         for &(_, is_end, j) in &self.events {
             if members.0 >> j & 1 == 0 {
@@ -80,6 +96,23 @@ impl Channel {
     /// member's interval contains.
     pub fn cliques(&self, members: StateSet, out: &mut Vec<Clique>) {
         out.clear();
+        if self.common {
+            // One clique, assigned every reading from the first start to the last end (what
+            // the sweep gives for it).
+            if !members.is_empty() {
+                let (lo, hi) = members
+                    .iter()
+                    .filter_map(|j| self.intervals.get(j))
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), i| {
+                        (lo.min(i[0]), hi.max(i[1]))
+                    });
+                out.push(Clique {
+                    set: members,
+                    range: [lo, hi],
+                });
+            }
+            return;
+        }
         let mut alive = 0u64;
         let mut last_was_start = false;
         let mut phase_lo = f64::NAN;

@@ -4,24 +4,24 @@
 //! order of the greedy rule and its plan as upper bounds.
 
 use std::collections::HashMap;
-use std::rc::Rc;
 
+use crate::family::SetFamily;
+use crate::leaves::LeafBound;
 use crate::planner::{Outcome, Planner, RepresentativeAction};
 use crate::set::StateSet;
 
-/// A representative action with the distinct state sets of its branches.
-#[derive(Debug, Clone)]
-pub(crate) struct Candidate {
-    /// The action.
-    pub action: RepresentativeAction,
-    /// Distinct branch sets, largest first.
-    pub children: Vec<StateSet>,
-    /// Size of the largest branch.
-    pub max_child: usize,
+/// An action that passed the cheap tests at some set and depth; its branch sets lie in a
+/// buffer beside it.
+#[derive(Debug, Clone, Copy)]
+struct Viable {
+    action: RepresentativeAction,
+    /// Where its distinct branch sets start in the buffer, and how many there are.
+    first: usize,
+    count: usize,
+    /// Size of the largest branch and sum of the branch sizes (the search order).
+    max_child: usize,
+    total: usize,
 }
-
-/// Caching more candidate children than this stops (memory bound, ~8 bytes each).
-const CACHE_LIMIT_CHILDREN: usize = 16_000_000;
 
 /// The decisions of a plan: for each non-goal set in it, the action taken.
 pub(crate) type Decisions = HashMap<StateSet, RepresentativeAction>;
@@ -37,26 +37,26 @@ struct Bounds {
 /// The optimal search's state.
 pub(crate) struct Search<'a> {
     planner: &'a Planner,
-    bounds: HashMap<StateSet, Bounds>,
-    cache: HashMap<StateSet, Rc<[Candidate]>>,
-    cached_children: usize,
-    actions: Vec<RepresentativeAction>,
+    bounds: HashMap<StateSet, Bounds, SetHash>,
     outcomes: Vec<Outcome>,
-    /// `failed[d]`: sets proven to need more than `d` pushes (kept as an antichain of minimal
-    /// ones). A set containing one of them needs more than `d` too: a plan for the superset
-    /// would orient the subset (monotonicity, L(S) ≤ L(T) for S ⊆ T), and a failure at a
-    /// larger depth implies one at every smaller depth.
-    failed: Vec<Vec<u64>>,
-    /// `solved[d]`: sets proven to have a plan of at most `d` pushes (kept as an antichain of
-    /// maximal ones). Every subset of one of them has such a plan too (the same plan orients
-    /// it, by monotonicity), and at every larger depth.
-    solved: Vec<Vec<u64>>,
+    /// Sets proven to need more than `d` pushes, with strength `d`. A set containing one of
+    /// them needs more than `d` too: a plan for the superset would orient the subset
+    /// (monotonicity, L(S) ≤ L(T) for S ⊆ T), and a failure at a depth implies one at every
+    /// smaller depth.
+    failed: SetFamily,
+    /// Complements (within all states) of sets proven to have a plan of at most `d` pushes,
+    /// with strength `u16::MAX − d`. Every subset of such a set has such a plan too (the same
+    /// plan orients it), at every larger depth; `S ⊆ T` exactly when the complement of `T`
+    /// lies inside the complement of `S`.
+    solved: SetFamily,
     /// `far[a][k]`: the states `b` with L({a, b}) > k, for k < [`PAIR_DEPTHS`] (empty until
     /// [`Search::init_pairs`] ran). A set holding `a` and some such `b` needs more than `k`
     /// pushes: it contains the pair, and L is monotone under inclusion (a plan for the set
     /// orients the pair).
     far: Vec<[u64; PAIR_DEPTHS]>,
     pairs_ready: bool,
+    /// The leaf-counting bound (see [`LeafBound`]).
+    leaves: LeafBound,
     /// Sets expanded so far (candidates tried at some depth).
     pub expansions: u64,
     /// Expanding more sets than this gives up (see [`SEARCH_LIMIT_EXPANSIONS`]).
@@ -67,9 +67,9 @@ pub(crate) struct Search<'a> {
 /// beyond it the search reports [`crate::PlanError::SearchLimit`] instead of running on.
 pub const SEARCH_LIMIT_EXPANSIONS: u64 = 2_000_000;
 
-/// At most this many failed (and solved) sets are remembered per depth for the dominance
-/// tests; beyond it new ones are only kept in the exact table (a cap only loses pruning).
-const DOMINANCE_MAX_COUNT: usize = 4096;
+/// At most this many failed (and solved) sets are remembered for the monotonicity tests;
+/// beyond it new ones are only kept in the exact table (a cap only loses pruning).
+const FAMILY_MAX_LEN: usize = 1 << 18;
 /// Pair lower bounds are kept for depths `0..PAIR_DEPTHS`.
 const PAIR_DEPTHS: usize = 32;
 
@@ -77,40 +77,16 @@ impl<'a> Search<'a> {
     pub fn new(planner: &'a Planner) -> Self {
         Self {
             planner,
-            bounds: HashMap::new(),
-            cache: HashMap::new(),
-            cached_children: 0,
-            actions: Vec::new(),
+            bounds: HashMap::default(),
             outcomes: Vec::new(),
-            failed: Vec::new(),
-            solved: Vec::new(),
+            failed: SetFamily::new(FAMILY_MAX_LEN),
+            solved: SetFamily::new(FAMILY_MAX_LEN),
             far: Vec::new(),
             pairs_ready: false,
+            leaves: LeafBound::new(planner),
             expansions: 0,
             limit: SEARCH_LIMIT_EXPANSIONS,
         }
-    }
-
-    /// The candidates of `set`: every distinct representative action that leaves no branch
-    /// equal to `set` itself (such an action cannot be part of a shortest plan), ordered by
-    /// largest branch, then total branch size, then larger margin.
-    pub fn candidates(&mut self, set: StateSet) -> Rc<[Candidate]> {
-        if let Some(c) = self.cache.get(&set) {
-            return Rc::clone(c);
-        }
-        let list: Rc<[Candidate]> = undominated(compute_candidates(
-            self.planner,
-            set,
-            &mut self.actions,
-            &mut self.outcomes,
-        ))
-        .into();
-        let size: usize = list.iter().map(|c| c.children.len() + 4).sum();
-        if self.cached_children + size <= CACHE_LIMIT_CHILDREN {
-            self.cached_children += size;
-            self.cache.insert(set, Rc::clone(&list));
-        }
-        list
     }
 
     fn bounds(&self, set: StateSet) -> Bounds {
@@ -146,7 +122,7 @@ impl<'a> Search<'a> {
         if b.ub <= depth {
             return true;
         }
-        if b.lb > depth || self.pair_fails(set, depth) || self.contains_failed(set, depth) {
+        if b.lb > depth || self.bound_fails(set, depth) {
             return false;
         }
         if self.within_solved(set, depth) {
@@ -157,57 +133,22 @@ impl<'a> Search<'a> {
             return false;
         }
         self.expansions += 1;
-        if depth == 1 {
-            // One push left: some action all of whose branches are goals. Scanning the actions
-            // directly gives the same answer as the candidate list (which only drops actions
-            // with a branch equal to the non-goal `set`, or dominated by a kept one) without
-            // building and caching it.
-            let solved = self.one_push(set);
-            if solved {
-                self.set_ub(set, 1);
-                self.note_solved(set, 1);
-            } else {
-                let b = self.bounds(set);
-                self.bounds.insert(set, Bounds { lb: 2, ub: b.ub });
-                self.note_failed(set, 1);
+        let mut children = Vec::new();
+        let mut viable = self.viable_actions(set, depth, &mut children);
+        viable.sort_by(|a, b| {
+            (a.max_child, a.total)
+                .cmp(&(b.max_child, b.total))
+                .then(b.action.margin_rad.total_cmp(&a.action.margin_rad))
+        });
+        let mut solved = false;
+        for v in &viable {
+            if self.branches_solve(&children[v.first..v.first + v.count], depth - 1) {
+                solved = true;
+                break;
             }
-            return solved;
         }
-        if depth == 2 && !self.cache.contains_key(&set) {
-            // Two pushes left: scan the actions directly (no candidate list built); the
-            // candidate list only drops actions that cannot do better than a kept one, so the
-            // answer is the same.
-            let solved = self.two_pushes(set);
-            if solved {
-                self.set_ub(set, 2);
-                self.note_solved(set, 2);
-                return true;
-            }
-            if self.expansions >= self.limit {
-                return false;
-            }
-            let b = self.bounds(set);
-            self.bounds.insert(set, Bounds { lb: 3, ub: b.ub });
-            self.note_failed(set, 2);
-            return false;
-        }
-        let candidates = self.candidates(set);
-        'actions: for c in candidates.iter() {
-            // Cheap rejection from the table first.
-            for &child in &c.children {
-                if !self.planner.is_goal(child)
-                    && (self.bounds(child).lb > depth - 1
-                        || self.pair_fails(child, depth - 1)
-                        || self.contains_failed(child, depth - 1))
-                {
-                    continue 'actions;
-                }
-            }
-            for &child in &c.children {
-                if !self.solve(child, depth - 1) {
-                    continue 'actions;
-                }
-            }
+        viable.clear();
+        if solved {
             self.set_ub(set, depth);
             self.note_solved(set, depth);
             return true;
@@ -225,6 +166,102 @@ impl<'a> Search<'a> {
         );
         self.note_failed(set, depth);
         false
+    }
+
+    /// Whether every branch set can be brought to a goal within `depth` pushes; sets a cheap
+    /// test rejects are looked at first, so no search runs for an action that one of them sinks.
+    fn branches_solve(&mut self, children: &[StateSet], depth: u16) -> bool {
+        !children.iter().any(|&x| self.known_to_fail(x, depth))
+            && children.iter().all(|&x| self.solve(x, depth))
+    }
+
+    /// The actions of `set` worth searching at `depth` pushes left, one per distinct outcome
+    /// (the largest margin of it), their branch sets appended to `children`. Dropped without
+    /// search: actions with a branch holding all of `set` (its plan would be at least as long
+    /// as `set`'s, L being monotone, so no shortest plan takes it) and actions with a branch
+    /// that a cheap test proves needs more than `depth − 1` pushes.
+    fn viable_actions(
+        &mut self,
+        set: StateSet,
+        depth: u16,
+        children: &mut Vec<StateSet>,
+    ) -> Vec<Viable> {
+        let planner = self.planner;
+        let mut outcomes = std::mem::take(&mut self.outcomes);
+        let mut viable: Vec<Viable> = Vec::new();
+        // The outcome of the previous overlap range and whether it was kept (neighbouring
+        // ranges often share it).
+        let mut last: Option<(StateSet, StateSet, bool)> = None;
+        planner.for_each_overlap_range(set, |a| {
+            if let Some((cw, ccw, kept)) = last
+                && (cw, ccw) == (a.cw, a.ccw)
+            {
+                if kept
+                    && let Some(v) = viable.last_mut()
+                    && a.margin_rad > v.action.margin_rad
+                {
+                    v.action = a;
+                }
+                return;
+            }
+            let first = children.len();
+            if planner.sensor() == crate::sensor::SensorModel::Direction {
+                children.extend([a.cw, a.ccw].into_iter().filter(|c| !c.is_empty()));
+            } else {
+                planner.outcomes(a.cw, a.ccw, &mut outcomes);
+                children.extend(outcomes.iter().map(|o| o.states));
+                children[first..].sort_unstable();
+                let mut k = first;
+                for i in first..children.len() {
+                    if i == first || children[i] != children[k - 1] {
+                        children[k] = children[i];
+                        k += 1;
+                    }
+                }
+                children.truncate(k);
+            }
+            let branches = &children[first..];
+            let kept = !branches
+                .iter()
+                .any(|&x| set.is_subset(x) || self.known_to_fail(x, depth - 1));
+            if kept {
+                viable.push(Viable {
+                    action: a,
+                    first,
+                    count: branches.len(),
+                    max_child: branches.iter().map(|x| x.len()).max().unwrap_or(0),
+                    total: branches.iter().map(|x| x.len()).sum(),
+                });
+            } else {
+                children.truncate(first);
+            }
+            last = Some((a.cw, a.ccw, kept));
+        });
+        self.outcomes = outcomes;
+        // The same outcome from overlap ranges that are not neighbours: keep its largest margin.
+        viable.sort_by(|x, y| {
+            (x.action.cw, x.action.ccw)
+                .cmp(&(y.action.cw, y.action.ccw))
+                .then(y.action.margin_rad.total_cmp(&x.action.margin_rad))
+        });
+        viable.dedup_by(|later, earlier| {
+            (later.action.cw, later.action.ccw) == (earlier.action.cw, earlier.action.ccw)
+        });
+        viable
+    }
+
+    /// Whether `set` is known to need more than `depth` pushes without searching it: from the
+    /// table, the pair bound, the leaf-counting bound or a failed subset.
+    fn known_to_fail(&self, set: StateSet, depth: u16) -> bool {
+        !self.planner.is_goal(set) && (self.bounds(set).lb > depth || self.bound_fails(set, depth))
+    }
+
+    /// Whether a bound proves that `set` needs more than `depth` pushes: a pair inside it that
+    /// does, too many states no `depth` pushes can merge, or a subset known to.
+    fn bound_fails(&self, set: StateSet, depth: u16) -> bool {
+        self.pair_fails(set, depth)
+            || self.leaves.fails(set, depth)
+            || self.contains_failed(set, depth)
     }
 
     /// Whether some pair inside `set` is known to need more than `depth` pushes (see `far`).
@@ -272,51 +309,6 @@ impl<'a> Search<'a> {
         self.far = far;
     }
 
-    /// Whether one push brings `set` to goals in every branch.
-    fn one_push(&mut self, set: StateSet) -> bool {
-        self.planner.representative_actions(set, &mut self.actions);
-        for i in 0..self.actions.len() {
-            let a = self.actions[i];
-            self.planner.outcomes(a.cw, a.ccw, &mut self.outcomes);
-            if self.outcomes.iter().all(|o| self.planner.is_goal(o.states)) {
-                return true;
-            }
-        }
-        false
-    }
-
-    /// Whether some action brings every branch of `set` to a goal within one more push.
-    fn two_pushes(&mut self, set: StateSet) -> bool {
-        self.planner.representative_actions(set, &mut self.actions);
-        let actions = std::mem::take(&mut self.actions);
-        let mut branches: Vec<StateSet> = Vec::new();
-        let mut found = false;
-        'actions: for a in &actions {
-            self.planner.outcomes(a.cw, a.ccw, &mut self.outcomes);
-            branches.clear();
-            branches.extend(self.outcomes.iter().map(|o| o.states));
-            for &child in &branches {
-                if child == set
-                    || (!self.planner.is_goal(child)
-                        && (self.bounds(child).lb > 1
-                            || self.pair_fails(child, 1)
-                            || self.contains_failed(child, 1)))
-                {
-                    continue 'actions;
-                }
-            }
-            for &child in &branches {
-                if !self.solve(child, 1) {
-                    continue 'actions;
-                }
-            }
-            found = true;
-            break;
-        }
-        self.actions = actions;
-        found
-    }
-
     fn set_ub(&mut self, set: StateSet, depth: u16) {
         let b = self.bounds(set);
         self.bounds.insert(
@@ -330,51 +322,24 @@ impl<'a> Search<'a> {
 
     /// Remembers that `set` needs more than `depth` pushes, for the superset test.
     fn note_failed(&mut self, set: StateSet, depth: u16) {
-        let d = usize::from(depth);
-        if self.failed.len() <= d {
-            self.failed.resize(d + 1, Vec::new());
-        }
-        // Entries at depths ≤ d that contain `set` are implied by it now.
-        for list in &mut self.failed[..=d] {
-            list.retain(|&f| set.0 & !f != 0);
-        }
-        if self.failed[d].len() < DOMINANCE_MAX_COUNT {
-            self.failed[d].push(set.0);
-        }
+        self.failed.insert(set.0, depth);
     }
 
     /// Remembers that `set` has a plan of at most `depth` pushes, for the subset test.
     fn note_solved(&mut self, set: StateSet, depth: u16) {
-        if self.within_solved(set, depth) {
-            return;
-        }
-        let d = usize::from(depth);
-        if self.solved.len() <= d {
-            self.solved.resize(d + 1, Vec::new());
-        }
-        // Entries at depths ≥ d inside `set` are implied by it now.
-        for list in &mut self.solved[d..] {
-            list.retain(|&s| s & !set.0 != 0);
-        }
-        if self.solved[d].len() < DOMINANCE_MAX_COUNT {
-            self.solved[d].push(set.0);
-        }
+        let outside = self.planner.all_states().0 & !set.0;
+        self.solved.insert(outside, u16::MAX - depth);
     }
 
     /// Whether `set` contains a set known to need more than `depth` pushes.
     fn contains_failed(&self, set: StateSet, depth: u16) -> bool {
-        self.failed
-            .iter()
-            .skip(usize::from(depth))
-            .any(|list| list.iter().any(|&f| f & !set.0 == 0))
+        self.failed.any_inside(set.0, depth)
     }
 
     /// Whether `set` lies inside a set known to have a plan of at most `depth` pushes.
     fn within_solved(&self, set: StateSet, depth: u16) -> bool {
-        self.solved
-            .iter()
-            .take(usize::from(depth) + 1)
-            .any(|list| list.iter().any(|&s| set.0 & !s == 0))
+        let outside = self.planner.all_states().0 & !set.0;
+        self.solved.any_inside(outside, u16::MAX - depth)
     }
 
     /// The optimal number of pushes L(set), searching depths up to `cap`; `None` when no plan
@@ -406,16 +371,17 @@ impl<'a> Search<'a> {
         if self.planner.is_goal(set) || decisions.contains_key(&set) {
             return;
         }
-        // All actions, dominated ones too: among equally short ones the largest margin wins.
-        let mut by_margin =
-            compute_candidates(self.planner, set, &mut self.actions, &mut self.outcomes);
-        by_margin.sort_by(|a, b| b.action.margin_rad.total_cmp(&a.action.margin_rad));
-        for c in by_margin {
-            if c.children.iter().all(|&child| self.solve(child, depth - 1)) {
-                decisions.insert(set, c.action);
-                for &child in &c.children {
-                    if let Some(v) = self.value(child, depth - 1) {
-                        self.extract(child, v, decisions);
+        let mut children = Vec::new();
+        let mut viable = self.viable_actions(set, depth, &mut children);
+        // Among equally short actions the largest margin wins.
+        viable.sort_by(|a, b| b.action.margin_rad.total_cmp(&a.action.margin_rad));
+        for v in viable {
+            let branches = &children[v.first..v.first + v.count];
+            if self.branches_solve(branches, depth - 1) {
+                decisions.insert(set, v.action);
+                for &child in branches {
+                    if let Some(d) = self.value(child, depth - 1) {
+                        self.extract(child, d, decisions);
                     }
                 }
                 return;
@@ -424,77 +390,32 @@ impl<'a> Search<'a> {
     }
 }
 
-/// The candidates of `set` (see [`Search::candidates`]), freshly computed.
-pub(crate) fn compute_candidates(
-    planner: &Planner,
-    set: StateSet,
-    actions: &mut Vec<RepresentativeAction>,
-    outcomes: &mut Vec<Outcome>,
-) -> Vec<Candidate> {
-    planner.representative_actions(set, actions);
-    let mut list = Vec::with_capacity(actions.len());
-    for a in actions.iter() {
-        planner.outcomes(a.cw, a.ccw, outcomes);
-        let mut children: Vec<StateSet> = outcomes.iter().map(|o| o.states).collect();
-        children.sort_by(|x, y| y.len().cmp(&x.len()).then(x.cmp(y)));
-        children.dedup();
-        if children.contains(&set) {
-            continue;
-        }
-        let max_child = children.first().map_or(0, |c| c.len());
-        list.push(Candidate {
-            action: *a,
-            children,
-            max_child,
-        });
+/// A fast hash of state sets for the search tables (a multiply-rotate mix of the 64 bits; the
+/// keys are not adversarial).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct SetHash;
+
+impl std::hash::BuildHasher for SetHash {
+    type Hasher = SetHasher;
+    fn build_hasher(&self) -> SetHasher {
+        SetHasher(0)
     }
-    list.sort_by(|a, b| {
-        let total = |c: &Candidate| c.children.iter().map(|s| s.len()).sum::<usize>();
-        a.max_child
-            .cmp(&b.max_child)
-            .then(total(a).cmp(&total(b)))
-            .then(b.action.margin_rad.total_cmp(&a.action.margin_rad))
-    });
-    list
 }
 
-/// Whether action `b` is at least as good as `a` for every plan: each branch of `b` lies inside
-/// some branch of `a`, and a plan for a set also orients every subset of it, so `b`'s optimal
-/// length is at most `a`'s.
-pub(crate) fn dominates(b: &Candidate, a: &Candidate) -> bool {
-    b.children
-        .iter()
-        .all(|&x| a.children.iter().any(|&y| x.is_subset(y)))
-}
+/// The hasher of [`SetHash`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SetHasher(u64);
 
-/// The candidates of `set` with dominated ones removed (see [`dominates`]); a candidate is only
-/// dropped for one kept earlier, so at least one of every group of equivalent actions stays.
-/// Only earlier candidates (in the order of [`compute_candidates`]) are checked, which may
-/// keep some dominated ones but never drops one that nothing kept dominates.
-///
-/// Candidates with exactly the same branch sets as an earlier one are dropped first by hashing
-/// (they dominate each other). Before the full test, the union of a kept candidate's branches
-/// must lie inside the union of the new one's: if every branch of `k` is inside some branch of
-/// `c`, so is their union (a necessary condition, so the filter drops nothing extra).
-pub(crate) fn undominated(list: Vec<Candidate>) -> Vec<Candidate> {
-    let mut seen: std::collections::HashSet<Vec<StateSet>> =
-        std::collections::HashSet::with_capacity(list.len());
-    let mut kept: Vec<Candidate> = Vec::with_capacity(list.len());
-    let mut unions: Vec<u64> = Vec::with_capacity(list.len());
-    for c in list {
-        if seen.contains(&c.children) {
-            continue;
-        }
-        let u = c.children.iter().fold(0u64, |acc, s| acc | s.0);
-        if !kept
-            .iter()
-            .zip(&unions)
-            .any(|(k, &ku)| ku & !u == 0 && dominates(k, &c))
-        {
-            seen.insert(c.children.clone());
-            kept.push(c);
-            unions.push(u);
+impl std::hash::Hasher for SetHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
         }
     }
-    kept
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(26) ^ x).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    }
+    fn finish(&self) -> u64 {
+        self.0 ^ self.0 >> 29
+    }
 }

@@ -56,68 +56,68 @@ pub(crate) fn shortest_sequence(
     None
 }
 
+/// A lifted arc of states: its first state and its length `L` in state steps (the arc runs
+/// from `first` forward to `first + L`, mod n; `L` = 0 is one state).
 type Arc = (usize, usize);
-type ArcParents = HashMap<Arc, (Arc, RepresentativeAction)>;
+type ArcParents = HashMap<Arc, Option<(Arc, RepresentativeAction)>>;
 
-/// Shortest sensorless sequence to one state, tracking arcs (after Goldberg): the push function
-/// is a monotone circle map of degree 1, so the states a push leaves from an arc of states lie
-/// on the forward arc between the images of its two end states, and those are possible states
-/// themselves. An arc is `(first state, span)` in increasing ψ; the possible set is one state
-/// exactly when the span is 1. There are at most n² arcs. Returns the actions in order.
+/// Shortest sensorless sequence to one state, by arcs (after Goldberg; Eppstein's reset
+/// sequences of monotone automata). A push is a monotone circle map of degree 1 on the states:
+/// its lift F is non-decreasing with F(x + n) = F(x) + n, and so is every composition. Write
+/// the members of `start` in increasing ψ as s_1 < … < s_k < s_1 + n. A sequence leaves one
+/// state exactly when its lift takes every s_i to F(s_1) or F(s_1) + n, that is when for some
+/// j it collapses the arc from s_(j+1) to s_j + n, the whole circle but the gap after s_j
+/// (F(s_(j+1)) = F(s_1) + n = F(s_j + n)). An arc [a, a + L] goes to [F(a), F(a) + F(a + L) −
+/// F(a)]: only its end states matter, so each push is tried at the overlap ranges of the two
+/// end states (each range unmerged), on which both their images and the lifted length are
+/// constant. An arc that
+/// stretches to n or more steps can never collapse again (F(x + n) − F(x) = n) and is dropped.
+/// Breadth-first from all k gap arcs at once gives the shortest sequence; there are at most
+/// n² arcs. Returns the actions in order.
 pub(crate) fn shortest_arc_sequence(
     planner: &Planner,
     start: StateSet,
     max_len: usize,
 ) -> Option<Vec<RepresentativeAction>> {
     let n = planner.n();
-    let origin = arc_hull(start, n)?;
+    let members = start.to_vec();
+    let last = *members.last()?;
     let mut parent: ArcParents = HashMap::new();
-    let mut frontier = vec![origin];
+    let mut frontier = Vec::with_capacity(members.len());
+    // The gap arcs: from each member forward to the member before it, one lap on.
+    let mut prev = last;
+    for &m in &members {
+        let arc = (m, (prev + n - m) % n);
+        if parent.insert(arc, None).is_none() {
+            frontier.push(arc);
+        }
+        prev = m;
+    }
     let mut actions = Vec::new();
     for _ in 0..=max_len {
         let mut next = Vec::new();
-        for &(f, s) in &frontier {
-            if s == 1 {
-                return Some(path_to(&parent, (f, s), origin));
+        for &(head, len) in &frontier {
+            if len == 0 {
+                return Some(path_to(&parent, (head, len)));
             }
-            let mut reach = |image: Arc, a: RepresentativeAction, next: &mut Vec<Arc>| {
-                if image.1 < n && image != origin && !parent.contains_key(&image) {
-                    parent.insert(image, ((f, s), a));
-                    next.push(image);
-                }
-            };
-            if s >= n {
-                // The whole circle has no end states: take the hull of each image set.
-                planner.representative_actions(StateSet::all(n), &mut actions);
-                for a in &actions {
-                    if let Some(image) = arc_hull(a.cw | a.ccw, n) {
-                        reach(image, *a, &mut next);
-                    }
-                }
-                continue;
-            }
-            // Only the end states decide the image arc, so their overlap ranges suffice.
-            let last = (f + s - 1) % n;
-            planner.representative_actions(StateSet::single(f).with(last), &mut actions);
+            let tail = (head + len) % n;
+            // Every overlap range of the end states, unmerged: ranges with equal target sets
+            // may still send the two ends to different states.
+            actions.clear();
+            planner.for_each_overlap_range(StateSet::single(head).with(tail), |a| actions.push(a));
             actions.sort_by(|a, b| b.margin_rad.total_cmp(&a.margin_rad));
             for a in &actions {
-                let (head, _) = planner.transition(f, a.theta_rad)?;
-                let (tail, _) = planner.transition(last, a.theta_rad)?;
-                // The lifted image spans (tail − head) mod n steps unless head = tail, where it
-                // is one state or wraps the circle: add up the steps of all the arc's states.
-                let total = if head != tail {
-                    (tail + n - head) % n
-                } else {
-                    let mut total = 0usize;
-                    let mut prev = head;
-                    for k in 1..s {
-                        let (t, _) = planner.transition((f + k) % n, a.theta_rad)?;
-                        total += (t + n - prev) % n;
-                        prev = t;
-                    }
-                    total
+                let Some(stretch) = lifted_length(planner, head, len, a.theta_rad) else {
+                    continue;
                 };
-                reach((head, (1 + total).min(n)), *a, &mut next);
+                let Some((to, _)) = planner.transition(head, a.theta_rad) else {
+                    continue;
+                };
+                let image = (to, stretch);
+                if stretch < n && !parent.contains_key(&image) {
+                    parent.insert(image, Some(((head, len), *a)));
+                    next.push(image);
+                }
             }
         }
         if next.is_empty() {
@@ -128,33 +128,39 @@ pub(crate) fn shortest_arc_sequence(
     None
 }
 
-/// The actions from `start` to `end` recorded in `parent`.
-fn path_to(parent: &ArcParents, end: Arc, start: Arc) -> Vec<RepresentativeAction> {
+/// The lifted length F(head + len) − F(head) of the image of an arc under the push at
+/// `theta_rad`, by adding the forward steps (mod n) between the images of consecutive states.
+/// Each step is below n except when one push takes every state to one state (a basin wider
+/// than the rest of the circle); the sum then reads 0 for an arc that in fact wraps once, but
+/// the set the arc stands for is one state then anyway.
+fn lifted_length(planner: &Planner, head: usize, len: usize, theta_rad: f64) -> Option<usize> {
+    let n = planner.n();
+    let (first, _) = planner.transition(head, theta_rad)?;
+    let (end, _) = planner.transition((head + len) % n, theta_rad)?;
+    if first != end {
+        // The lifted length lies in [0, n]; distinct end images fix it.
+        return Some((end + n - first) % n);
+    }
+    let mut total = 0usize;
+    let mut prev = first;
+    for k in 1..=len {
+        let (t, _) = planner.transition((head + k) % n, theta_rad)?;
+        total += (t + n - prev) % n;
+        prev = t;
+    }
+    Some(total)
+}
+
+/// The actions that led from a gap arc to `end`, recorded in `parent`.
+fn path_to(parent: &ArcParents, end: Arc) -> Vec<RepresentativeAction> {
     let mut path = Vec::new();
     let mut cur = end;
-    while cur != start {
-        let Some(&(prev, act)) = parent.get(&cur) else {
-            break;
-        };
-        path.push(act);
-        cur = prev;
+    while let Some(Some((prev, act))) = parent.get(&cur) {
+        path.push(*act);
+        cur = *prev;
     }
     path.reverse();
     path
-}
-
-/// The smallest arc `(first, span)` of states (in increasing ψ, cyclic) containing `set`.
-fn arc_hull(set: StateSet, n: usize) -> Option<Arc> {
-    let ids = set.to_vec();
-    let last = *ids.last()?;
-    // The largest gap between cyclically consecutive members is left out.
-    let mut best = (ids[0] + n - last, ids[0]);
-    for w in ids.windows(2) {
-        if w[1] - w[0] > best.0 {
-            best = (w[1] - w[0], w[1]);
-        }
-    }
-    Some((best.1, n - best.0 + 1))
 }
 
 /// The shortest sensorless action sequence from `start` to a goal: by arcs when the goal is one
@@ -196,17 +202,4 @@ pub(crate) fn recenter(planner: &Planner, set: StateSet, theta_rad: f64) -> Repr
             cw,
             ccw,
         })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn arc_hull_leaves_out_the_largest_gap() {
-        assert_eq!(arc_hull(StateSet::from_ids([0, 1, 2]), 10), Some((0, 3)));
-        assert_eq!(arc_hull(StateSet::from_ids([9, 0, 1]), 10), Some((9, 3)));
-        assert_eq!(arc_hull(StateSet::from_ids([4]), 10), Some((4, 1)));
-        assert_eq!(arc_hull(StateSet::all(10), 10).map(|a| a.1), Some(10));
-    }
 }
