@@ -123,7 +123,7 @@ impl Planner {
 
     /// Decisions (an action per non-goal set) planning every set of `roots`.
     fn decide(&self, roots: &[StateSet], algorithm: Algorithm) -> Result<Decisions, PlanError> {
-        if self.sensor == crate::sensor::SensorModel::None && algorithm == Algorithm::Optimal {
+        if self.reads_nothing() && algorithm == Algorithm::Optimal {
             return self.decide_sensorless(roots);
         }
         let mut search = Search::new(self);
@@ -167,7 +167,8 @@ impl Planner {
         Ok(optimal)
     }
 
-    /// Optimal sensorless decisions: one branch per push, so the shortest sequence.
+    /// Optimal decisions of a model whose pushes all have one branch (see
+    /// [`Planner::reads_nothing`]): the shortest sequence.
     fn decide_sensorless(&self, roots: &[StateSet]) -> Result<Decisions, PlanError> {
         // One branch per push: the optimal plan is the shortest sequence.
         let mut optimal = Decisions::new();

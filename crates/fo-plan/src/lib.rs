@@ -37,6 +37,7 @@
 
 #![deny(missing_docs)]
 
+mod arcs;
 pub mod build;
 pub mod error;
 pub mod executor;

@@ -315,6 +315,17 @@ impl Planner {
         if self.channels.is_empty() { self.n } else { m }
     }
 
+    /// Whether every push has exactly one branch: `none`, and `diameter` when all width
+    /// intervals overlap (then the readings never separate states, and plans are sensorless
+    /// action sequences).
+    pub(crate) fn reads_nothing(&self) -> bool {
+        match self.sensor {
+            SensorModel::None => true,
+            SensorModel::Diameter { .. } => self.channels.iter().all(Channel::is_common),
+            SensorModel::Direction | SensorModel::Force { .. } => false,
+        }
+    }
+
     /// The most branches one push can have (B): 1 for `none`, 2 for `direction`, the number
     /// of maximal indistinguishable sets of all states summed over both directions for `force`
     /// and over widths for `diameter`. A set's maximal sets map one-to-one into maximal sets of
@@ -503,6 +514,32 @@ impl Planner {
                     states: c.set,
                 }));
             }
+        }
+    }
+
+    /// The state sets of the outcomes of an action with CW and CCW target sets `cw`, `ccw`
+    /// (those of [`Planner::outcomes`], without their reading ranges), appended to `out`; a
+    /// channel whose intervals all overlap needs no sweep.
+    pub(crate) fn branch_sets(&self, cw: StateSet, ccw: StateSet, out: &mut Vec<StateSet>) {
+        let push_cliques = |ch: &Channel, set: StateSet, out: &mut Vec<StateSet>| {
+            if ch.is_common() {
+                if !set.is_empty() {
+                    out.push(set);
+                }
+            } else {
+                let mut cliques = Vec::new();
+                ch.cliques(set, &mut cliques);
+                out.extend(cliques.iter().map(|c| c.set));
+            }
+        };
+        match self.sensor {
+            SensorModel::None => out.extend([cw | ccw].into_iter().filter(|s| !s.is_empty())),
+            SensorModel::Direction => out.extend([cw, ccw].into_iter().filter(|s| !s.is_empty())),
+            SensorModel::Force { .. } => {
+                push_cliques(&self.channels[0], cw, out);
+                push_cliques(&self.channels[1], ccw, out);
+            }
+            SensorModel::Diameter { .. } => push_cliques(&self.channels[0], cw | ccw, out),
         }
     }
 

@@ -57,6 +57,11 @@ impl Channel {
         }
     }
 
+    /// Whether all intervals share a reading (every set of states is then one clique).
+    pub fn is_common(&self) -> bool {
+        self.common
+    }
+
     /// Whether the intervals of states `a` and `b` overlap.
     pub fn overlap(&self, a: usize, b: usize) -> bool {
         let (x, y) = (self.intervals[a], self.intervals[b]);

@@ -7,7 +7,7 @@ use std::collections::HashMap;
 
 use crate::family::SetFamily;
 use crate::leaves::LeafBound;
-use crate::planner::{Outcome, Planner, RepresentativeAction};
+use crate::planner::{Planner, RepresentativeAction};
 use crate::set::StateSet;
 
 /// An action that passed the cheap tests at some set and depth; its branch sets lie in a
@@ -38,7 +38,6 @@ struct Bounds {
 pub(crate) struct Search<'a> {
     planner: &'a Planner,
     bounds: HashMap<StateSet, Bounds, SetHash>,
-    outcomes: Vec<Outcome>,
     /// Sets proven to need more than `d` pushes, with strength `d`. A set containing one of
     /// them needs more than `d` too: a plan for the superset would orient the subset
     /// (monotonicity, L(S) ≤ L(T) for S ⊆ T), and a failure at a depth implies one at every
@@ -78,7 +77,6 @@ impl<'a> Search<'a> {
         Self {
             planner,
             bounds: HashMap::default(),
-            outcomes: Vec::new(),
             failed: SetFamily::new(FAMILY_MAX_LEN),
             solved: SetFamily::new(FAMILY_MAX_LEN),
             far: Vec::new(),
@@ -187,7 +185,6 @@ impl<'a> Search<'a> {
         children: &mut Vec<StateSet>,
     ) -> Vec<Viable> {
         let planner = self.planner;
-        let mut outcomes = std::mem::take(&mut self.outcomes);
         let mut viable: Vec<Viable> = Vec::new();
         // The outcome of the previous overlap range and whether it was kept (neighbouring
         // ranges often share it).
@@ -205,21 +202,18 @@ impl<'a> Search<'a> {
                 return;
             }
             let first = children.len();
-            if planner.sensor() == crate::sensor::SensorModel::Direction {
-                children.extend([a.cw, a.ccw].into_iter().filter(|c| !c.is_empty()));
-            } else {
-                planner.outcomes(a.cw, a.ccw, &mut outcomes);
-                children.extend(outcomes.iter().map(|o| o.states));
-                children[first..].sort_unstable();
-                let mut k = first;
-                for i in first..children.len() {
-                    if i == first || children[i] != children[k - 1] {
-                        children[k] = children[i];
-                        k += 1;
-                    }
+            planner.branch_sets(a.cw, a.ccw, children);
+            // Distinct branches, largest first: the likeliest to sink the action is searched
+            // first.
+            children[first..].sort_unstable_by(|x, y| y.len().cmp(&x.len()).then(x.cmp(y)));
+            let mut k = first;
+            for i in first..children.len() {
+                if k == first || children[i] != children[k - 1] {
+                    children[k] = children[i];
+                    k += 1;
                 }
-                children.truncate(k);
             }
+            children.truncate(k);
             let branches = &children[first..];
             let kept = !branches
                 .iter()
@@ -237,7 +231,6 @@ impl<'a> Search<'a> {
             }
             last = Some((a.cw, a.ccw, kept));
         });
-        self.outcomes = outcomes;
         // The same outcome from overlap ranges that are not neighbours: keep its largest margin.
         viable.sort_by(|x, y| {
             (x.action.cw, x.action.ccw)
