@@ -87,8 +87,8 @@ pub(crate) fn shortest_arc_sequence(
             // Larger margins first, so that they win among equally short sequences.
             images.sort_by(|x, y| y.0.margin_rad.total_cmp(&x.0.margin_rad));
             for &(a, image) in &images {
-                if !parent.contains_key(&image) {
-                    parent.insert(image, Some((arc, a)));
+                if let std::collections::hash_map::Entry::Vacant(e) = parent.entry(image) {
+                    e.insert(Some((arc, a)));
                     next.push(image);
                 }
             }
