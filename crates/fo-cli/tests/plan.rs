@@ -146,6 +146,25 @@ fn bad_flags_give_one_line_errors() {
 }
 
 #[test]
+fn search_limit_names_the_part_and_the_way_out() {
+    let disc = parts().join("rough-disc-40.toml");
+    let d = disc.to_str().unwrap();
+    let out = fo(&["plan", d, "--sensor", "direction", "--max-expansions", "10"]);
+    assert_eq!(out.status.code(), Some(1));
+    let line = stderr_line(&out);
+    assert!(
+        line.contains("rough-disc-40.toml")
+            && line.contains("stopped after")
+            && line.contains("--max-expansions")
+            && line.contains("--planner greedy"),
+        "{line}"
+    );
+    // The same search with room enough finishes.
+    let out = fo(&["plan", d, "--sensor", "direction"]);
+    assert!(out.status.success(), "{}", stderr_line(&out));
+}
+
+#[test]
 fn too_many_states_is_refused() {
     let pts: Vec<String> = (0..70)
         .map(|j| {

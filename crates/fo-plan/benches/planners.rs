@@ -51,10 +51,6 @@ fn bench_library(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(1))
         .warm_up_time(Duration::from_millis(200));
     for part in library_parts() {
-        if PushModel::new(&part).n() > 16 {
-            // The many-state rough discs are timed with single `fo plan` runs (docs/bench).
-            continue;
-        }
         for kind in SensorKind::ALL {
             let Some(p) = planner(&part, SensorModel::with_defaults(kind)) else {
                 continue;

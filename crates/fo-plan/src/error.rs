@@ -32,7 +32,7 @@ pub enum PlanError {
     /// The optimal search expanded more state sets than its limit allows (the greedy planner
     /// still gives a plan).
     #[error(
-        "optimal search for states {states} stopped after {expansions} set expansions; try --planner greedy"
+        "optimal search for states {states} stopped after {expansions} set expansions; raise --max-expansions or try --planner greedy"
     )]
     SearchLimit {
         /// The states being planned.

@@ -63,6 +63,7 @@ pub use plan::{
 pub use planner::{
     GoalKind, MIN_OVERLAP_WIDTH_RAD, Outcome, Planner, PlannerInput, RepresentativeAction,
 };
+pub use search::SEARCH_LIMIT_EXPANSIONS;
 pub use sensor::{DEFAULT_DIAMETER_DELTA_M, DEFAULT_FORCE_TOLERANCE, SensorKind, SensorModel};
 pub use set::StateSet;
 pub use verify::{VerifyConfig, VerifyReport, verify};

@@ -87,6 +87,8 @@ pub struct Planner {
     /// Whether no push can ever land two distinct states on the same state with the same
     /// direction (every two stable angles are at least the widest half-basin apart).
     no_merge: bool,
+    /// The optimal search gives up after expanding this many state sets.
+    search_limit: u64,
 }
 
 /// Inputs of [`Planner::from_model`], for callers that already built the push model and ideal
@@ -219,7 +221,24 @@ impl Planner {
             goal,
             class_step,
             no_merge,
+            search_limit: crate::search::SEARCH_LIMIT_EXPANSIONS,
         })
+    }
+
+    /// This planner with the optimal search stopping after `expansions` state-set expansions
+    /// (default [`SEARCH_LIMIT_EXPANSIONS`](crate::SEARCH_LIMIT_EXPANSIONS)); past it
+    /// [`Planner::plan`] returns [`PlanError::SearchLimit`]. The count, not a clock, keeps the
+    /// outcome the same on every machine.
+    #[must_use]
+    pub fn with_search_limit(mut self, expansions: u64) -> Self {
+        self.search_limit = expansions;
+        self
+    }
+
+    /// The optimal search's limit on state-set expansions.
+    #[must_use]
+    pub fn search_limit(&self) -> u64 {
+        self.search_limit
     }
 
     /// Number of stable states n.
@@ -519,10 +538,10 @@ impl Planner {
 
     /// The state sets of the outcomes of an action with CW and CCW target sets `cw`, `ccw`
     /// (those of [`Planner::outcomes`], without their reading ranges), appended to `out`; a
-    /// channel whose intervals all overlap needs no sweep.
+    /// set whose intervals pairwise overlap needs no sweep.
     pub(crate) fn branch_sets(&self, cw: StateSet, ccw: StateSet, out: &mut Vec<StateSet>) {
         let push_cliques = |ch: &Channel, set: StateSet, out: &mut Vec<StateSet>| {
-            if ch.is_common() {
+            if ch.is_one_clique(set) {
                 if !set.is_empty() {
                     out.push(set);
                 }

@@ -16,8 +16,10 @@ pub(crate) struct Channel {
     /// Endpoint events `(value, is_end, state)` sorted by value, starts before ends at ties
     /// (touching closed intervals share a value).
     events: Vec<(f64, bool, u8)>,
-    /// Whether all intervals share a reading (then every set of states is one clique).
-    common: bool,
+    /// `disjoint[j]`: the states whose intervals miss state `j`'s.
+    disjoint: Vec<u64>,
+    /// The states whose interval misses some other state's.
+    separable: u64,
 }
 
 /// One maximal set of states whose readings share a value, with the interval of readings that
@@ -43,23 +45,47 @@ impl Channel {
             .flat_map(|(j, &[lo, hi])| [(lo, false, j as u8), (hi, true, j as u8)])
             .collect();
         events.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        // Intervals pairwise overlap exactly when the largest start is at most the smallest end
-        // (Helly's theorem on the line).
-        let common = intervals
+        let overlap = |x: [f64; 2], y: [f64; 2]| x[0] <= y[1] && y[0] <= x[1];
+        let disjoint: Vec<u64> = intervals
             .iter()
-            .map(|i| i[0])
-            .fold(f64::NEG_INFINITY, f64::max)
-            <= intervals.iter().map(|i| i[1]).fold(f64::INFINITY, f64::min);
+            .map(|&x| {
+                intervals
+                    .iter()
+                    .enumerate()
+                    .filter(|&(_, &y)| !overlap(x, y))
+                    .fold(0u64, |acc, (k, _)| acc | 1u64 << k)
+            })
+            .collect();
+        let separable = disjoint
+            .iter()
+            .enumerate()
+            .filter(|&(_, &d)| d != 0)
+            .fold(0u64, |acc, (j, _)| acc | 1u64 << j);
         Self {
             intervals,
             events,
-            common,
+            disjoint,
+            separable,
         }
+    }
+
+    /// Whether the intervals of `members` pairwise overlap, so that they are one clique (on the
+    /// line, pairwise overlapping intervals share a point: Helly's theorem).
+    pub fn is_one_clique(&self, members: StateSet) -> bool {
+        let mut check = members.0 & self.separable;
+        while check != 0 {
+            let j = check.trailing_zeros() as usize;
+            check &= check - 1;
+            if self.disjoint[j] & members.0 != 0 {
+                return false;
+            }
+        }
+        true
     }
 
     /// Whether all intervals share a reading (every set of states is then one clique).
     pub fn is_common(&self) -> bool {
-        self.common
+        self.separable == 0
     }
 
     /// Whether the intervals of states `a` and `b` overlap.
@@ -72,7 +98,7 @@ impl Channel {
     /// except that the sweep stops as soon as a clique of `cap` states is seen and then returns
     /// `cap`: callers that only compare against `cap` need no more.
     pub fn max_clique_up_to(&self, members: StateSet, cap: usize) -> usize {
-        if self.common {
+        if self.is_one_clique(members) {
             return members.len().min(cap);
         }
         let (mut alive, mut best) = (0usize, 0usize);
@@ -101,7 +127,7 @@ impl Channel {
     /// member's interval contains.
     pub fn cliques(&self, members: StateSet, out: &mut Vec<Clique>) {
         out.clear();
-        if self.common {
+        if self.is_one_clique(members) {
             // One clique, assigned every reading from the first start to the last end (what
             // the sweep gives for it).
             if !members.is_empty() {
@@ -168,6 +194,27 @@ mod tests {
         out.iter()
             .map(|c| (c.set.to_vec(), [c.range[0].round(), c.range[1].round()]))
             .collect()
+    }
+
+    #[test]
+    fn one_clique_exactly_when_intervals_pairwise_overlap() {
+        let ch = Channel::new(vec![
+            [0.0, 1.0],
+            [2.0, 4.0],
+            [3.0, 6.0],
+            [5.0, 7.0],
+            [0.5, 5.5],
+        ]);
+        for bits in 1u64..32 {
+            let m = StateSet(bits);
+            let pairwise = m.iter().all(|a| m.iter().all(|b| ch.overlap(a, b)));
+            assert_eq!(ch.is_one_clique(m), pairwise, "{m}");
+            let mut out = Vec::new();
+            ch.cliques(m, &mut out);
+            assert_eq!(out.len() == 1, pairwise, "{m}: {out:?}");
+        }
+        assert!(!ch.is_common());
+        assert!(Channel::new(vec![[0.0, 2.0], [1.0, 3.0]]).is_common());
     }
 
     #[test]

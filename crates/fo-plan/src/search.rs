@@ -1,7 +1,10 @@
 //! Optimal plans (paper §5.1): the minimal worst-case number of pushes by AND/OR search over
-//! state sets, memoised in a table of lower and upper bounds per set, searched by iterative
-//! deepening (a depth bound makes cycles between sets of equal size harmless), with the action
-//! order of the greedy rule and its plan as upper bounds.
+//! state sets, by iterative deepening (a depth bound makes cycles between sets harmless), with
+//! the greedy plan as upper bounds. Proven bounds are shared between sets: a table per set,
+//! and by monotonicity (L(S) ≤ L(T) for S ⊆ T) families of failed and solved sets. Admissible
+//! lower bounds reject actions without search: the exact values of pairs, and leaf counting
+//! ([`LeafBound`]). Each expansion scans the set's overlap ranges once and searches only the
+//! actions no cheap test sinks, those with the smallest largest branch first.
 
 use std::collections::HashMap;
 
@@ -34,7 +37,6 @@ struct Bounds {
 }
 
 /// Memoised optimal search over the state sets of one planning model.
-/// The optimal search's state.
 pub(crate) struct Search<'a> {
     planner: &'a Planner,
     bounds: HashMap<StateSet, Bounds, SetHash>,
@@ -62,8 +64,9 @@ pub(crate) struct Search<'a> {
     pub limit: u64,
 }
 
-/// Default bound on set expansions of one optimal search (tens of seconds on a 2-core VM):
-/// beyond it the search reports [`crate::PlanError::SearchLimit`] instead of running on.
+/// Default bound on set expansions of one optimal search (about a minute at most on a 2-core
+/// VM; an expansion of a set of 20–30 states scans hundreds of actions, 20–150 µs): beyond it
+/// the search reports [`crate::PlanError::SearchLimit`] instead of running on.
 pub const SEARCH_LIMIT_EXPANSIONS: u64 = 2_000_000;
 
 /// At most this many failed (and solved) sets are remembered for the monotonicity tests;
@@ -83,7 +86,7 @@ impl<'a> Search<'a> {
             pairs_ready: false,
             leaves: LeafBound::new(planner),
             expansions: 0,
-            limit: SEARCH_LIMIT_EXPANSIONS,
+            limit: planner.search_limit(),
         }
     }
 

@@ -24,6 +24,10 @@ pub struct Args {
     /// Diameter sensor width uncertainty (mm, ≥ 0; default 0.5).
     #[arg(long, allow_hyphen_values = true)]
     pub delta_mm: Option<f64>,
+    /// Each optimal search gives up after expanding this many state sets (the cell says
+    /// `limit`).
+    #[arg(long, value_name = "N", allow_hyphen_values = true, default_value_t = fo_plan::SEARCH_LIMIT_EXPANSIONS)]
+    pub max_expansions: u64,
 }
 
 /// One cell: the plan length, and the length when the first push rotates if that differs.
@@ -75,7 +79,8 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                 ideal_forces: forces.as_deref(),
                 sensor,
             })
-            .with_context(where_)?;
+            .with_context(where_)?
+            .with_search_limit(args.max_expansions);
             if sensor.kind() == SensorKind::Force {
                 m = planner.largest_indistinguishable_set().to_string();
             }

@@ -27,6 +27,9 @@ pub struct Args {
     /// Planner: optimal or greedy.
     #[arg(long, default_value = "optimal")]
     pub planner: String,
+    /// The optimal search gives up after expanding this many state sets.
+    #[arg(long, value_name = "N", allow_hyphen_values = true, default_value_t = fo_plan::SEARCH_LIMIT_EXPANSIONS)]
+    pub max_expansions: u64,
     /// Print the plan as JSON (timing goes to stderr).
     #[arg(long)]
     pub json: bool,
@@ -80,8 +83,9 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     let algorithm: Algorithm = args.planner.parse().context("--planner")?;
     let part = load::part(&args.part)?;
     let built = Instant::now();
-    let planner =
-        Planner::new(&part, sensor).with_context(|| format!("{}", args.part.display()))?;
+    let planner = Planner::new(&part, sensor)
+        .with_context(|| format!("{}", args.part.display()))?
+        .with_search_limit(args.max_expansions);
     let model_ms = built.elapsed().as_secs_f64() * 1e3;
     let started = Instant::now();
     let plan = planner
