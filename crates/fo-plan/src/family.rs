@@ -1,20 +1,23 @@
 //! A family of state sets, each with a strength, that answers "is some member of at least this
 //! strength inside this set?" quickly: the monotonicity tables of the optimal search.
 //!
-//! Members are bucketed by their two lowest states, so a query only looks at the buckets of
-//! pairs inside the queried set that hold members. Only minimal members are kept: a member
-//! inside another one with at least its strength makes the other redundant.
+//! Members are bucketed by their three lowest states, so a query only looks at the buckets of
+//! triples inside the queried set that hold members (found through masks of the non-empty
+//! ones), not at every member.
 
-/// Buckets are indexed by `64 · lowest + second lowest` (a one-state member uses its state
-/// twice).
-const BUCKETS: usize = 64 * 64;
+use std::collections::HashMap;
 
-/// Minimal members of a family of `u64` state sets with strengths.
+use crate::search::SetHash;
+
+/// Members of a family of `u64` state sets with strengths.
 #[derive(Debug, Clone)]
 pub(crate) struct SetFamily {
-    buckets: Vec<Vec<(u64, u16)>>,
-    /// `seconds[a]`: the second states `b` whose bucket `(a, b)` is non-empty.
+    /// Members by the key of their three lowest states (see [`SetFamily::key`]).
+    buckets: HashMap<u32, Vec<(u64, u16)>, SetHash>,
+    /// `seconds[a]`: the second keys `b` (≥ a) of non-empty buckets with first key `a`.
     seconds: [u64; 64],
+    /// `thirds[64·a + b]`: the third keys `c` (≥ b) of non-empty buckets `(a, b, ·)`.
+    thirds: Vec<u64>,
     /// The strongest empty member, if any (the empty set lies inside every set).
     empty: Option<u16>,
     len: usize,
@@ -25,15 +28,17 @@ impl SetFamily {
     /// An empty family that stops taking members beyond `max_len` (a cap only loses pruning).
     pub fn new(max_len: usize) -> Self {
         Self {
-            buckets: vec![Vec::new(); BUCKETS],
+            buckets: HashMap::default(),
             seconds: [0; 64],
+            thirds: vec![0; 64 * 64],
             empty: None,
             len: 0,
             max_len,
         }
     }
 
-    fn key(set: u64) -> Option<usize> {
+    /// The three lowest states of a non-empty set, the last one repeated when it has fewer.
+    fn key(set: u64) -> Option<(usize, usize, usize)> {
         if set == 0 {
             return None;
         }
@@ -44,7 +49,13 @@ impl SetFamily {
         } else {
             rest.trailing_zeros() as usize
         };
-        Some(a * 64 + b)
+        let rest = rest & rest.wrapping_sub(1);
+        let c = if rest == 0 {
+            b
+        } else {
+            rest.trailing_zeros() as usize
+        };
+        Some((a, b, c))
     }
 
     /// Whether some member of strength at least `strength` lies inside `set`.
@@ -60,56 +71,42 @@ impl SetFamily {
             while seconds != 0 {
                 let b = seconds.trailing_zeros() as usize;
                 seconds &= seconds - 1;
-                if self.buckets[a * 64 + b]
-                    .iter()
-                    .any(|&(m, s)| s >= strength && m & !set == 0)
-                {
-                    return true;
+                let mut thirds = self.thirds[a * 64 + b] & set;
+                while thirds != 0 {
+                    let c = thirds.trailing_zeros() as usize;
+                    thirds &= thirds - 1;
+                    let key = (a << 12 | b << 6 | c) as u32;
+                    if self.buckets.get(&key).is_some_and(|bucket| {
+                        bucket.iter().any(|&(m, s)| s >= strength && m & !set == 0)
+                    }) {
+                        return true;
+                    }
                 }
             }
         }
         false
     }
 
-    /// Adds `set` with `strength`, dropping the members it makes redundant (those holding it
-    /// with no greater strength). Does nothing if a member already implies it.
+    /// Adds `set` with `strength`, unless a member already implies it or the family is full.
+    /// Members it makes redundant stay: they cost query time but never a wrong answer.
     pub fn insert(&mut self, set: u64, strength: u16) {
         if self.any_inside(set, strength) {
             return;
         }
-        // Members holding `set` have their lowest state at or below `set`'s lowest.
-        let mut firsts = if set == 0 {
-            u64::MAX
-        } else {
-            (set & set.wrapping_neg()).wrapping_shl(1).wrapping_sub(1)
+        let Some((a, b, c)) = Self::key(set) else {
+            self.empty = Some(self.empty.map_or(strength, |s| s.max(strength)));
+            return;
         };
-        while firsts != 0 {
-            let a = firsts.trailing_zeros() as usize;
-            firsts &= firsts - 1;
-            let mut seconds = self.seconds[a];
-            while seconds != 0 {
-                let b = seconds.trailing_zeros() as usize;
-                seconds &= seconds - 1;
-                let bucket = &mut self.buckets[a * 64 + b];
-                let before = bucket.len();
-                bucket.retain(|&(m, s)| !(set & !m == 0 && s <= strength));
-                self.len -= before - bucket.len();
-                if bucket.is_empty() {
-                    self.seconds[a] &= !(1u64 << b);
-                }
-            }
-        }
         if self.len >= self.max_len {
             return;
         }
-        match Self::key(set) {
-            None => self.empty = Some(self.empty.map_or(strength, |s| s.max(strength))),
-            Some(k) => {
-                self.buckets[k].push((set, strength));
-                self.seconds[k / 64] |= 1u64 << (k % 64);
-                self.len += 1;
-            }
-        }
+        self.buckets
+            .entry((a << 12 | b << 6 | c) as u32)
+            .or_default()
+            .push((set, strength));
+        self.seconds[a] |= 1u64 << b;
+        self.thirds[a * 64 + b] |= 1u64 << c;
+        self.len += 1;
     }
 }
 

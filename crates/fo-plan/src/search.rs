@@ -51,11 +51,14 @@ pub(crate) struct Search<'a> {
     /// lies inside the complement of `S`.
     solved: SetFamily,
     /// `far[a][k]`: the states `b` with L({a, b}) > k, for k < [`PAIR_DEPTHS`] (empty until
-    /// [`Search::init_pairs`] ran). A set holding `a` and some such `b` needs more than `k`
-    /// pushes: it contains the pair, and L is monotone under inclusion (a plan for the set
+    /// [`Search::init_small_sets`] ran). A set holding `a` and some such `b` needs more than
+    /// `k` pushes: it contains the pair, and L is monotone under inclusion (a plan for the set
     /// orients the pair).
     far: Vec<[u64; PAIR_DEPTHS]>,
-    pairs_ready: bool,
+    /// `far3[n·a + b][k]` (a < b): the states `c` with L({a, b, c}) > k, the same for triples
+    /// (empty unless the search is deep, see [`DEEP_SEARCH_PUSHES`]).
+    far3: Vec<[u64; PAIR_DEPTHS]>,
+    small_sets_ready: bool,
     /// The leaf-counting bound (see [`LeafBound`]).
     leaves: LeafBound,
     /// Sets expanded so far (candidates tried at some depth).
@@ -72,8 +75,15 @@ pub const SEARCH_LIMIT_EXPANSIONS: u64 = 2_000_000;
 /// At most this many failed (and solved) sets are remembered for the monotonicity tests;
 /// beyond it new ones are only kept in the exact table (a cap only loses pruning).
 const FAMILY_MAX_LEN: usize = 1 << 18;
-/// Pair lower bounds are kept for depths `0..PAIR_DEPTHS`.
+/// Pair and triple lower bounds are kept for depths `0..PAIR_DEPTHS`.
 const PAIR_DEPTHS: usize = 32;
+/// A search whose plans may be this long (its greedy plan is) also tabulates the exact values
+/// of all triples and quadruples of states: deep refutations are where the search spends its
+/// time, and small subsets bound them well (on the 23-state rough disc with the diameter
+/// sensor, pairs reach 8 pushes of an optimal 12, triples 11).
+const DEEP_SEARCH_PUSHES: u16 = 8;
+/// Triples (quadruples) are tabulated only when there are at most this many.
+const MAX_SMALL_SETS: usize = 12_000;
 
 impl<'a> Search<'a> {
     pub fn new(planner: &'a Planner) -> Self {
@@ -83,7 +93,8 @@ impl<'a> Search<'a> {
             failed: SetFamily::new(FAMILY_MAX_LEN),
             solved: SetFamily::new(FAMILY_MAX_LEN),
             far: Vec::new(),
-            pairs_ready: false,
+            far3: Vec::new(),
+            small_sets_ready: false,
             leaves: LeafBound::new(planner),
             expansions: 0,
             limit: planner.search_limit(),
@@ -255,54 +266,112 @@ impl<'a> Search<'a> {
     /// Whether a bound proves that `set` needs more than `depth` pushes: a pair inside it that
     /// does, too many states no `depth` pushes can merge, or a subset known to.
     fn bound_fails(&self, set: StateSet, depth: u16) -> bool {
-        self.pair_fails(set, depth)
+        self.small_set_fails(set, depth)
             || self.leaves.fails(set, depth)
             || self.contains_failed(set, depth)
     }
 
-    /// Whether some pair inside `set` is known to need more than `depth` pushes (see `far`).
-    fn pair_fails(&self, set: StateSet, depth: u16) -> bool {
+    /// Whether some pair or triple inside `set` is known to need more than `depth` pushes (see
+    /// `far`, `far3`).
+    fn small_set_fails(&self, set: StateSet, depth: u16) -> bool {
         let k = usize::from(depth);
         if k >= PAIR_DEPTHS || self.far.is_empty() {
             return false;
         }
-        set.iter()
+        if set
+            .iter()
             .any(|a| self.far.get(a).is_some_and(|f| f[k] & set.0 != 0))
+        {
+            return true;
+        }
+        if self.far3.is_empty() {
+            return false;
+        }
+        let n = self.planner.n();
+        let mut firsts = set.0;
+        while firsts != 0 {
+            let a = firsts.trailing_zeros() as usize;
+            firsts &= firsts - 1;
+            let mut seconds = firsts;
+            while seconds != 0 {
+                let b = seconds.trailing_zeros() as usize;
+                seconds &= seconds - 1;
+                if self.far3[a * n + b][k] & set.0 != 0 {
+                    return true;
+                }
+            }
+        }
+        false
     }
 
-    /// Computes the optimal value of every pair of states up to depth `PAIR_DEPTHS - 1` and
-    /// fills `far`. A pair with no plan within that depth gets L > `PAIR_DEPTHS - 1` (proven by
-    /// the exhaustive search); a search cut short by the expansion limit proves nothing and
-    /// only its table lower bound is used.
-    fn init_pairs(&mut self) {
-        if self.pairs_ready {
+    /// The exact value of `set` if found within [`PAIR_DEPTHS`] − 1 pushes, else a proven
+    /// lower bound: L > `PAIR_DEPTHS − 1` when the exhaustive search found no plan, only the
+    /// table's bound when the expansion limit cut it short.
+    fn small_set_bound(&mut self, set: StateSet) -> u16 {
+        let cap = (PAIR_DEPTHS - 1) as u16;
+        match self.value(set, cap) {
+            Some(v) => v,
+            None if self.expansions < self.limit => cap + 1,
+            None => self.bounds(set).lb,
+        }
+    }
+
+    /// Tabulates the optimal values of every pair of states (`far`) and, for a search that
+    /// may go `deep` pushes ([`DEEP_SEARCH_PUSHES`] or more), of every triple (`far3`) and
+    /// quadruple (kept as failed sets by the searches themselves), where there are at most
+    /// [`MAX_SMALL_SETS`] of them. Their searches only meet sets of their own size or smaller,
+    /// so the work stays polynomial: C(n, k) small sets.
+    fn init_small_sets(&mut self, deep: bool) {
+        if self.small_sets_ready {
             return;
         }
-        self.pairs_ready = true;
+        self.small_sets_ready = true;
         let n = self.planner.n().min(64);
+        let mark = |rows: &mut [u64; PAIR_DEPTHS], lb: u16, bit: usize| {
+            for (k, row) in rows.iter_mut().enumerate() {
+                if usize::from(lb) > k {
+                    *row |= 1u64 << bit;
+                }
+            }
+        };
         let mut far = vec![[0u64; PAIR_DEPTHS]; n];
         for a in 0..n {
             for b in a + 1..n {
-                let pair = StateSet::single(a).with(b);
-                let cap = (PAIR_DEPTHS - 1) as u16;
-                let lb = match self.value(pair, cap) {
-                    Some(v) => v,
-                    None if self.expansions < self.limit => cap + 1,
-                    None => self.bounds(pair).lb,
-                };
-                for (k, row) in far[a].iter_mut().enumerate() {
-                    if usize::from(lb) > k {
-                        *row |= 1u64 << b;
-                    }
+                let lb = self.small_set_bound(StateSet::single(a).with(b));
+                mark(&mut far[a], lb, b);
+                mark(&mut far[b], lb, a);
+            }
+        }
+        self.far = far;
+        let choose = |k: usize| (0..k).fold(1usize, |c, i| c * (n - i) / (i + 1));
+        if !deep || n < 3 || choose(3) > MAX_SMALL_SETS {
+            return;
+        }
+        // Rows filled so far already bound the later triple searches.
+        self.far3 = vec![[0u64; PAIR_DEPTHS]; n * n];
+        for a in 0..n {
+            for b in a + 1..n {
+                for c in b + 1..n {
+                    let lb = self.small_set_bound(StateSet::from_ids([a, b, c]));
+                    mark(&mut self.far3[a * n + b], lb, c);
+                    mark(&mut self.far3[a * n + c], lb, b);
+                    mark(&mut self.far3[b * n + c], lb, a);
                 }
-                for (k, row) in far[b].iter_mut().enumerate() {
-                    if usize::from(lb) > k {
-                        *row |= 1u64 << a;
+            }
+        }
+        if choose(4) > MAX_SMALL_SETS {
+            return;
+        }
+        for a in 0..n {
+            for b in a + 1..n {
+                for c in b + 1..n {
+                    for d in c + 1..n {
+                        // Each failed depth of its search joins the failed family.
+                        self.small_set_bound(StateSet::from_ids([a, b, c, d]));
                     }
                 }
             }
         }
-        self.far = far;
     }
 
     fn set_ub(&mut self, set: StateSet, depth: u16) {
@@ -344,8 +413,8 @@ impl<'a> Search<'a> {
         if self.planner.is_goal(set) {
             return Some(0);
         }
-        if !self.pairs_ready {
-            self.init_pairs();
+        if !self.small_sets_ready {
+            self.init_small_sets(cap >= DEEP_SEARCH_PUSHES);
         }
         let mut d = self.bounds(set).lb;
         while d <= cap {
