@@ -58,6 +58,9 @@ pub(crate) struct Search<'a> {
     /// `far3[n·a + b][k]` (a < b): the states `c` with L({a, b, c}) > k, the same for triples
     /// (empty unless the search is deep, see [`DEEP_SEARCH_PUSHES`]).
     far3: Vec<[u64; PAIR_DEPTHS]>,
+    /// `far4[n²·a + n·b + c][k]` (a < b < c): the states `d` with L({a, b, c, d}) > k, the
+    /// same for quadruples (empty unless the search is deep and n is small).
+    far4: Vec<[u64; PAIR_DEPTHS]>,
     small_sets_ready: bool,
     /// The leaf-counting bound (see [`LeafBound`]).
     leaves: LeafBound,
@@ -94,6 +97,7 @@ impl<'a> Search<'a> {
             solved: SetFamily::new(FAMILY_MAX_LEN),
             far: Vec::new(),
             far3: Vec::new(),
+            far4: Vec::new(),
             small_sets_ready: false,
             leaves: LeafBound::new(planner),
             expansions: 0,
@@ -271,8 +275,8 @@ impl<'a> Search<'a> {
             || self.contains_failed(set, depth)
     }
 
-    /// Whether some pair or triple inside `set` is known to need more than `depth` pushes (see
-    /// `far`, `far3`).
+    /// Whether some pair, triple or quadruple inside `set` is known to need more than `depth`
+    /// pushes (see `far`, `far3`, `far4`).
     fn small_set_fails(&self, set: StateSet, depth: u16) -> bool {
         let k = usize::from(depth);
         if k >= PAIR_DEPTHS || self.far.is_empty() {
@@ -299,6 +303,17 @@ impl<'a> Search<'a> {
                 if self.far3[a * n + b][k] & set.0 != 0 {
                     return true;
                 }
+                if self.far4.is_empty() {
+                    continue;
+                }
+                let mut thirds = seconds;
+                while thirds != 0 {
+                    let c = thirds.trailing_zeros() as usize;
+                    thirds &= thirds - 1;
+                    if self.far4[(a * n + b) * n + c][k] & set.0 != 0 {
+                        return true;
+                    }
+                }
             }
         }
         false
@@ -318,8 +333,7 @@ impl<'a> Search<'a> {
 
     /// Tabulates the optimal values of every pair of states (`far`) and, for a search that
     /// may go `deep` pushes ([`DEEP_SEARCH_PUSHES`] or more), of every triple (`far3`) and
-    /// quadruple (kept as failed sets by the searches themselves), where there are at most
-    /// [`MAX_SMALL_SETS`] of them. Their searches only meet sets of their own size or smaller,
+    /// quadruple (`far4`), where there are at most [`MAX_SMALL_SETS`] of them. Their searches only meet sets of their own size or smaller,
     /// so the work stays polynomial: C(n, k) small sets.
     fn init_small_sets(&mut self, deep: bool) {
         if self.small_sets_ready {
@@ -362,12 +376,16 @@ impl<'a> Search<'a> {
         if choose(4) > MAX_SMALL_SETS {
             return;
         }
+        self.far4 = vec![[0u64; PAIR_DEPTHS]; n * n * n];
         for a in 0..n {
             for b in a + 1..n {
                 for c in b + 1..n {
                     for d in c + 1..n {
-                        // Each failed depth of its search joins the failed family.
-                        self.small_set_bound(StateSet::from_ids([a, b, c, d]));
+                        let lb = self.small_set_bound(StateSet::from_ids([a, b, c, d]));
+                        mark(&mut self.far4[(a * n + b) * n + c], lb, d);
+                        mark(&mut self.far4[(a * n + b) * n + d], lb, c);
+                        mark(&mut self.far4[(a * n + c) * n + d], lb, b);
+                        mark(&mut self.far4[(b * n + c) * n + d], lb, a);
                     }
                 }
             }
@@ -386,8 +404,19 @@ impl<'a> Search<'a> {
     }
 
     /// Remembers that `set` needs more than `depth` pushes, for the superset test.
+    /// Sets as small as the tabulated ones are left out: their tables (or, while they are
+    /// filled, the exact table of bounds) already answer for them.
     fn note_failed(&mut self, set: StateSet, depth: u16) {
-        self.failed.insert(set.0, depth);
+        let tabulated = if !self.far4.is_empty() {
+            4
+        } else if !self.far3.is_empty() {
+            3
+        } else {
+            2
+        };
+        if set.len() > tabulated {
+            self.failed.insert(set.0, depth);
+        }
     }
 
     /// Remembers that `set` has a plan of at most `depth` pushes, for the subset test.
