@@ -17,8 +17,9 @@ use crate::set::StateSet;
 pub(crate) type Arc = (usize, usize);
 
 /// Calls `visit` with each overlap range of the end states of `arc` (unmerged: ranges with
-/// equal target sets may still send the two ends to different states) and the arc it leads
-/// to, when that arc can still collapse.
+/// equal target sets may still send the two ends to different states; see
+/// [`Planner::for_each_pair_range`]) and the arc it leads to, when that arc can still
+/// collapse.
 pub(crate) fn for_each_image(
     planner: &Planner,
     arc: Arc,
@@ -26,15 +27,10 @@ pub(crate) fn for_each_image(
 ) {
     let n = planner.n();
     let (head, len) = arc;
-    let ends = StateSet::single(head).with((head + len) % n);
-    planner.for_each_overlap_range(ends, |a| {
-        let (Some((to, _)), Some(stretch)) = (
-            planner.transition(head, a.theta_rad),
-            lifted_length(planner, arc, a.theta_rad),
-        ) else {
-            return;
-        };
-        if stretch < n {
+    planner.for_each_pair_range(head, (head + len) % n, |a, (to, _), _| {
+        if let Some(stretch) = lifted_length(planner, arc, a.theta_rad)
+            && stretch < n
+        {
             visit(a, (to, stretch));
         }
     });

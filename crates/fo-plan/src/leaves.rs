@@ -51,7 +51,6 @@ impl LeafBound {
         const UNKNOWN: u8 = u8::MAX;
         let mut dist = vec![UNKNOWN; n * n];
         let mut successors: Vec<Vec<(u8, u8)>> = vec![Vec::new(); n * n];
-        let mut actions = Vec::new();
         for a in 0..n {
             for b in a..n {
                 if planner.goal_class(a).contains(b) {
@@ -59,22 +58,12 @@ impl LeafBound {
                     dist[b * n + a] = 0;
                     continue;
                 }
-                // Every overlap range of the pair, unmerged: ranges with equal target sets may
-                // still send a and b to different states.
-                actions.clear();
-                planner.for_each_overlap_range(StateSet::single(a).with(b), |x| actions.push(x));
                 let list = &mut successors[a * n + b];
-                for act in &actions {
-                    let (Some(ta), Some(tb)) = (
-                        planner.transition(a, act.theta_rad),
-                        planner.transition(b, act.theta_rad),
-                    ) else {
-                        continue;
-                    };
+                planner.for_each_pair_range(a, b, |_, ta, tb| {
                     if planner.may_share_branch(ta, tb) {
                         list.push((ta.0 as u8, tb.0 as u8));
                     }
-                }
+                });
             }
         }
         for k in 1..=useful.min(MAX_DEPTH - 1) {

@@ -392,6 +392,71 @@ impl Planner {
         Some((usize::from(e.1), DIRS[usize::from(e.2)]))
     }
 
+    /// Calls `visit(action, to_a, to_b)` with every overlap range of the sensor action ranges
+    /// of the two states `a` and `b` (unmerged: ranges with equal target sets may still send
+    /// the two to different states) and where each of them goes there. A merge of the two
+    /// sorted range lists, so O(ranges of a + ranges of b), where
+    /// [`Planner::for_each_overlap_range`] scans the ranges of all states.
+    pub(crate) fn for_each_pair_range(
+        &self,
+        a: usize,
+        b: usize,
+        mut visit: impl FnMut(RepresentativeAction, (usize, Rotation), (usize, Rotation)),
+    ) {
+        let (Some(ra), Some(rb)) = (self.ranges.get(a), self.ranges.get(b)) else {
+            return;
+        };
+        if ra.is_empty() || rb.is_empty() {
+            return;
+        }
+        let to = |e: &(f64, u8, u8)| (usize::from(e.1), DIRS[usize::from(e.2)]);
+        let mut emit = |lo: f64, hi: f64, ea: &(f64, u8, u8), eb: &(f64, u8, u8)| {
+            if hi - lo < MIN_OVERLAP_WIDTH_RAD {
+                return;
+            }
+            let (ta, tb) = (to(ea), to(eb));
+            let (mut cw, mut ccw) = (StateSet::EMPTY, StateSet::EMPTY);
+            for (state, dir) in [ta, tb] {
+                match dir {
+                    Rotation::Cw => cw = cw.with(state),
+                    Rotation::Ccw => ccw = ccw.with(state),
+                }
+            }
+            let action = RepresentativeAction {
+                theta_rad: fo_geom::angle::wrap_2pi(0.5 * (lo + hi)),
+                margin_rad: 0.5 * (hi - lo),
+                cw,
+                ccw,
+            };
+            visit(action, ta, tb);
+        };
+        // Before the first start of either list, both are in their last (wrapping) range.
+        let (mut ia, mut ib) = (ra.len() - 1, rb.len() - 1);
+        let (mut i, mut j) = (0, 0);
+        let first = ra[0].0.min(rb[0].0);
+        let mut prev = first;
+        while i < ra.len() || j < rb.len() {
+            let next = match (ra.get(i), rb.get(j)) {
+                (Some(x), Some(y)) => x.0.min(y.0),
+                (Some(x), None) => x.0,
+                (None, Some(y)) => y.0,
+                (None, None) => break,
+            };
+            emit(prev, next, &ra[ia], &rb[ib]);
+            while ra.get(i).is_some_and(|x| x.0 <= next) {
+                ia = i;
+                i += 1;
+            }
+            while rb.get(j).is_some_and(|y| y.0 <= next) {
+                ib = j;
+                j += 1;
+            }
+            prev = next;
+        }
+        // The range wrapping through 2π.
+        emit(prev, first + TAU, &ra[ia], &rb[ib]);
+    }
+
     /// Calls `visit` with every overlap range of `set`'s sensor action ranges (midpoint,
     /// half-width and outcome), unmerged, in increasing angle after the one wrapping through 0.
     pub(crate) fn for_each_overlap_range(
@@ -657,4 +722,51 @@ fn no_merge(model: &PushModel) -> bool {
 
 fn gcd(a: usize, b: usize) -> usize {
     if b == 0 { a } else { gcd(b, a % b) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The pair sweep gives the overlap ranges of the general sweep over the pair's set, with
+    /// each state's transition at the midpoint.
+    #[test]
+    fn pair_ranges_match_the_general_sweep() {
+        let outline: Vec<nalgebra::Point2<f64>> = (0..11)
+            .map(|j| {
+                let a = TAU * f64::from(j) / 11.0 + 0.07 * f64::from(j % 3);
+                let r = 0.03 * (1.0 + 0.02 * f64::from(j % 4));
+                nalgebra::Point2::new(r * a.cos(), r * a.sin())
+            })
+            .collect();
+        let part = Part::new(fo_geom::PartSpec {
+            name: "disc".into(),
+            outline_m: outline,
+            center_of_mass_m: Some(nalgebra::Point2::new(0.0004, -0.0002)),
+            mass_kg: 0.2,
+            friction: 0.4,
+        })
+        .expect("a valid part");
+        let planner = Planner::new(&part, SensorModel::Direction).expect("a planner");
+        let n = planner.n();
+        assert!(n >= 8, "n = {n}");
+        for a in 0..n {
+            for b in 0..n {
+                let mut general = Vec::new();
+                planner.for_each_overlap_range(StateSet::single(a).with(b), |x| general.push(x));
+                let mut pair = Vec::new();
+                planner.for_each_pair_range(a, b, |x, ta, tb| pair.push((x, ta, tb)));
+                general.sort_by(|x, y| x.theta_rad.total_cmp(&y.theta_rad));
+                pair.sort_by(|x, y| x.0.theta_rad.total_cmp(&y.0.theta_rad));
+                assert_eq!(general.len(), pair.len(), "pair ({a}, {b})");
+                for (g, (p, ta, tb)) in general.iter().zip(&pair) {
+                    assert!((g.theta_rad - p.theta_rad).abs() < 1e-12, "({a}, {b})");
+                    assert!((g.margin_rad - p.margin_rad).abs() < 1e-12, "({a}, {b})");
+                    assert_eq!((g.cw, g.ccw), (p.cw, p.ccw), "({a}, {b})");
+                    assert_eq!(planner.transition(a, p.theta_rad), Some(*ta));
+                    assert_eq!(planner.transition(b, p.theta_rad), Some(*tb));
+                }
+            }
+        }
+    }
 }

@@ -62,8 +62,9 @@ pub(crate) struct Search<'a> {
     /// same for quadruples (empty unless the search is deep and n is small).
     far4: Vec<[u64; PAIR_DEPTHS]>,
     small_sets_ready: bool,
-    /// The leaf-counting bound (see [`LeafBound`]).
-    leaves: LeafBound,
+    /// The leaf-counting bound (see [`LeafBound`]), built with the small-set tables when the
+    /// first optimal value is asked for (the greedy planner never needs it).
+    leaves: Option<LeafBound>,
     /// Sets expanded so far (candidates tried at some depth).
     pub expansions: u64,
     /// Expanding more sets than this gives up (see [`SEARCH_LIMIT_EXPANSIONS`]).
@@ -99,7 +100,7 @@ impl<'a> Search<'a> {
             far3: Vec::new(),
             far4: Vec::new(),
             small_sets_ready: false,
-            leaves: LeafBound::new(planner),
+            leaves: None,
             expansions: 0,
             limit: planner.search_limit(),
         }
@@ -271,7 +272,7 @@ impl<'a> Search<'a> {
     /// does, too many states no `depth` pushes can merge, or a subset known to.
     fn bound_fails(&self, set: StateSet, depth: u16) -> bool {
         self.small_set_fails(set, depth)
-            || self.leaves.fails(set, depth)
+            || self.leaves.as_ref().is_some_and(|l| l.fails(set, depth))
             || self.contains_failed(set, depth)
     }
 
@@ -443,6 +444,7 @@ impl<'a> Search<'a> {
             return Some(0);
         }
         if !self.small_sets_ready {
+            self.leaves = Some(LeafBound::new(self.planner));
             self.init_small_sets(cap >= DEEP_SEARCH_PUSHES);
         }
         let mut d = self.bounds(set).lb;
