@@ -217,7 +217,10 @@ fn malformed_csv_gives_one_line_with_the_row() {
         "-50",
     ]);
     assert!(!o.status.success());
-    assert!(stderr(&o).contains("missing.csv"), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("missing.csv"), "{err}");
+    // The operating system's reason, once.
+    assert_eq!(err.matches("os error").count(), 1, "{err}");
 }
 
 #[test]

@@ -19,7 +19,7 @@ pub enum PlanError {
     #[error("diameter delta {0} mm must be finite and ≥ 0")]
     BadDelta(f64),
     /// The push model could not answer a query.
-    #[error("push model: {0}")]
+    #[error(transparent)]
     Geom(#[from] GeomError),
     /// No plan reaches the goal from these states within the depth searched.
     #[error("no plan orients states {states} within {max_pushes} pushes")]

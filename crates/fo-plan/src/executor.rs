@@ -108,8 +108,8 @@ pub enum ExecError {
     /// The plan is already done: there is nothing to push.
     #[error("the plan is done; no further reading is expected")]
     Finished,
-    /// Re-planning failed.
-    #[error("re-planning failed: {0}")]
+    /// Re-planning failed (the planner's error is the source).
+    #[error("re-planning failed")]
     Replan(#[from] PlanError),
 }
 

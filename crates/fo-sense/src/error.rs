@@ -21,7 +21,7 @@ pub enum SenseError {
         reason: String,
     },
     /// A trace file could not be read or written.
-    #[error("{0}")]
+    #[error(transparent)]
     Io(#[from] std::io::Error),
 }
 
