@@ -268,8 +268,9 @@ impl<'a> Search<'a> {
         !self.planner.is_goal(set) && (self.bounds(set).lb > depth || self.bound_fails(set, depth))
     }
 
-    /// Whether a bound proves that `set` needs more than `depth` pushes: a pair inside it that
-    /// does, too many states no `depth` pushes can merge, or a subset known to.
+    /// Whether a bound proves that `set` needs more than `depth` pushes: a pair, triple or
+    /// quadruple inside it that does, too many states no `depth` pushes can merge, or a larger
+    /// subset known to.
     fn bound_fails(&self, set: StateSet, depth: u16) -> bool {
         self.small_set_fails(set, depth)
             || self.leaves.as_ref().is_some_and(|l| l.fails(set, depth))
