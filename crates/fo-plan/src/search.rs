@@ -250,15 +250,16 @@ impl<'a> Search<'a> {
             }
             last = Some((a.cw, a.ccw, kept));
         });
-        // The same outcome from overlap ranges that are not neighbours: keep its largest margin.
+        // Actions with the same branch sets (from overlap ranges that are not neighbours, or,
+        // without direction readings, from different CW/CCW splits of one image) lead to the
+        // same plans: keep the largest margin of each.
+        let branches = |v: &Viable| &children[v.first..v.first + v.count];
         viable.sort_by(|x, y| {
-            (x.action.cw, x.action.ccw)
-                .cmp(&(y.action.cw, y.action.ccw))
+            branches(x)
+                .cmp(branches(y))
                 .then(y.action.margin_rad.total_cmp(&x.action.margin_rad))
         });
-        viable.dedup_by(|later, earlier| {
-            (later.action.cw, later.action.ccw) == (earlier.action.cw, earlier.action.ccw)
-        });
+        viable.dedup_by(|later, earlier| branches(later) == branches(earlier));
         viable
     }
 
