@@ -69,8 +69,8 @@ fn greedy(
         }
     });
     let best = best.map(|(_, action)| {
-        planner.outcomes(action.cw, action.ccw, outcomes);
-        let mut children: Vec<StateSet> = outcomes.iter().map(|o| o.states).collect();
+        let mut children = Vec::new();
+        planner.branch_sets(action.cw, action.ccw, &mut children);
         children.sort();
         children.dedup();
         (action, children)
