@@ -7,7 +7,7 @@
 
 use std::collections::HashMap;
 
-use crate::search::SetHash;
+use crate::set::SetHash;
 
 /// Members of a family of `u64` state sets with strengths.
 #[derive(Debug, Clone)]

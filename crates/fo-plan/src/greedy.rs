@@ -8,7 +8,7 @@
 use std::collections::HashMap;
 
 use crate::error::PlanError;
-use crate::planner::{Outcome, Planner, RepresentativeAction};
+use crate::planner::{Planner, RepresentativeAction};
 use crate::search::{Decisions, Search};
 use crate::sensorless::{recenter, sensorless_plan};
 use crate::set::StateSet;
@@ -21,8 +21,7 @@ pub(crate) fn plan_greedy(
     depths: &mut HashMap<StateSet, u16>,
     search: &mut Search<'_>,
 ) -> Result<u16, PlanError> {
-    let mut outcomes: Vec<Outcome> = Vec::new();
-    greedy(planner, set, decisions, depths, search, &mut outcomes)
+    greedy(planner, set, decisions, depths, search)
 }
 
 fn greedy(
@@ -31,7 +30,6 @@ fn greedy(
     decisions: &mut Decisions,
     depths: &mut HashMap<StateSet, u16>,
     search: &mut Search<'_>,
-    outcomes: &mut Vec<Outcome>,
 ) -> Result<u16, PlanError> {
     if planner.is_goal(set) {
         return Ok(0);
@@ -80,7 +78,7 @@ fn greedy(
             decisions.insert(set, action);
             let mut worst = 0;
             for child in children {
-                worst = worst.max(greedy(planner, child, decisions, depths, search, outcomes)?);
+                worst = worst.max(greedy(planner, child, decisions, depths, search)?);
             }
             worst + 1
         }
@@ -93,7 +91,7 @@ fn greedy(
                 states: set.to_string(),
                 max_pushes: cap,
             })?;
-            follow(planner, set, &seq, decisions, depths, outcomes)?
+            follow(planner, set, &seq, decisions, depths)?
         }
         None => {
             // With direction readings Lemmas 6.3/6.4 promise progress; if it is missing anyway,
@@ -129,7 +127,6 @@ fn follow(
     seq: &[RepresentativeAction],
     decisions: &mut Decisions,
     depths: &mut HashMap<StateSet, u16>,
-    outcomes: &mut Vec<Outcome>,
 ) -> Result<u16, PlanError> {
     if planner.is_goal(set) {
         return Ok(0);
@@ -146,11 +143,11 @@ fn follow(
     let action = recenter(planner, set, first.theta_rad);
     let (cw, ccw) = (action.cw, action.ccw);
     decisions.insert(set, action);
-    planner.outcomes(cw, ccw, outcomes);
-    let children: Vec<StateSet> = outcomes.iter().map(|o| o.states).collect();
+    let mut children = Vec::new();
+    planner.branch_sets(cw, ccw, &mut children);
     let mut worst = 0;
     for child in children {
-        worst = worst.max(follow(planner, child, rest, decisions, depths, outcomes)?);
+        worst = worst.max(follow(planner, child, rest, decisions, depths)?);
     }
     depths.insert(set, worst + 1);
     Ok(worst + 1)

@@ -11,7 +11,7 @@ use std::collections::HashMap;
 use crate::family::SetFamily;
 use crate::leaves::LeafBound;
 use crate::planner::{Planner, RepresentativeAction};
-use crate::set::StateSet;
+use crate::set::{SetHash, StateSet};
 
 /// An action that passed the cheap tests at some set and depth; its branch sets lie in a
 /// buffer beside it.
@@ -485,35 +485,5 @@ impl<'a> Search<'a> {
                 return;
             }
         }
-    }
-}
-
-/// A fast hash of state sets for the search tables (a multiply-rotate mix of the 64 bits; the
-/// keys are not adversarial).
-#[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct SetHash;
-
-impl std::hash::BuildHasher for SetHash {
-    type Hasher = SetHasher;
-    fn build_hasher(&self) -> SetHasher {
-        SetHasher(0)
-    }
-}
-
-/// The hasher of [`SetHash`].
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct SetHasher(u64);
-
-impl std::hash::Hasher for SetHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
-        }
-    }
-    fn write_u64(&mut self, x: u64) {
-        self.0 = (self.0.rotate_left(26) ^ x).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-    }
-    fn finish(&self) -> u64 {
-        self.0 ^ self.0 >> 29
     }
 }
