@@ -7,6 +7,7 @@ use std::str::FromStr;
 
 use crate::error::PlanError;
 use crate::greedy::{no_plan_cap, plan_greedy};
+use crate::levels::{LEVEL_BUDGET, Levels};
 use crate::plan::{
     Action, Branch, DoneNode, Node, PLAN_FORMAT, PartRef, Plan, PushNode, SensorSpec, StateEntry,
 };
@@ -126,18 +127,28 @@ impl Planner {
         if self.reads_nothing() && algorithm == Algorithm::Optimal {
             return self.decide_sensorless(roots);
         }
-        let mut search = Search::new(self);
-        let mut greedy = Decisions::new();
+        let levels = match algorithm {
+            Algorithm::Optimal => Levels::build(self, roots, no_plan_cap(self), LEVEL_BUDGET),
+            Algorithm::Greedy => None,
+        };
+        let exact = levels.is_some();
+        let mut search = match levels {
+            Some(levels) => Search::with_levels(self, levels),
+            None => Search::new(self),
+        };
         let mut depths: HashMap<StateSet, u16> = HashMap::new();
-        for &r in roots {
-            plan_greedy(self, r, &mut greedy, &mut depths, &mut search)?;
-        }
-        if algorithm == Algorithm::Greedy {
-            return Ok(greedy);
-        }
-        // The greedy plan bounds every set in it from above.
-        for (&s, &d) in &depths {
-            search.note_upper_bound(s, d);
+        if !exact {
+            let mut greedy = Decisions::new();
+            for &r in roots {
+                plan_greedy(self, r, &mut greedy, &mut depths, &mut search)?;
+            }
+            if algorithm == Algorithm::Greedy {
+                return Ok(greedy);
+            }
+            // The greedy plan bounds every set in it from above.
+            for (&s, &d) in &depths {
+                search.note_upper_bound(s, d);
+            }
         }
         let mut optimal = Decisions::new();
         let mut sorted: Vec<StateSet> = roots.to_vec();

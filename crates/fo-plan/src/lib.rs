@@ -44,6 +44,7 @@ pub mod executor;
 mod family;
 mod greedy;
 mod leaves;
+mod levels;
 pub mod plan;
 pub mod planner;
 mod readings;

@@ -392,6 +392,35 @@ impl Planner {
         Some((usize::from(e.1), DIRS[usize::from(e.2)]))
     }
 
+    /// Every endpoint of every state's sensor action ranges in increasing angle, as
+    /// `(angle_rad, state, target from there on)`.
+    pub(crate) fn range_events(&self) -> Vec<(f64, u8, u8)> {
+        self.events
+            .iter()
+            .map(|&(angle, i, k)| (angle, i, self.ranges[usize::from(i)][usize::from(k)].1))
+            .collect()
+    }
+
+    /// Where `state` goes in its range that wraps through 2π (the last one to start).
+    pub(crate) fn wrap_target(&self, state: usize) -> Option<u8> {
+        self.ranges.get(state)?.last().map(|e| e.1)
+    }
+
+    /// For models whose branches split one image by readings alone (`none`, `diameter`):
+    /// the maximal sets of all states with shared readings (just all states for `none`).
+    /// `None` for `direction` and `force`, whose branches also split by direction.
+    pub(crate) fn single_channel_cliques(&self) -> Option<Vec<u64>> {
+        match self.sensor {
+            SensorModel::None => Some(vec![self.all_states().0]),
+            SensorModel::Diameter { .. } => {
+                let mut out = Vec::new();
+                self.channels.first()?.cliques(self.all_states(), &mut out);
+                Some(out.iter().map(|c| c.set.0).collect())
+            }
+            SensorModel::Direction | SensorModel::Force { .. } => None,
+        }
+    }
+
     /// Calls `visit(action, to_a, to_b)` with every overlap range of the sensor action ranges
     /// of the two states `a` and `b` (unmerged: ranges with equal target sets may still send
     /// the two to different states) and where each of them goes there. A merge of the two

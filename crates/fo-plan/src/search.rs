@@ -1,6 +1,7 @@
 //! Optimal plans (paper §5.1): the minimal worst-case number of pushes by AND/OR search over
 //! state sets, by iterative deepening (a depth bound makes cycles between sets harmless), with
-//! the greedy plan as upper bounds. Proven bounds are shared between sets: a table per set,
+//! the greedy plan as upper bounds, or, where the exact [`Levels`] could be built, by their
+//! values alone. Proven bounds are shared between sets: a table per set,
 //! and by monotonicity (L(S) ≤ L(T) for S ⊆ T) families of failed and solved sets. Admissible
 //! lower bounds reject actions without search: the exact values of pairs, and leaf counting
 //! ([`LeafBound`]). Each expansion scans the set's overlap ranges once and searches only the
@@ -10,6 +11,7 @@ use std::collections::HashMap;
 
 use crate::family::SetFamily;
 use crate::leaves::LeafBound;
+use crate::levels::Levels;
 use crate::planner::{Planner, RepresentativeAction};
 use crate::set::{SetHash, StateSet};
 
@@ -65,6 +67,9 @@ pub(crate) struct Search<'a> {
     /// The leaf-counting bound (see [`LeafBound`]), built with the small-set tables when the
     /// first optimal value is asked for (the greedy planner never needs it).
     leaves: Option<LeafBound>,
+    /// The exact values of every set, where built: they answer every question the search
+    /// would ask (see [`Search::with_levels`]).
+    exact: Option<Levels>,
     /// Sets expanded so far (candidates tried at some depth).
     pub expansions: u64,
     /// Expanding more sets than this gives up (see [`SEARCH_LIMIT_EXPANSIONS`]).
@@ -101,9 +106,24 @@ impl<'a> Search<'a> {
             far4: Vec::new(),
             small_sets_ready: false,
             leaves: None,
+            exact: None,
             expansions: 0,
             limit: planner.search_limit(),
         }
+    }
+
+    /// A search that answers from the exact `levels` wherever they tell, and searches only
+    /// sets and depths beyond them.
+    pub fn with_levels(planner: &'a Planner, levels: Levels) -> Self {
+        Self {
+            exact: Some(levels),
+            ..Self::new(planner)
+        }
+    }
+
+    /// Whether the levels answer "does `set` have a plan of at most `depth` pushes".
+    fn exactly(&self, set: StateSet, depth: u16) -> Option<bool> {
+        self.exact.as_ref()?.solves(set, depth)
     }
 
     fn bounds(&self, set: StateSet) -> Bounds {
@@ -134,6 +154,9 @@ impl<'a> Search<'a> {
     pub fn solve(&mut self, set: StateSet, depth: u16) -> bool {
         if self.planner.is_goal(set) {
             return true;
+        }
+        if let Some(solved) = self.exactly(set, depth) {
+            return solved;
         }
         let b = self.bounds(set);
         if b.ub <= depth {
@@ -266,7 +289,13 @@ impl<'a> Search<'a> {
     /// Whether `set` is known to need more than `depth` pushes without searching it: from the
     /// table, the pair bound, the leaf-counting bound or a failed subset.
     fn known_to_fail(&self, set: StateSet, depth: u16) -> bool {
-        !self.planner.is_goal(set) && (self.bounds(set).lb > depth || self.bound_fails(set, depth))
+        if self.planner.is_goal(set) {
+            return false;
+        }
+        match self.exactly(set, depth) {
+            Some(solved) => !solved,
+            None => self.bounds(set).lb > depth || self.bound_fails(set, depth),
+        }
     }
 
     /// Whether a bound proves that `set` needs more than `depth` pushes: a pair, triple or
@@ -444,6 +473,11 @@ impl<'a> Search<'a> {
     pub fn value(&mut self, set: StateSet, cap: u16) -> Option<u16> {
         if self.planner.is_goal(set) {
             return Some(0);
+        }
+        if let Some(levels) = &self.exact
+            && let Some(within) = levels.solves(set, cap)
+        {
+            return within.then(|| levels.value(set)).flatten();
         }
         if !self.small_sets_ready {
             self.leaves = Some(LeafBound::new(self.planner));

@@ -1,0 +1,248 @@
+//! Exact optimal plan lengths by backward induction, for models with one reading channel
+//! (`none`, `diameter`): the L(S) of the AND/OR search (paper §5.1) computed bottom-up for all
+//! state sets at once.
+//!
+//! Let G_k be the sets with a plan of at most k pushes. G_k is closed under subsets (a plan
+//! for a set orients each of its subsets), so it is kept as its maximal sets, an antichain.
+//! G_0 is the goal classes' subsets. A set S lies in G_{k+1} when it lies in G_k or some
+//! action's image f(S) is *k-solvable*: every branch of f(S), a maximal set of states with
+//! shared readings (paper §4.2), lies in G_k. Each such branch lies in f(S) ∩ Q for a
+//! maximal set Q of all states' readings, and each f(S) ∩ Q lies in a branch; G_k being
+//! closed under subsets, f(S) is k-solvable exactly when f(S) ∩ Q ∈ G_k for every such Q.
+//! The k-solvable images are again closed under subsets; their maximal ones are the sets
+//! ⋂_Q (M_Q ∪ ¬Q) over choices of maximal sets M_Q of G_k. The largest S whose image under
+//! one action fits such an image I is the preimage f⁻¹(I), so the maximal sets of G_{k+1}
+//! are the maximal ones among G_k's and these preimages.
+//!
+//! The actions are the ranges between consecutive endpoints of all states' sensor action
+//! ranges (paper §4.5): an overlap range of a set S is a union of them, and each state of S
+//! goes to the same state across it. As the angle sweeps, one state's target changes per
+//! endpoint, so the preimages of one image over all actions cost one bit update each.
+//!
+//! Near-blind sensors (a few states with separable widths) keep these antichains small where
+//! top-down search is slowest: plans are long and few sets can be refuted by small subsets.
+//! A work budget stops the induction where the antichains grow; the search then plans alone.
+
+use std::cmp::Reverse;
+
+use crate::planner::{MIN_OVERLAP_WIDTH_RAD, Planner};
+use crate::set::StateSet;
+
+/// Work (candidate sets and subset tests) one induction may spend before giving up: about
+/// 50 ms on a 2-core VM. The 23-state rough disc with the diameter sensor needs about a
+/// tenth of it.
+pub(crate) const LEVEL_BUDGET: u64 = 40_000_000;
+
+/// The exact families G_0, G_1, … of one planning model, each as its maximal sets.
+#[derive(Debug, Clone)]
+pub(crate) struct Levels {
+    /// `levels[k]`: the maximal sets with a plan of at most k pushes, largest first.
+    levels: Vec<Vec<u64>>,
+    /// Whether the last level is closed: no set outside it has a plan of any length.
+    closed: bool,
+}
+
+impl Levels {
+    /// Builds the levels until every set of `targets` lies in one, the family stops growing,
+    /// or `max_pushes` levels past G_0 are built. `None` for models with more than one
+    /// reading channel (`direction`, `force`: the images of the two directions combine, and
+    /// the antichains grow with their product), where narrow ranges could hide actions (see
+    /// [`Sweep::new`]) and when `budget` is spent.
+    pub fn build(
+        planner: &Planner,
+        targets: &[StateSet],
+        max_pushes: u16,
+        budget: u64,
+    ) -> Option<Self> {
+        let cliques = planner.single_channel_cliques()?;
+        let sweep = Sweep::new(planner)?;
+        let all = planner.all_states().0;
+        let mut work = Work(budget);
+        let goals: Vec<u64> = (0..planner.n()).map(|i| planner.goal_class(i).0).collect();
+        let mut levels = vec![maximal(goals, &mut work)?];
+        let mut closed = false;
+        while let Some(last) = levels.last() {
+            if targets.iter().all(|t| covers(last, t.0)) || levels.len() > usize::from(max_pushes) {
+                break;
+            }
+            let mut candidates = last.clone();
+            for image in solvable_images(last, &cliques, all, &mut work)? {
+                sweep.preimages(image, &mut candidates, &mut work)?;
+            }
+            let next = maximal(candidates, &mut work)?;
+            if next == *last {
+                closed = true;
+                break;
+            }
+            levels.push(next);
+        }
+        Some(Self { levels, closed })
+    }
+
+    /// Whether `set` has a plan of at most `depth` pushes; `None` where the levels built do
+    /// not tell (deeper than the last one, which is not closed).
+    pub fn solves(&self, set: StateSet, depth: u16) -> Option<bool> {
+        let k = usize::from(depth);
+        match self.levels.get(k) {
+            Some(level) => Some(covers(level, set.0)),
+            None if self.closed => self.levels.last().map(|l| covers(l, set.0)),
+            None => None,
+        }
+    }
+
+    /// The optimal number of pushes of `set` when the levels built hold it.
+    pub fn value(&self, set: StateSet) -> Option<u16> {
+        let k = self.levels.partition_point(|l| !covers(l, set.0));
+        (k < self.levels.len()).then(|| u16::try_from(k).unwrap_or(u16::MAX))
+    }
+}
+
+/// Whether `set` lies inside one of the sets of `level` (sorted largest first).
+fn covers(level: &[u64], set: u64) -> bool {
+    let size = set.count_ones();
+    level
+        .iter()
+        .take_while(|m| m.count_ones() >= size)
+        .any(|&m| set & !m == 0)
+}
+
+/// The work left of a budget; spending past it ends the induction.
+struct Work(u64);
+
+impl Work {
+    fn spend(&mut self, units: usize) -> Option<()> {
+        self.0 = self.0.checked_sub(units as u64)?;
+        Some(())
+    }
+}
+
+/// The maximal sets among `sets`, largest first (ties by value, so equal families compare
+/// equal).
+fn maximal(mut sets: Vec<u64>, work: &mut Work) -> Option<Vec<u64>> {
+    work.spend(sets.len())?;
+    sets.sort_unstable_by_key(|&s| (Reverse(s.count_ones()), s));
+    sets.dedup();
+    let mut kept: Vec<u64> = Vec::new();
+    for s in sets {
+        work.spend(kept.len())?;
+        if !kept.iter().any(|&m| s & !m == 0) {
+            kept.push(s);
+        }
+    }
+    Some(kept)
+}
+
+/// The maximal k-solvable images given G_k's maximal sets `level`: ⋂_Q (M_Q ∪ ¬Q) over the
+/// maximal reading sets Q of all states (`cliques`), built one Q at a time; G_k's own sets
+/// are solvable images too (their parts M ∩ Q lie in M), and candidates inside them are
+/// dropped on the way.
+fn solvable_images(level: &[u64], cliques: &[u64], all: u64, work: &mut Work) -> Option<Vec<u64>> {
+    if cliques.iter().all(|&q| q == all) {
+        return Some(level.to_vec());
+    }
+    let mut acc = vec![all];
+    for &q in cliques {
+        work.spend(acc.len() * level.len())?;
+        let mut next = Vec::new();
+        for &a in &acc {
+            for &m in level {
+                let image = a & (m | !q);
+                if image & !m != 0 {
+                    next.push(image);
+                }
+            }
+        }
+        acc = maximal(next, work)?;
+    }
+    acc.extend_from_slice(level);
+    maximal(acc, work)
+}
+
+/// The actions of the induction: the ranges between consecutive endpoints of all states'
+/// sensor action ranges, in increasing angle, as the one target change at each endpoint.
+struct Sweep {
+    /// Where each state goes in the range that wraps through 2π (the sweep's start).
+    start: Vec<u8>,
+    /// Per endpoint: the state whose target changes there, its new target, and whether the
+    /// range that follows (up to the next endpoint) is an action: at least
+    /// [`MIN_OVERLAP_WIDTH_RAD`] wide, as the search's overlap ranges are.
+    steps: Vec<(u8, u8, bool)>,
+}
+
+impl Sweep {
+    /// The sweep of `planner`'s range endpoints. `None` when consecutive ranges narrower than
+    /// [`MIN_OVERLAP_WIDTH_RAD`] add up to that width: a set whose own endpoints are fewer
+    /// could then have an action there that no single range of the sweep is wide enough to
+    /// stand for. Otherwise every overlap range of every set holds a range of the sweep.
+    fn new(planner: &Planner) -> Option<Self> {
+        let n = planner.n();
+        let start: Vec<u8> = (0..n)
+            .map(|s| planner.wrap_target(s))
+            .collect::<Option<_>>()?;
+        let events = planner.range_events();
+        let widths: Vec<f64> = events
+            .iter()
+            .enumerate()
+            .map(|(r, e)| match events.get(r + 1) {
+                Some(next) => next.0 - e.0,
+                None => events[0].0 + std::f64::consts::TAU - e.0,
+            })
+            .collect();
+        // Runs of narrow ranges, around the circle (from a wide range on).
+        let first_wide = widths.iter().position(|&w| w >= MIN_OVERLAP_WIDTH_RAD)?;
+        let mut run = 0.0;
+        for k in 0..widths.len() {
+            let w = widths[(first_wide + k) % widths.len()];
+            run = if w >= MIN_OVERLAP_WIDTH_RAD {
+                0.0
+            } else {
+                run + w
+            };
+            if run >= MIN_OVERLAP_WIDTH_RAD {
+                return None;
+            }
+        }
+        let steps = events
+            .iter()
+            .zip(&widths)
+            .map(|(&(_, state, to), &w)| (state, to, w >= MIN_OVERLAP_WIDTH_RAD))
+            .collect();
+        Some(Self { start, steps })
+    }
+
+    /// Appends the preimages f⁻¹(`image`) = {s : f(s) ∈ image} of the sweep's actions to
+    /// `out`, leaving out each one that lies inside the next action's (the chain of those
+    /// around the circle ends in one that is kept).
+    fn preimages(&self, image: u64, out: &mut Vec<u64>, work: &mut Work) -> Option<()> {
+        work.spend(self.steps.len())?;
+        let mut mask = self
+            .start
+            .iter()
+            .enumerate()
+            .fold(0u64, |m, (s, &to)| m | (image >> to & 1) << s);
+        let (mut first, mut prev): (Option<u64>, Option<u64>) = (None, None);
+        let mut kept_any = false;
+        for &(state, to, wide) in &self.steps {
+            let bit = 1u64 << state;
+            mask = mask & !bit | (image >> to & 1) << state;
+            if !wide {
+                continue;
+            }
+            match prev {
+                Some(p) if p & !mask != 0 => {
+                    out.push(p);
+                    kept_any = true;
+                }
+                Some(_) => {}
+                None => first = Some(mask),
+            }
+            prev = Some(mask);
+        }
+        if let (Some(p), Some(f)) = (prev, first)
+            && (p & !f != 0 || !kept_any)
+        {
+            out.push(p);
+        }
+        Some(())
+    }
+}
