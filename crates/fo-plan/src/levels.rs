@@ -31,7 +31,7 @@ use crate::set::StateSet;
 /// Work (candidate sets and subset tests) one induction may spend before giving up: about
 /// 50 ms on a 2-core VM. The 23-state rough disc with the diameter sensor needs about a
 /// tenth of it.
-pub(crate) const LEVEL_BUDGET: u64 = 40_000_000;
+pub(crate) const LEVEL_BUDGET: u64 = 20_000_000;
 
 /// The exact families G_0, G_1, … of one planning model, each as its maximal sets.
 #[derive(Debug, Clone)]
@@ -124,9 +124,12 @@ fn maximal(mut sets: Vec<u64>, work: &mut Work) -> Option<Vec<u64>> {
     sets.dedup();
     let mut kept: Vec<u64> = Vec::new();
     for s in sets {
-        work.spend(kept.len())?;
-        if !kept.iter().any(|&m| s & !m == 0) {
-            kept.push(s);
+        match kept.iter().position(|&m| s & !m == 0) {
+            Some(k) => work.spend(k + 1)?,
+            None => {
+                work.spend(kept.len())?;
+                kept.push(s);
+            }
         }
     }
     Some(kept)
@@ -244,5 +247,171 @@ impl Sweep {
             out.push(p);
         }
         Some(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::f64::consts::TAU;
+
+    use fo_geom::{Part, PartSpec};
+    use nalgebra::Point2;
+
+    use super::*;
+    use crate::search::Search;
+    use crate::sensor::SensorModel;
+    use crate::sensorless::sensorless_plan;
+
+    /// A disc of `vertices` corners with radius `radius_m` roughened by a few per cent and
+    /// its centre of mass off centre, so that its stable states are many and its widths
+    /// differ by fractions of a millimetre.
+    fn rough_disc(vertices: u32, radius_m: f64, seed: u32) -> Part {
+        let outline = (0..vertices)
+            .map(|j| {
+                let wobble = f64::from((j * 7 + seed * 3) % 5) - 2.0;
+                let a = TAU * (f64::from(j) + 0.15 * wobble) / f64::from(vertices);
+                let r = radius_m * (1.0 + 0.012 * wobble);
+                Point2::new(r * a.cos(), r * a.sin())
+            })
+            .collect();
+        Part::new(PartSpec {
+            name: "rough disc".into(),
+            outline_m: outline,
+            center_of_mass_m: Some(Point2::new(0.0006, -0.0003)),
+            mass_kg: 0.2,
+            friction: 0.4,
+        })
+        .expect("a valid part")
+    }
+
+    /// Pseudo-random subsets of all `n` states with at least two states, the same on every run.
+    fn subsets(n: usize, count: u64) -> impl Iterator<Item = StateSet> {
+        let all = StateSet::all(n).0;
+        (1..=count)
+            .map(move |k| {
+                let mut x = k.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+                x ^= x >> 29;
+                StateSet(x.wrapping_mul(0xBF58_476D_1CE4_E5B9) & all)
+            })
+            .filter(|s| s.len() >= 2)
+    }
+
+    fn planner(part: &Part, sensor: SensorModel) -> Planner {
+        Planner::new(part, sensor).expect("a planner")
+    }
+
+    /// With nothing read, the levels' values are the lengths of the shortest sensorless
+    /// sequences, which the arc search finds by a different route (collapsing gap arcs).
+    #[test]
+    fn sensorless_values_match_the_arc_search() {
+        for seed in 0..3 {
+            let p = planner(&rough_disc(13 + 3 * seed, 0.03, seed), SensorModel::None);
+            let n = p.n();
+            let levels = Levels::build(&p, &[p.all_states()], 64, LEVEL_BUDGET)
+                .expect("levels of a small part");
+            for set in subsets(n, 60).chain([p.all_states()]) {
+                let arcs = sensorless_plan(&p, set, 4 * n).map(|s| s.len() as u16);
+                assert_eq!(levels.value(set), arcs, "n = {n}, set {set}");
+            }
+        }
+    }
+
+    /// With widths read, the levels' values are those of the AND/OR search on its own
+    /// (which `tests/optimality.rs` checks against a plain reference).
+    #[test]
+    fn diameter_values_match_the_search() {
+        for seed in 0..3 {
+            let sensor = SensorModel::Diameter { delta_m: 0.0004 };
+            let p = planner(&rough_disc(17 + seed, 0.03, seed), sensor);
+            let n = p.n();
+            let levels = Levels::build(&p, &[p.all_states()], 64, LEVEL_BUDGET)
+                .expect("levels of a small part");
+            assert!(
+                p.single_channel_cliques().is_some_and(|c| c.len() > 1),
+                "the widths should separate some states"
+            );
+            let mut search = Search::new(&p);
+            for set in subsets(n, 40).chain([p.all_states()]) {
+                let searched = search.value(set, 4 * n as u16);
+                assert_eq!(levels.value(set), searched, "n = {n}, set {set}");
+                assert_eq!(levels.solves(set, 0), Some(p.is_goal(set)));
+            }
+        }
+    }
+
+    /// The sweep's preimages of an image are, up to sets inside others, those of every
+    /// overlap range of all states taken one by one (the push model's transitions at its
+    /// midpoint).
+    #[test]
+    fn sweep_preimages_are_those_of_every_action() {
+        let p = planner(&rough_disc(12, 0.02, 1), SensorModel::None);
+        let n = p.n();
+        let sweep = Sweep::new(&p).expect("no wide runs of narrow ranges");
+        let mut work = Work(u64::MAX);
+        for image in subsets(n, 30) {
+            let mut swept = Vec::new();
+            sweep
+                .preimages(image.0, &mut swept, &mut work)
+                .expect("work");
+            let mut direct = Vec::new();
+            p.for_each_overlap_range(p.all_states(), |a| {
+                let pre = (0..n)
+                    .filter(|&s| {
+                        p.transition(s, a.theta_rad)
+                            .is_some_and(|(t, _)| image.contains(t))
+                    })
+                    .fold(StateSet::EMPTY, StateSet::with);
+                direct.push(pre.0);
+            });
+            assert_eq!(
+                maximal(swept, &mut work),
+                maximal(direct, &mut work),
+                "image {image}"
+            );
+        }
+    }
+
+    /// The solvable images are exactly the sets whose branches (maximal sets of shared
+    /// widths, as the planner splits an image) all lie in the level: checked over every set.
+    #[test]
+    fn solvable_images_are_those_whose_branches_fit_the_level() {
+        let p = planner(
+            &rough_disc(12, 0.02, 2),
+            SensorModel::Diameter { delta_m: 0.0001 },
+        );
+        let n = p.n();
+        assert!(n <= 16, "n = {n}");
+        let all = p.all_states().0;
+        let cliques = p.single_channel_cliques().expect("one channel");
+        let mut work = Work(u64::MAX);
+        // A level: the maximal sets among some pairs and triples.
+        let level = maximal(
+            subsets(n, 25)
+                .map(|s| s.0 & (s.0 << 1 | s.0 >> 1))
+                .collect(),
+            &mut work,
+        )
+        .expect("work");
+        let images = solvable_images(&level, &cliques, all, &mut work).expect("work");
+        let mut branches = Vec::new();
+        for set in 1..=all {
+            branches.clear();
+            p.branch_sets(StateSet(set), StateSet::EMPTY, &mut branches);
+            let fits = branches.iter().all(|b| covers(&level, b.0));
+            assert_eq!(covers(&images, set), fits, "image {}", StateSet(set));
+        }
+    }
+
+    /// Direction readings split images by direction as well: the levels leave them to the
+    /// search, as they do an induction past its budget.
+    #[test]
+    fn two_channel_models_and_spent_budgets_build_nothing() {
+        let part = rough_disc(12, 0.02, 0);
+        let all = |p: &Planner| p.all_states();
+        let direction = planner(&part, SensorModel::Direction);
+        assert!(Levels::build(&direction, &[all(&direction)], 64, LEVEL_BUDGET).is_none());
+        let none = planner(&part, SensorModel::None);
+        assert!(Levels::build(&none, &[all(&none)], 64, LEVEL_BUDGET).is_some());
+        assert!(Levels::build(&none, &[all(&none)], 64, 100).is_none());
     }
 }
