@@ -127,11 +127,14 @@ impl Planner {
         if self.reads_nothing() && algorithm == Algorithm::Optimal {
             return self.decide_sensorless(roots);
         }
+        let cap = no_plan_cap(self);
         let levels = match algorithm {
-            Algorithm::Optimal => Levels::build(self, roots, no_plan_cap(self), LEVEL_BUDGET),
+            Algorithm::Optimal => Levels::build(self, roots, cap, LEVEL_BUDGET),
             Algorithm::Greedy => None,
         };
-        let exact = levels.is_some();
+        // Levels that decide every root answer all the search would ask; shallower ones
+        // (their budget spent) still answer its questions about few pushes.
+        let exact = levels.as_ref().is_some_and(|l| l.decide_within(roots, cap));
         let mut search = match levels {
             Some(levels) => Search::with_levels(self, levels),
             None => Search::new(self),
@@ -155,7 +158,7 @@ impl Planner {
         sorted.sort();
         sorted.dedup();
         for r in sorted {
-            let cap = depths.get(&r).copied().unwrap_or_else(|| no_plan_cap(self));
+            let cap = depths.get(&r).copied().unwrap_or(cap);
             let v = search.value(r, cap);
             if search.expansions >= search.limit {
                 return Err(PlanError::SearchLimit {

@@ -28,9 +28,9 @@ use std::cmp::Reverse;
 use crate::planner::{MIN_OVERLAP_WIDTH_RAD, Planner};
 use crate::set::StateSet;
 
-/// Work (candidate sets and subset tests) one induction may spend before giving up: about
-/// 50 ms on a 2-core VM. The 23-state rough disc with the diameter sensor needs about a
-/// tenth of it.
+/// Work (candidate sets, preimage bit updates and subset tests) one induction may spend:
+/// 20–40 ms on a 2-core VM. The 23-state rough disc with the diameter sensor needs a quarter
+/// of it.
 pub(crate) const LEVEL_BUDGET: u64 = 20_000_000;
 
 /// The exact families G_0, G_1, … of one planning model, each as its maximal sets.
@@ -44,10 +44,11 @@ pub(crate) struct Levels {
 
 impl Levels {
     /// Builds the levels until every set of `targets` lies in one, the family stops growing,
-    /// or `max_pushes` levels past G_0 are built. `None` for models with more than one
-    /// reading channel (`direction`, `force`: the images of the two directions combine, and
-    /// the antichains grow with their product), where narrow ranges could hide actions (see
-    /// [`Sweep::new`]) and when `budget` is spent.
+    /// `max_pushes` levels past G_0 are built or `budget` is spent (the levels built so far
+    /// are kept: the search can take their exact answers for its shallow questions). `None`
+    /// for models with more than one reading channel (`direction`, `force`: the images of the
+    /// two directions combine, and the antichains grow with their product) and where narrow
+    /// ranges could hide actions (see [`Sweep::new`]).
     pub fn build(
         planner: &Planner,
         targets: &[StateSet],
@@ -59,17 +60,15 @@ impl Levels {
         let all = planner.all_states().0;
         let mut work = Work(budget);
         let goals: Vec<u64> = (0..planner.n()).map(|i| planner.goal_class(i).0).collect();
-        let mut levels = vec![maximal(goals, &mut work)?];
+        let mut levels = vec![maximal(goals, &mut Work(u64::MAX))?];
         let mut closed = false;
         while let Some(last) = levels.last() {
             if targets.iter().all(|t| covers(last, t.0)) || levels.len() > usize::from(max_pushes) {
                 break;
             }
-            let mut candidates = last.clone();
-            for image in solvable_images(last, &cliques, all, &mut work)? {
-                sweep.preimages(image, &mut candidates, &mut work)?;
-            }
-            let next = maximal(candidates, &mut work)?;
+            let Some(next) = next_level(last, &cliques, &sweep, all, &mut work) else {
+                break; // the budget is spent: the levels so far stay exact
+            };
             if next == *last {
                 closed = true;
                 break;
@@ -77,6 +76,14 @@ impl Levels {
             levels.push(next);
         }
         Some(Self { levels, closed })
+    }
+
+    /// Whether the levels give the optimal number of pushes of each of `sets`, or tell that
+    /// it has no plan of at most `depth` pushes (the induction got that far, or closed,
+    /// before its budget was spent).
+    pub fn decide_within(&self, sets: &[StateSet], depth: u16) -> bool {
+        sets.iter()
+            .all(|&s| self.value(s).is_some() || self.solves(s, depth).is_some())
     }
 
     /// Whether `set` has a plan of at most `depth` pushes; `None` where the levels built do
@@ -95,6 +102,21 @@ impl Levels {
         let k = self.levels.partition_point(|l| !covers(l, set.0));
         (k < self.levels.len()).then(|| u16::try_from(k).unwrap_or(u16::MAX))
     }
+}
+
+/// The maximal sets of G_{k+1} from those of G_k (`last`); `None` when `work` runs out.
+fn next_level(
+    last: &[u64],
+    cliques: &[u64],
+    sweep: &Sweep,
+    all: u64,
+    work: &mut Work,
+) -> Option<Vec<u64>> {
+    let mut candidates = last.to_vec();
+    for image in solvable_images(last, cliques, all, work)? {
+        sweep.preimages(image, &mut candidates, work)?;
+    }
+    maximal(candidates, work)
 }
 
 /// Whether `set` lies inside one of the sets of `level` (sorted largest first).
@@ -330,10 +352,18 @@ mod tests {
                 p.single_channel_cliques().is_some_and(|c| c.len() > 1),
                 "the widths should separate some states"
             );
+            // Levels stopped after G_1 answer only the search's shallow questions.
+            let cut = Levels::build(&p, &[p.all_states()], 1, LEVEL_BUDGET).expect("levels");
             let mut search = Search::new(&p);
+            let mut helped = Search::with_levels(&p, cut);
             for set in subsets(n, 40).chain([p.all_states()]) {
                 let searched = search.value(set, 4 * n as u16);
                 assert_eq!(levels.value(set), searched, "n = {n}, set {set}");
+                assert_eq!(
+                    helped.value(set, 4 * n as u16),
+                    searched,
+                    "n = {n}, set {set}"
+                );
                 assert_eq!(levels.solves(set, 0), Some(p.is_goal(set)));
             }
         }
@@ -403,15 +433,33 @@ mod tests {
     }
 
     /// Direction readings split images by direction as well: the levels leave them to the
-    /// search, as they do an induction past its budget.
+    /// search. An induction past its budget keeps the levels it finished, exact as far as
+    /// they go.
     #[test]
-    fn two_channel_models_and_spent_budgets_build_nothing() {
-        let part = rough_disc(12, 0.02, 0);
-        let all = |p: &Planner| p.all_states();
+    fn two_channel_models_and_spent_budgets() {
+        let part = rough_disc(16, 0.03, 0);
         let direction = planner(&part, SensorModel::Direction);
-        assert!(Levels::build(&direction, &[all(&direction)], 64, LEVEL_BUDGET).is_none());
+        let all = direction.all_states();
+        assert!(Levels::build(&direction, &[all], 64, LEVEL_BUDGET).is_none());
         let none = planner(&part, SensorModel::None);
-        assert!(Levels::build(&none, &[all(&none)], 64, LEVEL_BUDGET).is_some());
-        assert!(Levels::build(&none, &[all(&none)], 64, 100).is_none());
+        let full = Levels::build(&none, &[all], 64, LEVEL_BUDGET).expect("levels");
+        let v = full.value(all).expect("a sensorless plan");
+        assert!(v >= 3, "v = {v}");
+        assert!(full.decide_within(&[all], 64));
+        // The deepest induction cut short by a budget of 1000·2^i.
+        let cut = (0..40)
+            .map_while(|i| Levels::build(&none, &[all], 64, 1000 << i))
+            .take_while(|l| !l.decide_within(&[all], 64))
+            .last()
+            .expect("some budgets are too small");
+        assert!(cut.solves(all, 1).is_some(), "cut before G_1");
+        assert_eq!(cut.solves(all, 0), Some(false));
+        for set in subsets(none.n(), 40) {
+            for depth in 0..v {
+                if let Some(solved) = cut.solves(set, depth) {
+                    assert_eq!(Some(solved), full.solves(set, depth), "{set} in {depth}");
+                }
+            }
+        }
     }
 }
