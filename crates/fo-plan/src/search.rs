@@ -76,9 +76,9 @@ pub(crate) struct Search<'a> {
     pub limit: u64,
 }
 
-/// Default bound on set expansions of one optimal search (about a minute at most on a 2-core
-/// VM; an expansion of a set of 20–30 states scans hundreds of actions, 20–150 µs): beyond it
-/// the search reports [`crate::PlanError::SearchLimit`] instead of running on.
+/// Default bound on set expansions of one optimal search (one to two minutes at most on a
+/// 2-core VM; an expansion of a set of 20–32 states scans hundreds of actions, 20–250 µs):
+/// beyond it the search reports [`crate::PlanError::SearchLimit`] instead of running on.
 pub const SEARCH_LIMIT_EXPANSIONS: u64 = 500_000;
 
 /// At most this many failed (and solved) sets are remembered for the monotonicity tests;
