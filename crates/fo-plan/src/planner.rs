@@ -3,12 +3,14 @@
 //! the outcomes of an action.
 
 use std::f64::consts::TAU;
+use std::sync::OnceLock;
 
 use fo_geom::{IdealForces, LimitSurface, LimitSurfaceConfig, Part, PushModel, Rotation};
 
 use crate::error::PlanError;
 use crate::readings::{Channel, Clique};
 use crate::sensor::SensorModel;
+use crate::sensorless::ArcDistances;
 use crate::set::StateSet;
 
 /// Overlap ranges narrower than this are dropped (rad): their midpoint would sit within the
@@ -89,6 +91,8 @@ pub struct Planner {
     no_merge: bool,
     /// The optimal search gives up after expanding this many state sets.
     search_limit: u64,
+    /// The blind collapse distance of every arc, built when first needed.
+    arc_distances: OnceLock<ArcDistances>,
 }
 
 /// Inputs of [`Planner::from_model`], for callers that already built the push model and ideal
@@ -222,6 +226,7 @@ impl Planner {
             class_step,
             no_merge,
             search_limit: crate::search::SEARCH_LIMIT_EXPANSIONS,
+            arc_distances: OnceLock::new(),
         })
     }
 
@@ -390,6 +395,12 @@ impl Planner {
         let k = r.partition_point(|e| e.0 <= t);
         let e = if k == 0 { r.last()? } else { &r[k - 1] };
         Some((usize::from(e.1), DIRS[usize::from(e.2)]))
+    }
+
+    /// The fewest blind pushes that collapse each arc of states (built on first use, then
+    /// shared by every sensorless plan of this model).
+    pub(crate) fn arc_distances(&self) -> &ArcDistances {
+        self.arc_distances.get_or_init(|| ArcDistances::new(self))
     }
 
     /// Every endpoint of every state's sensor action ranges in increasing angle, as

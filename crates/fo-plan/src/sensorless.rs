@@ -57,60 +57,94 @@ pub(crate) fn shortest_sequence(
     None
 }
 
-type ArcParents = HashMap<Arc, Option<(Arc, RepresentativeAction)>>;
-
-/// Shortest sensorless sequence to one state, by arcs (see [`crate::arcs`]): a sequence leaves
-/// one state of `start` exactly when it collapses one of its gap arcs, so a breadth-first
-/// search from all of them at once over arc images gives the shortest; there are at most n²
-/// arcs. Returns the actions in order.
-pub(crate) fn shortest_arc_sequence(
-    planner: &Planner,
-    start: StateSet,
-    max_len: usize,
-) -> Option<Vec<RepresentativeAction>> {
-    let mut parent: ArcParents = HashMap::new();
-    let mut frontier = Vec::new();
-    for arc in gap_arcs(start, planner.n()) {
-        if parent.insert(arc, None).is_none() {
-            frontier.push(arc);
-        }
-    }
-    let mut images = Vec::new();
-    for _ in 0..=max_len {
-        let mut next = Vec::new();
-        for &arc in &frontier {
-            if arc.1 == 0 {
-                return Some(path_to(&parent, arc));
-            }
-            images.clear();
-            for_each_image(planner, arc, |a, image| images.push((a, image)));
-            // Larger margins first, so that they win among equally short sequences.
-            images.sort_by(|x, y| y.0.margin_rad.total_cmp(&x.0.margin_rad));
-            for &(a, image) in &images {
-                if let std::collections::hash_map::Entry::Vacant(e) = parent.entry(image) {
-                    e.insert(Some((arc, a)));
-                    next.push(image);
-                }
-            }
-        }
-        if next.is_empty() {
-            return None;
-        }
-        frontier = next;
-    }
-    None
+/// The fewest blind pushes that collapse each arc of states to one state (see
+/// [`crate::arcs`]): one backward breadth-first search from the single states over the graph
+/// of arc images, at most n² arcs with the overlap ranges of their two end states each. A
+/// sequence leaves one state of a set exactly when it collapses one of the set's gap arcs, so
+/// the shortest sensorless plan of any set is read off its gap arcs.
+#[derive(Debug, Clone)]
+pub(crate) struct ArcDistances {
+    n: usize,
+    /// `pushes[head · n + len]`: the fewest pushes that collapse arc (head, len);
+    /// `u16::MAX` where none do.
+    pushes: Vec<u16>,
 }
 
-/// The actions that led from a gap arc to `end`, recorded in `parent`.
-fn path_to(parent: &ArcParents, end: Arc) -> Vec<RepresentativeAction> {
-    let mut path = Vec::new();
-    let mut cur = end;
-    while let Some(Some((prev, act))) = parent.get(&cur) {
-        path.push(*act);
-        cur = *prev;
+impl ArcDistances {
+    pub fn new(planner: &Planner) -> Self {
+        let n = planner.n();
+        let index = |(head, len): Arc| head * n + len;
+        // sources[i]: the arcs that one push takes to arc i.
+        let mut sources: Vec<Vec<u32>> = vec![Vec::new(); n * n];
+        for head in 0..n {
+            for len in 1..n {
+                let arc = (head, len);
+                for_each_image(planner, arc, |_, image| {
+                    sources[index(image)].push(index(arc) as u32);
+                });
+            }
+        }
+        let mut pushes = vec![u16::MAX; n * n];
+        let mut frontier: Vec<usize> = (0..n).map(|head| index((head, 0))).collect();
+        for &i in &frontier {
+            pushes[i] = 0;
+        }
+        let mut d = 0;
+        while !frontier.is_empty() {
+            d += 1;
+            let mut next = Vec::new();
+            for &t in &frontier {
+                for &s in &sources[t] {
+                    let s = s as usize;
+                    if pushes[s] == u16::MAX {
+                        pushes[s] = d;
+                        next.push(s);
+                    }
+                }
+            }
+            frontier = next;
+        }
+        Self { n, pushes }
     }
-    path.reverse();
-    path
+
+    fn pushes(&self, (head, len): Arc) -> u16 {
+        self.pushes
+            .get(head * self.n + len)
+            .copied()
+            .unwrap_or(u16::MAX)
+    }
+
+    /// The shortest sensorless sequence that leaves one state of `start`, if at most
+    /// `max_len` pushes: it collapses the gap arc nearest to one state, each push the one of
+    /// largest margin among those that keep the rest shortest.
+    pub fn sequence(
+        &self,
+        planner: &Planner,
+        start: StateSet,
+        max_len: usize,
+    ) -> Option<Vec<RepresentativeAction>> {
+        let mut arc = gap_arcs(start, self.n).min_by_key(|&a| self.pushes(a))?;
+        let total = self.pushes(arc);
+        if total == u16::MAX || usize::from(total) > max_len {
+            return None;
+        }
+        let mut seq = Vec::with_capacity(usize::from(total));
+        while arc.1 != 0 {
+            let rest = self.pushes(arc) - 1;
+            let mut best: Option<(RepresentativeAction, Arc)> = None;
+            for_each_image(planner, arc, |a, image| {
+                if self.pushes(image) == rest
+                    && best.is_none_or(|(b, _)| a.margin_rad > b.margin_rad)
+                {
+                    best = Some((a, image));
+                }
+            });
+            let (a, image) = best?;
+            seq.push(a);
+            arc = image;
+        }
+        Some(seq)
+    }
 }
 
 /// The shortest sensorless action sequence from `start` to a goal: by arcs when the goal is one
@@ -121,7 +155,7 @@ pub(crate) fn sensorless_plan(
     max_len: usize,
 ) -> Option<Vec<RepresentativeAction>> {
     if planner.goal_kind() == GoalKind::State {
-        shortest_arc_sequence(planner, start, max_len)
+        planner.arc_distances().sequence(planner, start, max_len)
     } else {
         shortest_sequence(planner, start, |s| planner.is_goal(s), max_len)
             .map(|seq| seq.into_iter().map(|(a, _)| a).collect())
