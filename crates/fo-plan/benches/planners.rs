@@ -8,7 +8,7 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BatchSize, Bencher, Criterion, criterion_group, criterion_main};
 use fo_geom::{LimitSurface, LimitSurfaceConfig, Part, PushModel};
 use fo_plan::{Algorithm, Planner, PlannerInput, SensorKind, SensorModel};
 
@@ -55,9 +55,10 @@ fn bench_library(c: &mut Criterion) {
             let Some(p) = planner(&part, SensorModel::with_defaults(kind)) else {
                 continue;
             };
-            // One trial run first: searches that take seconds are reported, not sampled.
+            // One trial run first (on a copy, see `cold`): searches that take seconds are
+            // reported, not sampled.
             let t = Instant::now();
-            let ok = p.plan(Algorithm::Optimal).is_ok();
+            let ok = p.clone().plan(Algorithm::Optimal).is_ok();
             let once = t.elapsed();
             if !ok || once > Duration::from_millis(500) {
                 eprintln!(
@@ -69,11 +70,22 @@ fn bench_library(c: &mut Criterion) {
                 continue;
             }
             group.bench_function(format!("{}/{kind}", part.name()), |b| {
-                b.iter(|| p.plan(Algorithm::Optimal))
+                cold(b, &p, Algorithm::Optimal)
             });
         }
     }
     group.finish();
+}
+
+/// Times `planner.plan(algorithm)` on a fresh copy of `planner` each iteration (the copy is
+/// not timed), so that tables a planner builds on first use and keeps (the blind collapse
+/// distances of its arcs) are paid for in every sample, as in one `fo plan` run.
+fn cold(b: &mut Bencher<'_>, planner: &Planner, algorithm: Algorithm) {
+    b.iter_batched(
+        || planner.clone(),
+        |p| p.plan(algorithm),
+        BatchSize::SmallInput,
+    );
 }
 
 fn bench_large(c: &mut Criterion) {
@@ -86,14 +98,14 @@ fn bench_large(c: &mut Criterion) {
     if let Some(p) = planner(&forty, SensorModel::Direction) {
         group.bench_function(
             format!("irregular-40 (n = {})/optimal direction", p.n()),
-            |b| b.iter(|| p.plan(Algorithm::Optimal)),
+            |b| cold(b, &p, Algorithm::Optimal),
         );
     }
     let sixty_four = common::sixty_four();
     for kind in [SensorKind::Direction, SensorKind::Force] {
         if let Some(p) = planner(&sixty_four, SensorModel::with_defaults(kind)) {
             group.bench_function(format!("sixty-four (n = {})/greedy {kind}", p.n()), |b| {
-                b.iter(|| p.plan(Algorithm::Greedy))
+                cold(b, &p, Algorithm::Greedy)
             });
         }
     }
