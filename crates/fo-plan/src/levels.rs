@@ -23,8 +23,6 @@
 //! top-down search is slowest: plans are long and few sets can be refuted by small subsets.
 //! A work budget stops the induction where the antichains grow; the search then plans alone.
 
-use std::cmp::Reverse;
-
 use crate::planner::{MIN_OVERLAP_WIDTH_RAD, Planner};
 use crate::set::StateSet;
 
@@ -140,17 +138,24 @@ impl Work {
 
 /// The maximal sets among `sets`, largest first (ties by value, so equal families compare
 /// equal).
-fn maximal(mut sets: Vec<u64>, work: &mut Work) -> Option<Vec<u64>> {
+fn maximal(sets: Vec<u64>, work: &mut Work) -> Option<Vec<u64>> {
     work.spend(sets.len())?;
-    sets.sort_unstable_by_key(|&s| (Reverse(s.count_ones()), s));
-    sets.dedup();
-    let mut kept: Vec<u64> = Vec::new();
+    // By size, largest first: a set can only lie inside one at least as large.
+    let mut by_size: Vec<Vec<u64>> = vec![Vec::new(); 65];
     for s in sets {
-        match kept.iter().position(|&m| s & !m == 0) {
-            Some(k) => work.spend(k + 1)?,
-            None => {
-                work.spend(kept.len())?;
-                kept.push(s);
+        by_size[64 - s.count_ones() as usize].push(s);
+    }
+    let mut kept: Vec<u64> = Vec::new();
+    for mut same in by_size {
+        same.sort_unstable();
+        same.dedup();
+        for s in same {
+            match kept.iter().position(|&m| s & !m == 0) {
+                Some(k) => work.spend(k + 1)?,
+                None => {
+                    work.spend(kept.len())?;
+                    kept.push(s);
+                }
             }
         }
     }
