@@ -651,9 +651,7 @@ impl Planner {
                     out.push(set);
                 }
             } else {
-                let mut cliques = Vec::new();
-                ch.cliques(set, &mut cliques);
-                out.extend(cliques.iter().map(|c| c.set));
+                ch.clique_sets(set, out);
             }
         };
         match self.sensor {

@@ -20,6 +20,10 @@ pub(crate) struct Channel {
     disjoint: Vec<u64>,
     /// The states whose interval misses some other state's.
     separable: u64,
+    /// The maximal sets of all states with a common reading, in increasing reading order.
+    /// Each state lies in a run of consecutive ones (its interval holds a stretch of the
+    /// reading axis).
+    all_cliques: Vec<u64>,
 }
 
 /// One maximal set of states whose readings share a value, with the interval of readings that
@@ -61,12 +65,18 @@ impl Channel {
             .enumerate()
             .filter(|&(_, &d)| d != 0)
             .fold(0u64, |acc, (j, _)| acc | 1u64 << j);
-        Self {
+        let mut channel = Self {
             intervals,
             events,
             disjoint,
             separable,
-        }
+            all_cliques: Vec::new(),
+        };
+        let all = StateSet::all(channel.intervals.len());
+        let mut cliques = Vec::new();
+        channel.cliques(all, &mut cliques);
+        channel.all_cliques = cliques.iter().map(|c| c.set.0).collect();
+        channel
     }
 
     /// Whether the intervals of `members` pairwise overlap, so that they are one clique (on the
@@ -95,28 +105,42 @@ impl Channel {
     }
 
     /// The size of the largest set of `members` with a common reading (the largest clique),
-    /// except that the sweep stops as soon as a clique of `cap` states is seen and then returns
-    /// `cap`: callers that only compare against `cap` need no more.
+    /// capped at `cap`. Every clique of `members` lies in one of all states' maximal cliques Q,
+    /// and each `members ∩ Q` is a clique, so the largest is the largest of those.
     pub fn max_clique_up_to(&self, members: StateSet, cap: usize) -> usize {
         if self.is_one_clique(members) {
             return members.len().min(cap);
         }
-        let (mut alive, mut best) = (0usize, 0usize);
-        for &(_, is_end, j) in &self.events {
-            if members.0 >> j & 1 == 0 {
+        let best = self
+            .all_cliques
+            .iter()
+            .map(|&q| (members.0 & q).count_ones() as usize)
+            .max()
+            .unwrap_or(0);
+        best.min(cap)
+    }
+
+    /// The sets of [`Channel::cliques`] (the maximal sets of `members` with a common reading,
+    /// in increasing reading order) without their reading ranges, appended to `out`. They are
+    /// the maximal ones among `members ∩ Q` over all states' maximal cliques Q in reading
+    /// order; since each state's cliques are consecutive, one of those lies inside another
+    /// only if it lies inside a neighbour (skipping empty and repeated ones).
+    pub fn clique_sets(&self, members: StateSet, out: &mut Vec<StateSet>) {
+        let (mut before, mut current) = (0u64, 0u64);
+        for &q in &self.all_cliques {
+            let next = members.0 & q;
+            if next == 0 || next == current {
                 continue;
             }
-            if is_end {
-                alive -= 1;
-            } else {
-                alive += 1;
-                best = best.max(alive);
-                if best >= cap {
-                    return cap;
-                }
+            if current != 0 && current & !before != 0 && current & !next != 0 {
+                out.push(StateSet(current));
             }
+            before = current;
+            current = next;
         }
-        best
+        if current != 0 && current & !before != 0 {
+            out.push(StateSet(current));
+        }
     }
 
     /// The distinct maximal sets of states of `members` with a common reading, in increasing
@@ -274,6 +298,43 @@ mod tests {
                 "reading {f}: {consistent} ⊄ {}",
                 branch.set
             );
+        }
+    }
+
+    /// The neighbour test of `clique_sets` and the largest-clique count give what the sweep
+    /// gives, for every subset of random interval families (integer endpoints, so that
+    /// intervals touch, nest and repeat).
+    #[test]
+    fn clique_sets_and_largest_clique_match_the_sweep() {
+        let mut x = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = |m: u64| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x % m
+        };
+        for _ in 0..60 {
+            let n = 2 + next(9) as usize;
+            let intervals: Vec<[f64; 2]> = (0..n)
+                .map(|_| {
+                    let lo = next(12) as f64;
+                    [lo, lo + next(5) as f64]
+                })
+                .collect();
+            let ch = Channel::new(intervals);
+            let mut swept = Vec::new();
+            let mut fast = Vec::new();
+            for members in 1..1u64 << n {
+                let members = StateSet(members);
+                ch.cliques(members, &mut swept);
+                fast.clear();
+                ch.clique_sets(members, &mut fast);
+                let expected: Vec<StateSet> = swept.iter().map(|c| c.set).collect();
+                assert_eq!(fast, expected, "{:?}, members {members}", ch.intervals);
+                let largest = expected.iter().map(|c| c.len()).max().unwrap_or(0);
+                assert_eq!(ch.max_clique_up_to(members, 64), largest);
+                assert_eq!(ch.max_clique_up_to(members, 2), largest.min(2));
+            }
         }
     }
 }
