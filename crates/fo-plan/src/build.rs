@@ -132,8 +132,9 @@ impl Planner {
             Algorithm::Optimal => Levels::build(self, roots, cap, LEVEL_BUDGET),
             Algorithm::Greedy => None,
         };
-        // Levels that decide every root answer all the search would ask; shallower ones
-        // (their budget spent) still answer its questions about few pushes.
+        // Levels that decide every root answer all the search would ask (its sets lie inside
+        // the roots' plans); shallower ones, their budget spent, still answer its questions
+        // about few pushes.
         let exact = levels.as_ref().is_some_and(|l| l.decide_within(roots, cap));
         let mut search = match levels {
             Some(levels) => Search::with_levels(self, levels),

@@ -85,8 +85,12 @@ impl Levels {
     }
 
     /// Whether `set` has a plan of at most `depth` pushes; `None` where the levels built do
-    /// not tell (deeper than the last one, which is not closed).
+    /// not tell (deeper than the last one, which is not closed) and for the empty set (no
+    /// branch is empty; the search does not call it a goal).
     pub fn solves(&self, set: StateSet, depth: u16) -> Option<bool> {
+        if set.is_empty() {
+            return None;
+        }
         let k = usize::from(depth);
         match self.levels.get(k) {
             Some(level) => Some(covers(level, set.0)),
@@ -95,8 +99,12 @@ impl Levels {
         }
     }
 
-    /// The optimal number of pushes of `set` when the levels built hold it.
+    /// The optimal number of pushes of `set` when the levels built hold it (never for the
+    /// empty set).
     pub fn value(&self, set: StateSet) -> Option<u16> {
+        if set.is_empty() {
+            return None;
+        }
         let k = self.levels.partition_point(|l| !covers(l, set.0));
         (k < self.levels.len()).then(|| u16::try_from(k).unwrap_or(u16::MAX))
     }
@@ -361,16 +369,18 @@ mod tests {
             let cut = Levels::build(&p, &[p.all_states()], 1, LEVEL_BUDGET).expect("levels");
             let mut search = Search::new(&p);
             let mut helped = Search::with_levels(&p, cut);
+            let mut exact = Search::with_levels(&p, levels.clone());
+            let cap = 4 * n as u16;
             for set in subsets(n, 40).chain([p.all_states()]) {
-                let searched = search.value(set, 4 * n as u16);
+                let searched = search.value(set, cap);
                 assert_eq!(levels.value(set), searched, "n = {n}, set {set}");
-                assert_eq!(
-                    helped.value(set, 4 * n as u16),
-                    searched,
-                    "n = {n}, set {set}"
-                );
+                assert_eq!(helped.value(set, cap), searched, "n = {n}, set {set}");
+                assert_eq!(exact.value(set, cap), searched, "n = {n}, set {set}");
                 assert_eq!(levels.solves(set, 0), Some(p.is_goal(set)));
             }
+            // Complete levels leave nothing to search, not even the small-set tables.
+            assert_eq!(exact.expansions, 0);
+            assert!(search.expansions > 0);
         }
     }
 

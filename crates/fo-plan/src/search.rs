@@ -1,7 +1,7 @@
 //! Optimal plans (paper §5.1): the minimal worst-case number of pushes by AND/OR search over
 //! state sets, by iterative deepening (a depth bound makes cycles between sets harmless), with
-//! the greedy plan as upper bounds, or, where the exact [`Levels`] could be built, by their
-//! values alone. Proven bounds are shared between sets: a table per set,
+//! the greedy plan as upper bounds; where the exact [`Levels`] of backward induction are
+//! built, their answers come first. Proven bounds are shared between sets: a table per set,
 //! and by monotonicity (L(S) ≤ L(T) for S ⊆ T) families of failed and solved sets. Admissible
 //! lower bounds reject actions without search: the exact values of pairs, and leaf counting
 //! ([`LeafBound`]). Each expansion scans the set's overlap ranges once and searches only the
@@ -67,8 +67,9 @@ pub(crate) struct Search<'a> {
     /// The leaf-counting bound (see [`LeafBound`]), built with the small-set tables when the
     /// first optimal value is asked for (the greedy planner never needs it).
     leaves: Option<LeafBound>,
-    /// The exact values of every set, where built: they answer every question the search
-    /// would ask (see [`Search::with_levels`]).
+    /// Exact values of sets from backward induction, where built (see
+    /// [`Search::with_levels`]): complete ones answer every question the search would ask,
+    /// ones cut by their budget those about few pushes.
     exact: Option<Levels>,
     /// Sets expanded so far (candidates tried at some depth).
     pub expansions: u64,
@@ -474,10 +475,13 @@ impl<'a> Search<'a> {
         if self.planner.is_goal(set) {
             return Some(0);
         }
-        if let Some(levels) = &self.exact
-            && let Some(within) = levels.solves(set, cap)
-        {
-            return within.then(|| levels.value(set)).flatten();
+        if let Some(levels) = &self.exact {
+            if let Some(v) = levels.value(set) {
+                return (v <= cap).then_some(v);
+            }
+            if levels.solves(set, cap) == Some(false) {
+                return None;
+            }
         }
         if !self.small_sets_ready {
             self.leaves = Some(LeafBound::new(self.planner));

@@ -62,12 +62,21 @@ pub(crate) fn shortest_sequence(
 /// of arc images, at most n² arcs with the overlap ranges of their two end states each. A
 /// sequence leaves one state of a set exactly when it collapses one of the set's gap arcs, so
 /// the shortest sensorless plan of any set is read off its gap arcs.
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub(crate) struct ArcDistances {
     n: usize,
     /// `pushes[head · n + len]`: the fewest pushes that collapse arc (head, len);
     /// `u16::MAX` where none do.
     pushes: Vec<u16>,
+}
+
+impl std::fmt::Debug for ArcDistances {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // The table itself (n² entries) is left out of the planner's debug output.
+        f.debug_struct("ArcDistances")
+            .field("n", &self.n)
+            .finish_non_exhaustive()
+    }
 }
 
 impl ArcDistances {
