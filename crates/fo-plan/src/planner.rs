@@ -330,13 +330,13 @@ impl Planner {
     /// otherwise n.
     #[must_use]
     pub fn largest_indistinguishable_set(&self) -> usize {
-        let mut out = Vec::new();
-        let mut m = 0;
-        for ch in &self.channels {
-            ch.cliques(self.all_states(), &mut out);
-            m = m.max(out.iter().map(|c| c.set.len()).max().unwrap_or(0));
-        }
-        if self.channels.is_empty() { self.n } else { m }
+        let largest = self
+            .channels
+            .iter()
+            .flat_map(Channel::all_cliques)
+            .map(|q| q.count_ones() as usize)
+            .max();
+        largest.unwrap_or(self.n)
     }
 
     /// Whether every push has exactly one branch: `none`, and `diameter` when all width
@@ -360,14 +360,7 @@ impl Planner {
             SensorModel::None => 1,
             SensorModel::Direction => 2,
             SensorModel::Force { .. } | SensorModel::Diameter { .. } => {
-                let mut out = Vec::new();
-                self.channels
-                    .iter()
-                    .map(|ch| {
-                        ch.cliques(self.all_states(), &mut out);
-                        out.len()
-                    })
-                    .sum()
+                self.channels.iter().map(|ch| ch.all_cliques().len()).sum()
             }
         }
     }
@@ -423,11 +416,7 @@ impl Planner {
     pub(crate) fn single_channel_cliques(&self) -> Option<Vec<u64>> {
         match self.sensor {
             SensorModel::None => Some(vec![self.all_states().0]),
-            SensorModel::Diameter { .. } => {
-                let mut out = Vec::new();
-                self.channels.first()?.cliques(self.all_states(), &mut out);
-                Some(out.iter().map(|c| c.set.0).collect())
-            }
+            SensorModel::Diameter { .. } => Some(self.channels.first()?.all_cliques().to_vec()),
             SensorModel::Direction | SensorModel::Force { .. } => None,
         }
     }

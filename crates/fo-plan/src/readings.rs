@@ -104,6 +104,11 @@ impl Channel {
         x[0] <= y[1] && y[0] <= x[1]
     }
 
+    /// The maximal sets of all states with a common reading, in increasing reading order.
+    pub fn all_cliques(&self) -> &[u64] {
+        &self.all_cliques
+    }
+
     /// The size of the largest set of `members` with a common reading (the largest clique),
     /// capped at `cap`. Every clique of `members` lies in one of all states' maximal cliques Q,
     /// and each `members ∩ Q` is a clique, so the largest is the largest of those.
