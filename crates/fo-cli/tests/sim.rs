@@ -48,10 +48,21 @@ fn push_json_reports_the_model_outcome_and_writes_a_trace() {
     assert!(v["wall_time_s"].as_f64().expect("wall") > 0.0);
     let csv = std::fs::read_to_string(&trace).expect("trace written");
     let mut lines = csv.lines();
+    assert!(lines.next().is_some_and(|l| l.starts_with("# sensor: {")));
     assert_eq!(lines.next(), Some("t_s,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm"));
     assert_eq!(
         lines.count() as u64,
         v["samples"].as_u64().expect("samples")
+    );
+    // The trace carries its sensor: `fo sense` with no flags reads what `fo push` reported.
+    let sensed = fo(&["sense", trace_arg, "--json"]);
+    assert!(sensed.status.success(), "{}", stderr(&sensed));
+    let s: serde_json::Value = serde_json::from_slice(&sensed.stdout).expect("JSON");
+    assert_eq!(s["direction"], v["direction_sensed"]);
+    assert_eq!(s["force_before_step_n"], v["sensed_force_before_step_n"]);
+    assert_eq!(
+        s["anomalies"].as_array().map(Vec::len),
+        v["anomalies"].as_array().map(Vec::len)
     );
 }
 

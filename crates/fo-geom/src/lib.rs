@@ -44,6 +44,7 @@ pub mod angle;
 pub mod error;
 mod hull;
 pub mod limit_surface;
+pub mod mechanics;
 pub mod part;
 pub mod polygon;
 pub mod pressure;
@@ -54,6 +55,7 @@ pub mod symmetry;
 
 pub use error::{GeomError, PartError, PartErrorKind};
 pub use limit_surface::{IdealForces, LimitSurface, LimitSurfaceConfig, Motion, Twist, Wrench};
+pub use mechanics::Mechanics;
 pub use part::{MAX_STABLE_STATES, Part, PartSpec};
 pub use pressure::SupportPatch;
 pub use push::{Basin, PushModel, PushOutcome, Rotation, StableState, UnstableEdge};

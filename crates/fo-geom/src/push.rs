@@ -37,6 +37,29 @@ impl Rotation {
             Self::Ccw => "ccw",
         }
     }
+
+    /// The other direction.
+    #[must_use]
+    pub fn opposite(self) -> Self {
+        match self {
+            Self::Cw => Self::Ccw,
+            Self::Ccw => Self::Cw,
+        }
+    }
+
+    /// The direction a landing with this contact-location jump along the fence reveals
+    /// (DESIGN.md "Contact before landing"): a CW landing jumps towards +y, a CCW landing
+    /// towards −y. `None` for a zero or NaN jump (m).
+    #[must_use]
+    pub fn from_jump(jump_m: f64) -> Option<Self> {
+        if jump_m > 0.0 {
+            Some(Self::Cw)
+        } else if jump_m < 0.0 {
+            Some(Self::Ccw)
+        } else {
+            None
+        }
+    }
 }
 
 impl std::fmt::Display for Rotation {

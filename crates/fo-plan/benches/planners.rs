@@ -9,21 +9,11 @@ mod common;
 use std::time::{Duration, Instant};
 
 use criterion::{BatchSize, Bencher, Criterion, criterion_group, criterion_main};
-use fo_geom::{LimitSurface, LimitSurfaceConfig, Part, PushModel};
-use fo_plan::{Algorithm, Planner, PlannerInput, SensorKind, SensorModel};
+use fo_geom::{Mechanics, Part};
+use fo_plan::{Algorithm, Planner, SensorKind, SensorModel};
 
 fn planner(part: &Part, sensor: SensorModel) -> Option<Planner> {
-    let model = PushModel::new(part);
-    let forces = LimitSurface::new(part, &LimitSurfaceConfig::default())
-        .and_then(|s| s.ideal_forces(&model))
-        .ok();
-    Planner::from_model(&PlannerInput {
-        part,
-        model: &model,
-        ideal_forces: forces.as_deref(),
-        sensor,
-    })
-    .ok()
+    Planner::new(&Mechanics::new(part), sensor).ok()
 }
 
 fn library_parts() -> Vec<Part> {

@@ -332,7 +332,7 @@ mod tests {
     }
 
     fn planner(part: &Part, sensor: SensorModel) -> Planner {
-        Planner::new(part, sensor).expect("a planner")
+        Planner::new(&fo_geom::Mechanics::new(part), sensor).expect("a planner")
     }
 
     /// With nothing read, the levels' values are the lengths of the shortest sensorless

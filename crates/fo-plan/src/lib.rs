@@ -18,7 +18,7 @@
 //!     "block.toml",
 //! )?;
 //! // A rectangle's push function has two periods: direction readings orient it to symmetry.
-//! let planner = Planner::new(&part, SensorModel::Direction)?;
+//! let planner = Planner::new(&fo_geom::Mechanics::new(&part), SensorModel::Direction)?;
 //! let plan = planner.plan(Algorithm::Optimal)?;
 //! assert_eq!(plan.goal, "symmetry-class");
 //! assert!(plan.length <= planner.n() / planner.push_model().period_count());
@@ -61,9 +61,7 @@ pub use executor::{ExecError, Executor, Reading, Step};
 pub use plan::{
     Action, Branch, DoneNode, Node, PLAN_FORMAT, PartRef, Plan, PushNode, SensorSpec, StateEntry,
 };
-pub use planner::{
-    GoalKind, MIN_OVERLAP_WIDTH_RAD, Outcome, Planner, PlannerInput, RepresentativeAction,
-};
+pub use planner::{GoalKind, MIN_OVERLAP_WIDTH_RAD, Outcome, Planner, RepresentativeAction};
 pub use search::SEARCH_LIMIT_EXPANSIONS;
 pub use sensor::{DEFAULT_DIAMETER_DELTA_M, DEFAULT_FORCE_TOLERANCE, SensorKind, SensorModel};
 pub use set::StateSet;

@@ -5,7 +5,7 @@
 use std::f64::consts::TAU;
 use std::sync::OnceLock;
 
-use fo_geom::{IdealForces, LimitSurface, LimitSurfaceConfig, Part, PushModel, Rotation};
+use fo_geom::{IdealForces, Mechanics, PushModel, Rotation};
 
 use crate::error::PlanError;
 use crate::readings::{Channel, Clique};
@@ -95,46 +95,14 @@ pub struct Planner {
     arc_distances: OnceLock<ArcDistances>,
 }
 
-/// Inputs of [`Planner::from_model`], for callers that already built the push model and ideal
-/// forces (building a limit surface costs tens of milliseconds).
-#[derive(Debug, Clone, Copy)]
-pub struct PlannerInput<'a> {
-    /// The part.
-    pub part: &'a Part,
-    /// Its push model.
-    pub model: &'a PushModel,
-    /// Its ideal forces per state; required for `force`, ignored otherwise.
-    pub ideal_forces: Option<&'a [IdealForces]>,
-    /// The sensor model.
-    pub sensor: SensorModel,
-}
-
 const DIRS: [Rotation; 2] = [Rotation::Cw, Rotation::Ccw];
 
 impl Planner {
-    /// Builds the planning model of `part` for `sensor`, computing the push model and, for
-    /// `force`, the ideal forces from the limit surface with default settings.
-    pub fn new(part: &Part, sensor: SensorModel) -> Result<Self, PlanError> {
-        let model = PushModel::new(part);
-        let forces = match sensor {
-            SensorModel::Force { .. } => {
-                let surface = LimitSurface::new(part, &LimitSurfaceConfig::default())?;
-                Some(surface.ideal_forces(&model)?)
-            }
-            _ => None,
-        };
-        Self::from_model(&PlannerInput {
-            part,
-            model: &model,
-            ideal_forces: forces.as_deref(),
-            sensor,
-        })
-    }
-
-    /// Builds the planning model from a prebuilt push model and ideal forces.
-    pub fn from_model(input: &PlannerInput<'_>) -> Result<Self, PlanError> {
-        let sensor = input.sensor.validate()?;
-        let model = input.model.clone();
+    /// Builds the planning model of a part for `sensor` from its mechanics (push model, and
+    /// for `force` the ideal forces, computed there on first use).
+    pub fn new(mechanics: &Mechanics, sensor: SensorModel) -> Result<Self, PlanError> {
+        let sensor = sensor.validate()?;
+        let model = mechanics.push_model().clone();
         let n = model.n();
         if n == 0 || n > 64 {
             return Err(PlanError::BadStates {
@@ -169,15 +137,8 @@ impl Planner {
             .collect();
         events.sort_by(|a, b| a.0.total_cmp(&b.0));
         let ideal_forces = match sensor {
-            SensorModel::Force { .. } => match input.ideal_forces {
-                Some(f) if f.len() == n => Some(f.to_vec()),
-                Some(f) => return Err(PlanError::ForceCount { got: f.len(), n }),
-                None => return Err(PlanError::ForceCount { got: 0, n }),
-            },
-            _ => input
-                .ideal_forces
-                .filter(|f| f.len() == n)
-                .map(<[IdealForces]>::to_vec),
+            SensorModel::Force { .. } => Some(mechanics.ideal_forces()?.to_vec()),
+            _ => None,
         };
         let channels = match sensor {
             SensorModel::Force { tolerance } => {
@@ -212,8 +173,8 @@ impl Planner {
         let (class_of, goal, class_step) = goal_classes(&model, &channels);
         let no_merge = no_merge(&model);
         Ok(Self {
-            part_name: input.part.name().to_owned(),
-            part_hash: input.part.content_hash(),
+            part_name: mechanics.part().name().to_owned(),
+            part_hash: mechanics.part().content_hash(),
             sensor,
             model,
             ideal_forces,
@@ -766,7 +727,7 @@ mod tests {
                 nalgebra::Point2::new(r * a.cos(), r * a.sin())
             })
             .collect();
-        let part = Part::new(fo_geom::PartSpec {
+        let part = fo_geom::Part::new(fo_geom::PartSpec {
             name: "disc".into(),
             outline_m: outline,
             center_of_mass_m: Some(nalgebra::Point2::new(0.0004, -0.0002)),
@@ -774,7 +735,8 @@ mod tests {
             friction: 0.4,
         })
         .expect("a valid part");
-        let planner = Planner::new(&part, SensorModel::Direction).expect("a planner");
+        let planner = Planner::new(&fo_geom::Mechanics::new(&part), SensorModel::Direction)
+            .expect("a planner");
         let n = planner.n();
         assert!(n >= 8, "n = {n}");
         for a in 0..n {

@@ -7,7 +7,7 @@ use common::part_mm;
 use fo_plan::{Algorithm, Node, Planner, SensorKind, SensorModel, VerifyConfig, verify};
 
 fn plan(part: &fo_geom::Part, sensor: SensorModel) -> fo_plan::Plan {
-    let planner = Planner::new(part, sensor).expect("planner");
+    let planner = Planner::new(&fo_geom::Mechanics::new(part), sensor).expect("planner");
     let plan = planner.plan(Algorithm::Optimal).expect("plan");
     let report = verify(&plan, &planner, &VerifyConfig::default()).expect("verify");
     assert!(report.ok(), "{:?}", report.failures);
@@ -139,7 +139,8 @@ fn representative_actions_agree_with_the_push_function() {
     let part = common::l_bracket();
     let forty = common::irregular_40();
     for part in [part, forty] {
-        let planner = Planner::new(&part, SensorModel::Direction).unwrap();
+        let planner =
+            Planner::new(&fo_geom::Mechanics::new(&part), SensorModel::Direction).unwrap();
         let model = planner.push_model();
         let mut actions = Vec::new();
         for set in [planner.all_states(), fo_plan::StateSet::from_ids([0, 2])] {

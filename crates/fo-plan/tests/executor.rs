@@ -57,7 +57,11 @@ fn walk(plan: &Plan, node: &Node, prefix: &[Reading], count: &mut usize) {
 fn every_branch_is_followed() {
     let part = l_bracket();
     for kind in SensorKind::ALL {
-        let planner = Planner::new(&part, SensorModel::with_defaults(kind)).unwrap();
+        let planner = Planner::new(
+            &fo_geom::Mechanics::new(&part),
+            SensorModel::with_defaults(kind),
+        )
+        .unwrap();
         for algorithm in [Algorithm::Optimal, Algorithm::Greedy] {
             let plan = planner.plan(algorithm).unwrap();
             let mut leaves = 0;
@@ -72,7 +76,11 @@ fn predicted_readings_are_followed_with_ideal_forces() {
     // The verification replays with the ideal forces, directions and widths of the model.
     let part = l_bracket();
     for kind in SensorKind::ALL {
-        let planner = Planner::new(&part, SensorModel::with_defaults(kind)).unwrap();
+        let planner = Planner::new(
+            &fo_geom::Mechanics::new(&part),
+            SensorModel::with_defaults(kind),
+        )
+        .unwrap();
         let plan = planner.plan(Algorithm::Optimal).unwrap();
         let report = fo_plan::verify(&plan, &planner, &fo_plan::VerifyConfig::default()).unwrap();
         assert!(report.ok(), "{kind}: {:?}", report.failures);
@@ -83,7 +91,11 @@ fn predicted_readings_are_followed_with_ideal_forces() {
 #[test]
 fn bad_readings_give_an_error_value_and_replanning_recovers() {
     let part = l_bracket();
-    let planner = Planner::new(&part, SensorModel::force(0.2).unwrap()).unwrap();
+    let planner = Planner::new(
+        &fo_geom::Mechanics::new(&part),
+        SensorModel::force(0.2).unwrap(),
+    )
+    .unwrap();
     let plan = planner.plan(Algorithm::Optimal).unwrap();
     let mut exec = Executor::new(plan.clone());
     // A force far outside every interval.
@@ -118,7 +130,7 @@ fn bad_readings_give_an_error_value_and_replanning_recovers() {
 #[test]
 fn direction_plan_rejects_unknown_direction_after_the_first_push() {
     let part = l_bracket();
-    let planner = Planner::new(&part, SensorModel::Direction).unwrap();
+    let planner = Planner::new(&fo_geom::Mechanics::new(&part), SensorModel::Direction).unwrap();
     let plan = planner.plan(Algorithm::Optimal).unwrap();
     let mut exec = Executor::new(plan);
     let step = exec.observe(&Reading::direction(Rotation::Cw)).unwrap();
@@ -138,7 +150,7 @@ fn done_plan_refuses_more_readings() {
         None,
     )
     .unwrap();
-    let planner = Planner::new(&part, SensorModel::None).unwrap();
+    let planner = Planner::new(&fo_geom::Mechanics::new(&part), SensorModel::None).unwrap();
     let mut exec = Executor::new(planner.plan(Algorithm::Optimal).unwrap());
     assert!(matches!(
         exec.observe(&Reading::no_step()).unwrap(),
@@ -151,7 +163,11 @@ fn done_plan_refuses_more_readings() {
 fn json_round_trip_is_lossless() {
     let part = l_bracket();
     for kind in SensorKind::ALL {
-        let planner = Planner::new(&part, SensorModel::with_defaults(kind)).unwrap();
+        let planner = Planner::new(
+            &fo_geom::Mechanics::new(&part),
+            SensorModel::with_defaults(kind),
+        )
+        .unwrap();
         let plan = planner.plan(Algorithm::Optimal).unwrap();
         let text = plan.to_json().unwrap();
         assert!(text.contains("\"format\": \"fo-plan/1\""));
@@ -165,7 +181,11 @@ fn json_round_trip_is_lossless() {
 #[test]
 fn plan_json_has_the_documented_shape() {
     let part = l_bracket();
-    let planner = Planner::new(&part, SensorModel::force(0.4).unwrap()).unwrap();
+    let planner = Planner::new(
+        &fo_geom::Mechanics::new(&part),
+        SensorModel::force(0.4).unwrap(),
+    )
+    .unwrap();
     let plan = planner.plan(Algorithm::Optimal).unwrap();
     let v: serde_json::Value = serde_json::from_str(&plan.to_json().unwrap()).unwrap();
     assert_eq!(v["format"], "fo-plan/1");
@@ -183,7 +203,7 @@ fn plan_json_has_the_documented_shape() {
 #[test]
 fn bad_plan_files_are_refused() {
     let part = l_bracket();
-    let planner = Planner::new(&part, SensorModel::Direction).unwrap();
+    let planner = Planner::new(&fo_geom::Mechanics::new(&part), SensorModel::Direction).unwrap();
     let text = planner.plan(Algorithm::Optimal).unwrap().to_json().unwrap();
     let bad = text.replace("fo-plan/1", "fo-plan/9");
     assert!(matches!(Plan::from_json(&bad), Err(PlanError::BadPlan(m)) if m.contains("fo-plan/9")));
@@ -195,7 +215,7 @@ fn bad_plan_files_are_refused() {
     )
     .unwrap();
     let plan = Plan::from_json(&text).unwrap();
-    let wrong = Planner::new(&other, SensorModel::Direction).unwrap();
+    let wrong = Planner::new(&fo_geom::Mechanics::new(&other), SensorModel::Direction).unwrap();
     assert!(matches!(
         fo_plan::verify(&plan, &wrong, &Default::default()),
         Err(PlanError::WrongPart { .. })
@@ -228,14 +248,14 @@ fn bad_input_is_refused() {
     let part = l_bracket();
     let bad = SensorModel::Force { tolerance: 2.0 };
     assert!(matches!(
-        Planner::new(&part, bad),
+        Planner::new(&fo_geom::Mechanics::new(&part), bad),
         Err(PlanError::BadTolerance(_))
     ));
     // More than 64 stable states is refused by the part model already.
     let many = common::polygon("many", 70, |_| 0.0, |_| 50.0, None);
     assert!(matches!(many.map_err(|e| e.to_string()), Err(m) if m.contains("70")));
     // Re-planning from states the part does not have.
-    let planner = Planner::new(&part, SensorModel::Direction).unwrap();
+    let planner = Planner::new(&fo_geom::Mechanics::new(&part), SensorModel::Direction).unwrap();
     assert!(matches!(
         planner.plan_from(fo_plan::StateSet::single(40), Algorithm::Optimal),
         Err(PlanError::BadStates { .. })
@@ -249,7 +269,7 @@ fn bad_input_is_refused() {
 #[test]
 fn printer_and_dot_show_the_tree() {
     let part = l_bracket();
-    let planner = Planner::new(&part, SensorModel::Direction).unwrap();
+    let planner = Planner::new(&fo_geom::Mechanics::new(&part), SensorModel::Direction).unwrap();
     let plan = planner.plan(Algorithm::Optimal).unwrap();
     let text = fo_plan::render::tree_text(&plan);
     assert!(text.contains("no step"));

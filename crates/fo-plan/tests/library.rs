@@ -30,8 +30,11 @@ fn every_library_plan_replays_and_readings_only_shorten_it() {
     for part in &parts {
         let mut lengths = Vec::new();
         for kind in SensorKind::ALL {
-            let planner = Planner::new(part, SensorModel::with_defaults(kind))
-                .unwrap_or_else(|e| panic!("{} {kind}: {e}", part.name()));
+            let planner = Planner::new(
+                &fo_geom::Mechanics::new(part),
+                SensorModel::with_defaults(kind),
+            )
+            .unwrap_or_else(|e| panic!("{} {kind}: {e}", part.name()));
             let plan = planner
                 .plan(Algorithm::Optimal)
                 .unwrap_or_else(|e| panic!("{} {kind}: {e}", part.name()));

@@ -59,7 +59,7 @@ fn compare(part: &fo_geom::Part) -> Result<(), TestCaseError> {
             },
             other => SensorModel::with_defaults(other),
         };
-        let Ok(planner) = Planner::new(part, sensor) else {
+        let Ok(planner) = Planner::new(&fo_geom::Mechanics::new(part), sensor) else {
             continue; // no limit surface for this random part
         };
         let plan = planner

@@ -20,7 +20,8 @@ fn check_model(
     part: &fo_geom::Part,
     sensor: SensorModel,
 ) -> Result<(usize, usize, Planner), TestCaseError> {
-    let planner = Planner::new(part, sensor).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    let planner = Planner::new(&fo_geom::Mechanics::new(part), sensor)
+        .map_err(|e| TestCaseError::fail(e.to_string()))?;
     let optimal = planner
         .plan(Algorithm::Optimal)
         .map_err(|e| TestCaseError::fail(e.to_string()))?;

@@ -72,7 +72,7 @@ fn bench(c: &mut Criterion) {
         .iter()
         .map(|s| {
             let fx = s.force_n.x;
-            let y = (config.fence_x_m * s.force_n.y - s.torque_nm.z) / fx;
+            let y = (config.sensor.fence_sensor_x_m * s.force_n.y - s.torque_nm.z) / fx;
             (s.t_s, y, fx, 1e-8)
         })
         .collect();

@@ -1,27 +1,22 @@
 //! Configuration of the push observer: fence geometry, sample rate, sensor noise model and
 //! detector thresholds, each with its unit and documented default.
 
-use crate::SenseError;
+use crate::observer::CONTACT_NOISE_SIGMA;
+use crate::{FtSensor, SenseError};
 
-/// How to turn one push's wrench stream into an observation. Every field has a unit suffix and
-/// a default ([`SenseConfig::default`]); times are converted to sample counts at
-/// `sample_rate_hz`, so the smoothing follows the sensor's rate.
+/// How to turn one push's wrench stream into an observation: the sensor it comes from and the
+/// detector's settings. Every field has a unit suffix and a default ([`SenseConfig::default`]);
+/// times are converted to sample counts at the sensor's rate, so the smoothing follows it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SenseConfig {
-    /// Fence face x = x_f in the sensor frame (m, signed). Default −0.05 (50 mm upstream of the
-    /// sensor origin).
-    pub fence_x_m: f64,
-    /// Nominal sample rate (Hz). Default 1000.
-    pub sample_rate_hz: f64,
-    /// Standard deviation of the noise on each force channel f_x, f_y (N), quantisation
-    /// included (a step q per count adds q/√12). Default 0.02.
-    pub force_noise_n: f64,
-    /// Standard deviation of the noise on the moment m_z (N·m). Default 0.001.
-    pub torque_noise_nm: f64,
+    /// The sensor: fence placement in its frame, rate, resolution and noise. Default
+    /// [`FtSensor::default`].
+    pub sensor: FtSensor,
     /// f_x at or above which the part is in contact and its contact location is computed (N),
-    /// raised to five standard deviations of the force noise if that is more; contact begins
-    /// after one smoothing window of samples above it and ends when f_x falls below half of
-    /// it (hysteresis). Default 0.1.
+    /// raised to five standard deviations of the sensor's force error
+    /// ([`FtSensor::force_sigma_n`]) if that is more (0.1 N for the default sensor); contact
+    /// begins after one smoothing window of samples above it and ends when f_x falls below
+    /// half of it (hysteresis). Default 0.005.
     pub contact_force_n: f64,
     /// Length of each of the two averaging windows of the step kernel (s): the paper's
     /// [−1, 0, 1] gradient taken between the mean contact location over this long after a
@@ -61,11 +56,8 @@ pub struct SenseConfig {
 impl Default for SenseConfig {
     fn default() -> Self {
         Self {
-            fence_x_m: -0.05,
-            sample_rate_hz: 1000.0,
-            force_noise_n: 0.02,
-            torque_noise_nm: 0.001,
-            contact_force_n: 0.1,
+            sensor: FtSensor::default(),
+            contact_force_n: 0.005,
             smoothing_s: 0.004,
             threshold_sigma: 6.0,
             min_jump_m: 0.001,
@@ -141,12 +133,26 @@ fn samples(
 }
 
 impl SenseConfig {
+    /// The default detector settings for `sensor`.
+    #[must_use]
+    pub fn for_sensor(sensor: FtSensor) -> Self {
+        Self {
+            sensor,
+            ..Self::default()
+        }
+    }
+
+    /// f_x at which contact begins (N): `contact_force_n`, or five standard deviations of the
+    /// sensor's force error if that is more.
+    #[must_use]
+    pub fn contact_on_n(&self) -> f64 {
+        self.contact_force_n
+            .max(CONTACT_NOISE_SIGMA * self.sensor.force_sigma_n())
+    }
+
     /// Checks every field and converts the times to sample counts.
     pub(crate) fn derive(&self) -> Result<Derived, SenseError> {
-        finite("fence_x_m", self.fence_x_m)?;
-        positive("sample_rate_hz", self.sample_rate_hz)?;
-        non_negative("force_noise_n", self.force_noise_n)?;
-        non_negative("torque_noise_nm", self.torque_noise_nm)?;
+        self.sensor.validate()?;
         positive("contact_force_n", self.contact_force_n)?;
         positive("smoothing_s", self.smoothing_s)?;
         positive("threshold_sigma", self.threshold_sigma)?;
@@ -166,7 +172,7 @@ impl SenseConfig {
         if self.max_steps == 0 {
             return Err(SenseError::config("max_steps", "must be at least 1"));
         }
-        let rate = self.sample_rate_hz;
+        let rate = self.sensor.sample_rate_hz;
         Ok(Derived {
             smoothing: samples("smoothing_s", self.smoothing_s, rate, 1)?,
             slip_window: samples("slip_window_s", self.slip_window_s, rate, 1)?,
@@ -198,29 +204,17 @@ mod tests {
 
     #[test]
     fn smoothing_follows_the_sample_rate() {
-        let c = SenseConfig {
-            sample_rate_hz: 7000.0,
-            ..SenseConfig::default()
-        };
+        let c = SenseConfig::for_sensor(FtSensor::default().with_sample_rate_hz(7000.0));
         assert_eq!(c.derive().unwrap().smoothing, 28);
-        let c = SenseConfig {
-            sample_rate_hz: 100.0,
-            ..SenseConfig::default()
-        };
+        let c = SenseConfig::for_sensor(FtSensor::default().with_sample_rate_hz(100.0));
         assert_eq!(c.derive().unwrap().smoothing, 1);
     }
 
     #[test]
     fn refuses_bad_fields_by_name() {
         let bad = [
-            SenseConfig {
-                sample_rate_hz: 0.0,
-                ..SenseConfig::default()
-            },
-            SenseConfig {
-                fence_x_m: f64::NAN,
-                ..SenseConfig::default()
-            },
+            SenseConfig::for_sensor(FtSensor::default().with_sample_rate_hz(0.0)),
+            SenseConfig::for_sensor(FtSensor::default().with_fence_sensor_x_m(f64::NAN)),
             SenseConfig {
                 release_fraction: 1.5,
                 ..SenseConfig::default()
@@ -235,8 +229,8 @@ mod tests {
             },
         ];
         let names = [
-            "sample_rate_hz",
-            "fence_x_m",
+            "sensor.sample_rate_hz",
+            "sensor.fence_sensor_x_m",
             "release_fraction",
             "smoothing_s",
             "max_steps",

@@ -19,7 +19,7 @@
 //! sample.
 
 use crate::config::Derived;
-use crate::{Direction, SenseConfig, SenseError};
+use crate::{Rotation, SenseConfig, SenseError};
 
 /// One step found by the detector.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,7 +29,7 @@ pub struct DetectedStep {
     /// Signed change of the contact location (m): the gradient at its peak; > 0 towards +y.
     pub jump_m: f64,
     /// CW for a jump towards +y, CCW towards −y.
-    pub direction: Direction,
+    pub direction: Rotation,
     /// Mean f_x over the force window that ends the guard time before the step started
     /// (paper §8.4: before the landing transient), or `None` when the contact began too
     /// shortly before the step to have one sample there (N).
@@ -95,9 +95,9 @@ impl Active {
             t_s: self.peak_t_s,
             jump_m: self.peak_m,
             direction: if self.positive {
-                Direction::Cw
+                Rotation::Cw
             } else {
-                Direction::Ccw
+                Rotation::Ccw
             },
             force_before_n: self.force_before_n,
             onset_t_s: self.onset_t_s,
@@ -386,11 +386,7 @@ mod tests {
     /// Noise-free steps: the gradient peaks at exactly the jump.
     #[test]
     fn a_clean_step_gives_its_height_once() {
-        let config = SenseConfig {
-            force_noise_n: 0.0,
-            torque_noise_nm: 0.0,
-            ..SenseConfig::default()
-        };
+        let config = SenseConfig::for_sensor(crate::FtSensor::ideal());
         let mut d = detector(&config);
         let mut steps = Vec::new();
         for i in 0..400 {
@@ -401,7 +397,7 @@ mod tests {
         assert_eq!(steps.len(), 1, "{steps:?}");
         let s = steps[0];
         assert!((s.jump_m - 0.007).abs() < 1e-12);
-        assert_eq!(s.direction, Direction::Cw);
+        assert_eq!(s.direction, Rotation::Cw);
         // The peak plateau of g is at centres 199 and 200.
         assert!((s.t_s - 0.1995).abs() < 0.0006, "{}", s.t_s);
         // Only pre-step forces are averaged.
@@ -412,11 +408,7 @@ mod tests {
     fn steady_slip_is_not_a_step() {
         // Slip of 1 mm per sample: the raw gradient is (w + 1) · 1 mm = 5 mm, far above the
         // floor, but the slip estimate takes it off.
-        let config = SenseConfig {
-            force_noise_n: 0.0,
-            torque_noise_nm: 0.0,
-            ..SenseConfig::default()
-        };
+        let config = SenseConfig::for_sensor(crate::FtSensor::ideal());
         let mut d = detector(&config);
         for i in 0..300 {
             assert!(
@@ -431,11 +423,7 @@ mod tests {
     fn a_step_on_a_slip_is_measured_within_one_window_of_slip() {
         // Slip ±0.2 mm per sample, then the contact jumps +8 mm and stays. Whichever way the
         // slip goes, the step is found once, CW, within (w + 1)·0.2 mm = 1 mm of 8 mm.
-        let config = SenseConfig {
-            force_noise_n: 0.0,
-            torque_noise_nm: 0.0,
-            ..SenseConfig::default()
-        };
+        let config = SenseConfig::for_sensor(crate::FtSensor::ideal());
         for slope in [2e-4, -2e-4] {
             let mut d = detector(&config);
             let mut steps = Vec::new();
@@ -452,7 +440,7 @@ mod tests {
                 (steps[0].jump_m - 0.008).abs() <= 0.001 + 1e-12,
                 "{steps:?}"
             );
-            assert_eq!(steps[0].direction, Direction::Cw);
+            assert_eq!(steps[0].direction, Rotation::Cw);
         }
     }
 
@@ -470,11 +458,7 @@ mod tests {
     fn an_undetectable_early_step_does_not_make_a_false_one() {
         // A −5 mm step 5 samples after contact (too early to detect), then a slow +y slip: the
         // slip windows span the step, which must not show as a +y step.
-        let config = SenseConfig {
-            force_noise_n: 0.0,
-            torque_noise_nm: 0.0,
-            ..SenseConfig::default()
-        };
+        let config = SenseConfig::for_sensor(crate::FtSensor::ideal());
         let mut d = detector(&config);
         for i in 0..200 {
             let y = if i < 5 {
@@ -489,11 +473,7 @@ mod tests {
 
     #[test]
     fn contact_loss_ends_a_pending_step() {
-        let config = SenseConfig {
-            force_noise_n: 0.0,
-            torque_noise_nm: 0.0,
-            ..SenseConfig::default()
-        };
+        let config = SenseConfig::for_sensor(crate::FtSensor::ideal());
         let mut d = detector(&config);
         for i in 0..100 {
             let y = if i < 98 { 0.0 } else { -0.01 };
@@ -501,7 +481,7 @@ mod tests {
         }
         assert!(d.pending().is_some());
         let s = d.break_contact().unwrap();
-        assert_eq!(s.direction, Direction::Ccw);
+        assert_eq!(s.direction, Rotation::Ccw);
         assert!(d.pending().is_none());
     }
 }

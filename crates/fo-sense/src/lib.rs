@@ -10,6 +10,8 @@
 //! - [`PushObserver`] / [`observe`]: one push's [`Observation`] — rotation direction, every
 //!   step, the force just before the final step, the steady force after it, and
 //!   [`Anomaly`]s instead of guesses.
+//! - [`FtSensor`]: the one description of the physical sensor (fence placement in its frame,
+//!   rate, resolution, noise, bias, filter).
 //! - [`sensitivity`]: the contact-location uncertainty of eq. 6 and the rules of thumb of §7.1.4.
 //! - [`trace`]: the CSV trace format of `fo sense`.
 //!
@@ -19,21 +21,21 @@
 //! towards +y.
 //!
 //! ```
-//! use fo_sense::{observe, Direction, SenseConfig, WrenchSample};
+//! use fo_sense::{observe, FtSensor, Rotation, SenseConfig, WrenchSample};
 //!
 //! // A part touches the fence (x_f = −50 mm) at a vertex 12 mm towards −y, slipping slowly,
 //! // then its edge lands CCW and the contact jumps to the foot of its centre of mass at −20 mm.
-//! let config = SenseConfig { fence_x_m: -0.05, ..SenseConfig::default() };
+//! let config = SenseConfig::for_sensor(FtSensor::default().with_fence_sensor_x_m(-0.05));
 //! let samples: Vec<WrenchSample> = (0..400)
 //!     .map(|i| {
-//!         let t = i as f64 / config.sample_rate_hz;
+//!         let t = i as f64 / config.sensor.sample_rate_hz;
 //!         let (y, fx) = if i < 250 { (-0.012 + 0.002 * t, 0.8) } else { (-0.020, 1.1) };
 //!         // The fence is frictionless: f_y = 0 and m_z = x_f·f_y − y·f_x.
 //!         WrenchSample::planar(t, fx, 0.0, -y * fx)
 //!     })
 //!     .collect();
 //! let obs = observe(&samples, &config)?;
-//! assert_eq!(obs.direction, Some(Direction::Ccw));
+//! assert_eq!(obs.direction, Some(Rotation::Ccw));
 //! assert_eq!(obs.steps.len(), 1);
 //! assert!((obs.steps[0].jump_m + 0.0075).abs() < 1e-3);
 //! assert!(obs.force_before_step_n.is_some_and(|f| (f - 0.8).abs() < 1e-9));
@@ -52,13 +54,16 @@ pub mod observation;
 pub mod observer;
 pub mod sample;
 pub mod sensitivity;
+pub mod sensor;
 pub mod trace;
 
 pub use config::SenseConfig;
 pub use contact::{WrenchAxis, contact_location_m};
 pub use detector::{DetectedStep, EarlyJump, StepDetector};
 pub use error::SenseError;
+pub use fo_geom::Rotation;
 pub use observation::{Anomaly, Observation, Step};
 pub use observer::{PushObserver, observe};
-pub use sample::{Direction, WrenchSample};
+pub use sample::WrenchSample;
 pub use sensitivity::{EdgeCheck, EdgeLoad, RulesOfThumb, SensorCheck, SensorResolution};
+pub use sensor::FtSensor;

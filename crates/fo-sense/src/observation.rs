@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::Direction;
+use crate::Rotation;
 
 /// One step of the contact location (paper §7.1.2–7.1.3).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -13,7 +13,7 @@ pub struct Step {
     /// Signed change of the contact location along the fence (m); > 0 is towards +y.
     pub jump_m: f64,
     /// CW for a jump towards +y, CCW towards −y (DESIGN.md).
-    pub direction: Direction,
+    pub direction: Rotation,
 }
 
 /// Something in the data that makes the observation doubtful; reported instead of guessed.
@@ -174,7 +174,7 @@ impl std::fmt::Display for Anomaly {
 pub struct Observation {
     /// Rotation direction when at least one step was seen and all steps agree; `None` for "no
     /// step" (the part met the fence flat) or for steps in both directions (an anomaly).
-    pub direction: Option<Direction>,
+    pub direction: Option<Rotation>,
     /// Force the part pressed with just before the final step, before the landing transient
     /// (paper §8.4; compare with the ideal force) (N).
     pub force_before_step_n: Option<f64>,

@@ -3,7 +3,7 @@
 
 use crate::contact::location_variance_m2;
 use crate::detector::{DetectedStep, StepDetector};
-use crate::{Anomaly, Direction, Observation, SenseConfig, SenseError, Step, WrenchSample};
+use crate::{Anomaly, Observation, Rotation, SenseConfig, SenseError, Step, WrenchSample};
 
 /// Largest magnitude of a wrench component accepted (N, N·m): no conveyor-cell F/T sensor
 /// measures a meganewton, and the running sums stay far from overflow.
@@ -34,7 +34,7 @@ impl Skipped {
 /// Observes one push, one sample at a time (a cell controller runs it at the sensor's rate).
 ///
 /// ```
-/// use fo_sense::{Direction, PushObserver, SenseConfig, WrenchSample};
+/// use fo_sense::{Rotation, PushObserver, SenseConfig, WrenchSample};
 ///
 /// let config = SenseConfig::default(); // fence at x = −50 mm, 1 kHz
 /// let mut observer = PushObserver::new(&config)?;
@@ -44,7 +44,7 @@ impl Skipped {
 ///     observer.push(&WrenchSample::planar(i as f64 / 1000.0, fx, 0.0, -y * fx));
 /// }
 /// let obs = observer.observation();
-/// assert_eq!(obs.direction, Some(Direction::Cw));
+/// assert_eq!(obs.direction, Some(Rotation::Cw));
 /// assert!(obs.force_before_step_n.is_some_and(|f| (f - 1.2).abs() < 1e-9));
 /// assert!(obs.force_after_n.is_some_and(|f| (f - 1.5).abs() < 1e-9));
 /// # Ok::<(), fo_sense::SenseError>(())
@@ -102,17 +102,12 @@ impl PushObserver {
     pub fn new(config: &SenseConfig) -> Result<Self, SenseError> {
         let derived = config.derive()?;
         Ok(Self {
-            fence_x_m: config.fence_x_m,
-            force_noise_n: config.force_noise_n,
-            torque_noise_nm: config.torque_noise_nm,
-            contact_on_n: config
-                .contact_force_n
-                .max(CONTACT_NOISE_SIGMA * config.force_noise_n),
-            contact_off_n: 0.5
-                * config
-                    .contact_force_n
-                    .max(CONTACT_NOISE_SIGMA * config.force_noise_n),
-            max_gap_s: config.max_gap_s.max(5.0 / config.sample_rate_hz),
+            fence_x_m: config.sensor.fence_sensor_x_m,
+            force_noise_n: config.sensor.force_sigma_n(),
+            torque_noise_nm: config.sensor.torque_sigma_nm(),
+            contact_on_n: config.contact_on_n(),
+            contact_off_n: 0.5 * config.contact_on_n(),
+            max_gap_s: config.max_gap_s.max(5.0 / config.sensor.sample_rate_hz),
             settle: derived.settle,
             max_steps: config.max_steps,
             max_anomalies: config.max_anomalies,
@@ -163,8 +158,8 @@ impl PushObserver {
             direction: s.direction,
         });
         match s.direction {
-            Direction::Cw => self.cw_steps += 1,
-            Direction::Ccw => self.ccw_steps += 1,
+            Rotation::Cw => self.cw_steps += 1,
+            Rotation::Ccw => self.ccw_steps += 1,
         }
         self.last_force_before_n = s.force_before_n;
         // The steady force is the one after the final step: start again once the detector's
@@ -293,8 +288,8 @@ impl PushObserver {
                 direction: p.direction,
             });
             match p.direction {
-                Direction::Cw => cw += 1,
-                Direction::Ccw => ccw += 1,
+                Rotation::Cw => cw += 1,
+                Rotation::Ccw => ccw += 1,
             }
             force_before = p.force_before_n;
         }
@@ -344,8 +339,8 @@ impl PushObserver {
 
         let direction = match (cw, ccw) {
             (0, 0) => None,
-            (_, 0) => Some(Direction::Cw),
-            (0, _) => Some(Direction::Ccw),
+            (_, 0) => Some(Rotation::Cw),
+            (0, _) => Some(Rotation::Ccw),
             _ => None,
         };
         let force_after = (pending.is_none() && self.steady_count > 0)

@@ -1,7 +1,6 @@
-//! One force/torque sample in the sensor frame, and the rotation direction a step reveals.
+//! One force/torque sample in the sensor frame.
 
 use nalgebra::Vector3;
-use serde::{Deserialize, Serialize};
 
 /// One F/T sample in the sensor frame (DESIGN.md "Sensor frame"): axes parallel to the world
 /// (x downstream, y across the belt, z up), origin at the sensor. The wrench is the one the
@@ -34,55 +33,5 @@ impl WrenchSample {
         self.t_s.is_finite()
             && self.force_n.iter().all(|v| v.is_finite())
             && self.torque_nm.iter().all(|v| v.is_finite())
-    }
-}
-
-/// Rotation direction of the part in the world, viewed from above (DESIGN.md): a CW landing
-/// makes the contact point jump towards +y, a CCW landing towards −y.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Direction {
-    /// Clockwise: the contact location jumps towards +y.
-    Cw,
-    /// Counter-clockwise: the contact location jumps towards −y.
-    Ccw,
-}
-
-impl Direction {
-    /// The direction of a contact-location jump of this sign (`jump_m > 0` is CW), or `None`
-    /// for zero or NaN.
-    #[must_use]
-    pub fn from_jump(jump_m: f64) -> Option<Self> {
-        if jump_m > 0.0 {
-            Some(Self::Cw)
-        } else if jump_m < 0.0 {
-            Some(Self::Ccw)
-        } else {
-            None
-        }
-    }
-
-    /// `"cw"` or `"ccw"`.
-    #[must_use]
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Cw => "cw",
-            Self::Ccw => "ccw",
-        }
-    }
-
-    /// The other direction.
-    #[must_use]
-    pub fn opposite(self) -> Self {
-        match self {
-            Self::Cw => Self::Ccw,
-            Self::Ccw => Self::Cw,
-        }
-    }
-}
-
-impl std::fmt::Display for Direction {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.as_str())
     }
 }

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::SenseError;
+use crate::{FtSensor, SenseError};
 
 /// Resolution (or noise level) of the sensor channels used for the contact location.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -142,12 +142,11 @@ pub struct EdgeCheck {
 }
 
 /// A sensor on a fence, to be checked against parts.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SensorCheck {
-    /// The sensor's resolution.
-    pub resolution: SensorResolution,
-    /// Fence face x = x_f in the sensor frame (m).
-    pub fence_x_m: f64,
+    /// The sensor: its resolution ([`FtSensor::resolution`]) and the fence face x = x_f in
+    /// its frame.
+    pub sensor: FtSensor,
     /// The rule factors.
     pub rules: RulesOfThumb,
 }
@@ -163,15 +162,16 @@ impl SensorCheck {
                 format!("{} must be a finite length ≥ 0", edge.edge_length_m),
             ));
         }
+        let resolution = self.sensor.resolution();
         let load = ContactLoad {
-            fence_x_m: self.fence_x_m,
+            fence_x_m: self.sensor.fence_sensor_x_m,
             contact_y_m: edge.contact_y_m,
             force_x_n: edge.force_n,
             force_y_n: 0.0,
         };
-        let dy = contact_uncertainty_m(&load, &self.resolution)?;
+        let dy = contact_uncertainty_m(&load, &resolution)?;
         let edge_ratio = edge.edge_length_m / dy;
-        let force_ratio = edge.force_n / self.resolution.force_n;
+        let force_ratio = edge.force_n / resolution.force_n;
         Ok(EdgeCheck {
             contact_uncertainty_m: dy,
             edge_ratio,
@@ -256,11 +256,9 @@ mod tests {
     #[test]
     fn rules_of_thumb_pass_and_fail() {
         let check = SensorCheck {
-            resolution: SensorResolution {
-                force_n: 0.04,
-                torque_nm: 0.004,
-            },
-            fence_x_m: 0.1,
+            sensor: FtSensor::ideal()
+                .with_resolution(Some(0.04), Some(0.004))
+                .with_fence_sensor_x_m(0.1),
             rules: RulesOfThumb::default(),
         };
         // 5 N, δy = 1.76 mm: a 20 mm edge passes rule 1 (11.4×), 5 N is 125× the resolution.

@@ -5,13 +5,17 @@
 //! Columns are found by name (any order; extra columns are ignored). Numbers are parsed as
 //! `f64`; `NaN` and `inf` are accepted, so that a sensor's bad samples reach the observer and
 //! are reported as an anomaly. Blank lines are skipped. Every error names its 1-based line.
+//!
+//! Lines starting with `#` before the header are comments. One of them may describe the sensor
+//! that recorded the trace, `# sensor: {…}` with the fields of [`FtSensor`] as JSON; fo writes
+//! it, so that the trace is read with the sensor it came from.
 
 use std::io::{BufRead, Write};
 use std::path::Path;
 
 use nalgebra::Vector3;
 
-use crate::{SenseError, WrenchSample};
+use crate::{FtSensor, SenseError, WrenchSample};
 
 /// The column names, in the order [`write_csv`] writes them.
 pub const COLUMNS: [&str; 7] = ["t_s", "fx_n", "fy_n", "fz_n", "tx_nm", "ty_nm", "tz_nm"];
@@ -23,16 +27,45 @@ fn trace_err(line: usize, reason: impl Into<String>) -> SenseError {
     }
 }
 
+/// The comment prefix of the sensor description line.
+pub const SENSOR_PREFIX: &str = "# sensor:";
+
+/// A trace file's content: the samples, and the sensor that recorded them where the file says.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trace {
+    /// The recording sensor, from a `# sensor: {…}` line.
+    pub sensor: Option<FtSensor>,
+    /// The samples, in file order.
+    pub samples: Vec<WrenchSample>,
+}
+
 /// Reads a trace from CSV text.
 pub fn read_csv(reader: impl BufRead) -> Result<Vec<WrenchSample>, SenseError> {
+    Ok(read_trace(reader)?.samples)
+}
+
+/// Reads a trace from CSV text, with its sensor description if it has one.
+pub fn read_trace(reader: impl BufRead) -> Result<Trace, SenseError> {
     let mut lines = reader.lines().enumerate().map(|(i, l)| (i + 1, l));
     let mut columns = [0usize; 7];
     let mut width = 0;
     let mut header_seen = false;
+    let mut sensor = None;
     for (line_no, line) in lines.by_ref() {
         let line = line.map_err(|e| trace_err(line_no, format!("cannot read: {e}")))?;
         let line = line.trim_start_matches('\u{feff}');
         if line.trim().is_empty() {
+            continue;
+        }
+        if let Some(json) = line.strip_prefix(SENSOR_PREFIX) {
+            let s: FtSensor = serde_json::from_str(json)
+                .map_err(|e| trace_err(line_no, format!("sensor description: {e}")))?;
+            s.validate()
+                .map_err(|e| trace_err(line_no, format!("sensor description: {e}")))?;
+            sensor = Some(s);
+            continue;
+        }
+        if line.starts_with('#') {
             continue;
         }
         let names: Vec<&str> = line.split(',').map(str::trim).collect();
@@ -112,7 +145,7 @@ pub fn read_csv(reader: impl BufRead) -> Result<Vec<WrenchSample>, SenseError> {
     if samples.is_empty() {
         return Err(trace_err(last_line, "no samples after the header"));
     }
-    Ok(samples)
+    Ok(Trace { sensor, samples })
 }
 
 /// The sample rate of a trace (Hz): one over the median of the positive, finite time steps;
@@ -135,13 +168,32 @@ pub fn estimate_rate_hz(samples: &[WrenchSample]) -> Option<f64> {
 
 /// Reads a trace file.
 pub fn read_csv_path(path: impl AsRef<Path>) -> Result<Vec<WrenchSample>, SenseError> {
+    Ok(read_trace_path(path)?.samples)
+}
+
+/// Reads a trace file with its sensor description.
+pub fn read_trace_path(path: impl AsRef<Path>) -> Result<Trace, SenseError> {
     let file = std::fs::File::open(path)?;
-    read_csv(std::io::BufReader::new(file))
+    read_trace(std::io::BufReader::new(file))
 }
 
 /// Writes a trace as CSV (numbers in Rust's shortest round-trip form, so reading it back
 /// gives the same samples bit for bit).
-pub fn write_csv(mut writer: impl Write, samples: &[WrenchSample]) -> Result<(), SenseError> {
+pub fn write_csv(writer: impl Write, samples: &[WrenchSample]) -> Result<(), SenseError> {
+    write_trace(writer, samples, None)
+}
+
+/// Writes a trace as CSV, with a `# sensor: {…}` line first when `sensor` is given.
+pub fn write_trace(
+    mut writer: impl Write,
+    samples: &[WrenchSample],
+    sensor: Option<&FtSensor>,
+) -> Result<(), SenseError> {
+    if let Some(sensor) = sensor {
+        let json =
+            serde_json::to_string(sensor).map_err(|e| SenseError::Io(std::io::Error::other(e)))?;
+        writeln!(writer, "{SENSOR_PREFIX} {json}")?;
+    }
     writeln!(writer, "{}", COLUMNS.join(","))?;
     for s in samples {
         let (f, m) = (s.force_n, s.torque_nm);
@@ -157,8 +209,17 @@ pub fn write_csv(mut writer: impl Write, samples: &[WrenchSample]) -> Result<(),
 
 /// Writes a trace file.
 pub fn write_csv_path(path: impl AsRef<Path>, samples: &[WrenchSample]) -> Result<(), SenseError> {
+    write_trace_path(path, samples, None)
+}
+
+/// Writes a trace file with the sensor description.
+pub fn write_trace_path(
+    path: impl AsRef<Path>,
+    samples: &[WrenchSample],
+    sensor: Option<&FtSensor>,
+) -> Result<(), SenseError> {
     let file = std::fs::File::create(path)?;
-    write_csv(std::io::BufWriter::new(file), samples)
+    write_trace(std::io::BufWriter::new(file), samples, sensor)
 }
 
 #[cfg(test)]
@@ -185,6 +246,23 @@ mod tests {
         assert_eq!(back[0], samples[0]);
         assert!(back[1].torque_nm.z.is_nan());
         assert_eq!(back[1].force_n, samples[1].force_n);
+    }
+
+    #[test]
+    fn sensor_description_round_trips_and_other_comments_are_skipped() {
+        let sensor = FtSensor::ati_15_50().with_sample_rate_hz(200.0);
+        let samples = vec![WrenchSample::planar(0.0, 1.0, 0.0, 0.0)];
+        let mut out = b"# recorded on the bench\n".to_vec();
+        write_trace(&mut out, &samples, Some(&sensor)).unwrap();
+        let back = read_trace(out.as_slice()).unwrap();
+        assert_eq!(back.sensor, Some(sensor));
+        assert_eq!(back.samples, samples);
+        let bad = "# sensor: {\"sample_rate_hz\": -1}\nt_s,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm\n";
+        let err = read(bad).unwrap_err().to_string();
+        assert!(
+            err.contains("line 1") && err.contains("sensor.sample_rate_hz"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 mod support;
 
-use fo_sense::{Anomaly, Direction, SenseConfig, WrenchSample, observe};
+use fo_sense::{Anomaly, FtSensor, Rotation, SenseConfig, WrenchSample, observe};
 use support::synth::{Bench, Rng, Scenario, SensorModel, facing_clear_of_events, shipped_parts};
 
 const XF: f64 = -0.05;
@@ -28,16 +28,13 @@ fn clean_push() -> Vec<WrenchSample> {
 }
 
 fn config() -> SenseConfig {
-    SenseConfig {
-        fence_x_m: XF,
-        ..SenseConfig::default()
-    }
+    SenseConfig::for_sensor(FtSensor::default().with_fence_sensor_x_m(XF))
 }
 
 #[test]
 fn clean_push_has_no_anomaly() {
     let obs = observe(&clean_push(), &config()).unwrap();
-    assert_eq!(obs.direction, Some(Direction::Cw));
+    assert_eq!(obs.direction, Some(Rotation::Cw));
     assert!(obs.anomalies.is_empty(), "{:?}", obs.anomalies);
 }
 
@@ -77,7 +74,7 @@ fn contact_lost_mid_push_is_reported_with_its_time_and_length() {
     assert!((t_s - 0.099).abs() < 1e-9);
     assert!((duration_s - 0.016).abs() < 1e-9);
     // The landing is still seen.
-    assert_eq!(obs.direction, Some(Direction::Cw));
+    assert_eq!(obs.direction, Some(Rotation::Cw));
 }
 
 #[test]
@@ -102,7 +99,7 @@ fn nan_samples_are_counted_and_skipped() {
         }),
         "{obs:?}"
     );
-    assert_eq!(obs.direction, Some(Direction::Cw));
+    assert_eq!(obs.direction, Some(Rotation::Cw));
     assert!((obs.force_before_step_n.unwrap() - 2.0).abs() < 1e-9);
 }
 
@@ -159,7 +156,7 @@ fn no_contact_at_all() {
 fn a_push_cut_off_during_the_step() {
     let s = &clean_push()[..202];
     let obs = observe(s, &config()).unwrap();
-    assert_eq!(obs.direction, Some(Direction::Cw));
+    assert_eq!(obs.direction, Some(Rotation::Cw));
     assert_eq!(obs.force_after_n, None);
     assert!(
         obs.anomalies
@@ -181,7 +178,7 @@ fn a_step_right_after_contact_has_no_force_before_it() {
         .map(|i| at(i as f64 * 1e-3, if i < 20 { -0.01 } else { 0.005 }, 2.0))
         .collect();
     let obs = observe(&s, &config).unwrap();
-    assert_eq!(obs.direction, Some(Direction::Cw), "{obs:?}");
+    assert_eq!(obs.direction, Some(Rotation::Cw), "{obs:?}");
     assert_eq!(obs.force_before_step_n, None);
     assert!(
         obs.anomalies
@@ -209,7 +206,7 @@ fn too_many_steps_keep_the_latest() {
         "{obs:?}"
     );
     assert!((obs.steps[2].t_s - 0.6).abs() < 0.002, "{:?}", obs.steps);
-    assert_eq!(obs.direction, Some(Direction::Cw));
+    assert_eq!(obs.direction, Some(Rotation::Cw));
 }
 
 #[test]
@@ -368,16 +365,14 @@ fn a_bounce_at_the_first_impact_is_not_a_loss() {
     }));
     let obs = observe(&s, &config()).unwrap();
     assert!(obs.anomalies.is_empty(), "{obs:?}");
-    assert_eq!(obs.direction, Some(Direction::Cw));
+    assert_eq!(obs.direction, Some(Rotation::Cw));
 }
 
 #[test]
 fn a_slow_sensor_is_not_a_gap() {
     // 100 Hz with jitter: steps of about 10 ms are the sensor's period, not gaps.
-    let config = SenseConfig {
-        sample_rate_hz: 100.0,
-        ..config()
-    };
+    let mut config = config();
+    config.sensor.sample_rate_hz = 100.0;
     let s: Vec<_> = (0..100)
         .map(|i| {
             at(

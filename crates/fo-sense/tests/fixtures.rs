@@ -2,7 +2,7 @@
 //! back and observed as the push model of their parts says they must be.
 
 use fo_geom::{LimitSurface, LimitSurfaceConfig, Part, PushModel, Rotation};
-use fo_sense::{Direction, SenseConfig, observe, trace};
+use fo_sense::{FtSensor, SenseConfig, observe, trace};
 
 fn data(name: &str) -> String {
     format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"))
@@ -25,20 +25,17 @@ fn check(file: &str, part_name: &str, facing_deg: f64, steps: usize) {
     let samples = trace::read_csv_path(data(file)).unwrap();
     let rate = trace::estimate_rate_hz(&samples).unwrap();
     assert!((rate - 1000.0).abs() < 10.0, "{rate}");
-    let config = SenseConfig {
-        fence_x_m: -0.05,
-        sample_rate_hz: rate,
-        ..SenseConfig::default()
-    };
+    let config = SenseConfig::for_sensor(
+        FtSensor::default()
+            .with_fence_sensor_x_m(-0.05)
+            .with_sample_rate_hz(rate),
+    );
     let obs = observe(&samples, &config).unwrap();
 
     let part = part(part_name);
     let model = PushModel::new(&part);
     let out = model.push(facing_deg.to_radians()).unwrap();
-    let want = match out.direction.unwrap() {
-        Rotation::Cw => Direction::Cw,
-        Rotation::Ccw => Direction::Ccw,
-    };
+    let want: Rotation = out.direction.unwrap();
     assert_eq!(obs.direction, Some(want), "{obs:?}");
     assert_eq!(obs.steps.len(), steps, "{obs:?}");
     assert!(obs.anomalies.is_empty(), "{obs:?}");

@@ -4,7 +4,7 @@
 mod support;
 
 use fo_sense::{
-    Anomaly, Direction, Observation, PushObserver, SenseConfig, WrenchAxis, contact_location_m,
+    Anomaly, Observation, PushObserver, Rotation, SenseConfig, WrenchAxis, contact_location_m,
     observe,
 };
 use proptest::prelude::*;
@@ -17,7 +17,7 @@ fn well_formed(obs: &Observation, config: &SenseConfig) -> Result<(), TestCaseEr
     prop_assert!(obs.anomalies.len() <= config.max_anomalies + 8);
     for s in &obs.steps {
         prop_assert!(s.t_s.is_finite() && s.jump_m.is_finite());
-        prop_assert_eq!(Direction::from_jump(s.jump_m), Some(s.direction));
+        prop_assert_eq!(Rotation::from_jump(s.jump_m), Some(s.direction));
     }
     for w in obs.steps.windows(2) {
         prop_assert!(w[0].t_s <= w[1].t_s);
@@ -25,7 +25,7 @@ fn well_formed(obs: &Observation, config: &SenseConfig) -> Result<(), TestCaseEr
     let cw = obs
         .steps
         .iter()
-        .filter(|s| s.direction == Direction::Cw)
+        .filter(|s| s.direction == Rotation::Cw)
         .count();
     let ccw = obs.steps.len() - cw;
     let both = obs
@@ -81,7 +81,7 @@ proptest! {
 
     #[test]
     fn plausible_pushes_give_a_well_formed_observation(samples in strategies::plausible_push()) {
-        let config = SenseConfig { force_noise_n: 0.0, torque_noise_nm: 0.0, ..SenseConfig::default() };
+        let config = SenseConfig::for_sensor(fo_sense::FtSensor::ideal());
         let obs = observe(&samples, &config).unwrap();
         well_formed(&obs, &config)?;
         prop_assert_eq!(streamed(&samples, &config), obs);
@@ -99,7 +99,7 @@ proptest! {
 
     #[test]
     fn small_buffers_stay_bounded(samples in strategies::plausible_push()) {
-        let config = SenseConfig { max_steps: 1, max_anomalies: 1, force_noise_n: 0.0, torque_noise_nm: 0.0, ..SenseConfig::default() };
+        let config = SenseConfig { max_steps: 1, max_anomalies: 1, ..SenseConfig::for_sensor(fo_sense::FtSensor::ideal()) };
         let obs = observe(&samples, &config).unwrap();
         well_formed(&obs, &config)?;
     }

@@ -5,7 +5,7 @@
 
 mod support;
 
-use fo_sense::{Anomaly, Direction, Observation, observe};
+use fo_sense::{Anomaly, Observation, Rotation, observe};
 use nalgebra::Vector3;
 use support::config_for;
 use support::synth::{
@@ -375,7 +375,7 @@ fn jump_direction_follows_design_sign_convention() {
     for part in shipped_parts() {
         let bench = Bench::new(&part, MASS_KG);
         for st in bench.model.states() {
-            for (offset, want) in [(-3f64, Direction::Cw), (3f64, Direction::Ccw)] {
+            for (offset, want) in [(-3f64, Rotation::Cw), (3f64, Rotation::Ccw)] {
                 let phi0 = st.psi_rad + offset.to_radians();
                 if bench.model.push(phi0).map(|o| o.state) != Ok(st.id) {
                     continue; // a basin narrower than 3°
@@ -392,7 +392,7 @@ fn jump_direction_follows_design_sign_convention() {
                     st.id
                 );
                 let jump = obs.final_step().unwrap().jump_m;
-                assert_eq!(jump > 0.0, want == Direction::Cw);
+                assert_eq!(jump > 0.0, want == Rotation::Cw);
             }
         }
     }

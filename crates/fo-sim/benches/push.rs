@@ -33,7 +33,9 @@ fn pushes(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(4));
     for (name, facing_deg) in CASES {
         let part = part(name);
-        let pusher = Pusher::with_matched_sensor(&part, &SimConfig::default()).expect("pusher");
+        let pusher =
+            Pusher::with_matched_sensor(&fo_geom::Mechanics::new(&part), &SimConfig::default())
+                .expect("pusher");
         let report = pusher.push(facing_deg.to_radians()).expect("push");
         eprintln!(
             "{name} from {facing_deg}°: {} vertices, {:.3} s simulated, {} steps, {} patches",

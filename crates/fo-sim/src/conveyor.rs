@@ -87,13 +87,13 @@ impl ConveyorSim {
             part.hull().iter().map(|v| Point2::from(v - c)).collect();
         let radius = PushModel::new(part).radius(facing_rad);
         let angle = wrap_pi(-facing_rad);
-        let position = Point2::new(config.fence_x_m - radius - config.start_gap_m, 0.0);
+        let position = Point2::new(config.fence_world_x_m - radius - config.start_gap_m, 0.0);
         let belt = Vector2::new(config.belt_speed_m_s, 0.0);
         let backend = Backend::new(&BackendSetup {
             hull_about_com_m: &hull_about_com,
             mass_kg: part.mass_kg(),
             inertia_kg_m2: polar_inertia_kg_m2(part),
-            fence_x_m: config.fence_x_m,
+            fence_x_m: config.fence_world_x_m,
             length_unit_m: part.extent_m(),
             dt_s: config.time_step_s,
             solver_iterations: config.solver_iterations,
@@ -101,11 +101,11 @@ impl ConveyorSim {
             angle_rad: angle,
             velocity_m_s: belt,
         })?;
-        let origin = Point2::new(config.fence_x_m - config.sensor.fence_x_m, 0.0);
+        let origin = Point2::new(config.fence_world_x_m - config.sensor.fence_sensor_x_m, 0.0);
         Ok(Self {
             backend,
             friction,
-            sensor: SimulatedSensor::new(&config.sensor, origin),
+            sensor: SimulatedSensor::new(&config.sensor, origin, config.noise_seed),
             belt_m_s: belt,
             dt_s: config.time_step_s,
             time_s: 0.0,

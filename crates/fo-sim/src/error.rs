@@ -2,7 +2,7 @@
 //! did not settle, and failures of the model or the sensing it compares against.
 
 /// Why a simulation could not be set up or did not finish.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, thiserror::Error)]
 #[non_exhaustive]
 pub enum SimError {
     /// A configuration field is out of range; names the field, its value and the range.
@@ -33,9 +33,12 @@ pub enum SimError {
     /// The physics backend refused the scene.
     #[error("physics backend: {0}")]
     Backend(String),
+    /// The sensor description is invalid (names the field).
+    #[error(transparent)]
+    Sensor(std::sync::Arc<fo_sense::SenseError>),
     /// fo-sense refused the simulated wrench stream or its settings.
-    #[error("sensing: {0}")]
-    Sense(String),
+    #[error("sensing")]
+    Sense(#[source] std::sync::Arc<fo_sense::SenseError>),
     /// The push model or limit surface could not answer.
     #[error(transparent)]
     Geom(#[from] fo_geom::GeomError),

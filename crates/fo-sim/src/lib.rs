@@ -31,7 +31,7 @@
 //!     "#,
 //!     "block.toml",
 //! )?;
-//! let pusher = Pusher::new(&part, &SimConfig::default())?;
+//! let pusher = Pusher::new(&fo_geom::Mechanics::new(&part), &SimConfig::default())?;
 //! // From 30° the part turns CW onto its long side (state 1, ψ = 90°), as the model says.
 //! let report = pusher.push(30f64.to_radians())?;
 //! assert_eq!((report.final_state, report.direction_true), (1, Some(Rotation::Cw)));
@@ -57,7 +57,7 @@ mod rng;
 pub mod sensor;
 
 pub use check::{CheckReport, CheckRow, ForceRatioStats, check_angles, run_check};
-pub use config::{SensorConfig, SimConfig};
+pub use config::{SimConfig, fine_sensor};
 pub use conveyor::{ConveyorSim, PartPose};
 pub use error::SimError;
 pub use fo_sense::{self, WrenchSample};

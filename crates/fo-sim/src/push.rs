@@ -6,14 +6,12 @@
 use std::time::Instant;
 
 use fo_geom::angle::circular_distance;
-use fo_geom::{
-    IdealForces, LimitSurface, LimitSurfaceConfig, Part, PushModel, PushOutcome, Rotation,
-};
+use fo_geom::{IdealForces, Mechanics, Part, PushModel, PushOutcome, Rotation};
 use nalgebra::Point2;
 
-use fo_sense::{Direction, Observation, SenseConfig, WrenchSample, observe};
+use fo_sense::{FtSensor, Observation, SenseConfig, WrenchSample, observe};
 
-use crate::config::{SensorConfig, SimConfig};
+use crate::config::SimConfig;
 use crate::conveyor::ConveyorSim;
 use crate::error::SimError;
 
@@ -101,83 +99,61 @@ impl PushReport {
     }
 }
 
-/// Converts fo-sense's direction to fo-geom's (same meaning: CW = contact jumps towards +y).
-#[must_use]
-pub fn rotation_of(direction: Direction) -> Rotation {
-    match direction {
-        Direction::Cw => Rotation::Cw,
-        Direction::Ccw => Rotation::Ccw,
-    }
-}
-
-/// Runs pushes of one part: the push model and ideal forces are built once.
+/// Runs pushes of one part, with its mechanics built once.
 #[derive(Debug, Clone)]
 pub struct Pusher {
-    part: Part,
-    model: PushModel,
-    ideal: Vec<IdealForces>,
+    mechanics: Mechanics,
     config: SimConfig,
     sense: SenseConfig,
 }
 
 impl Pusher {
-    /// Validates `config` and builds the push model and the limit-surface ideal forces of `part`.
-    pub fn new(part: &Part, config: &SimConfig) -> Result<Self, SimError> {
+    /// Validates `config` and makes sure the part's ideal forces can be computed.
+    pub fn new(mechanics: &Mechanics, config: &SimConfig) -> Result<Self, SimError> {
         config.validate()?;
-        let model = PushModel::new(part);
-        let surface = LimitSurface::new(part, &LimitSurfaceConfig::default())?;
-        let ideal = surface.ideal_forces(&model)?;
-        let min_force = ideal
-            .iter()
-            .map(|f| f.cw_n.min(f.ccw_n))
-            .fold(part.sliding_friction_n(), f64::min);
-        let sense = sense_config(config, min_force);
+        mechanics.ideal_forces()?;
         Ok(Self {
-            part: part.clone(),
-            model,
-            ideal,
+            mechanics: mechanics.clone(),
             config: config.clone(),
-            sense,
+            sense: SenseConfig::for_sensor(config.sensor.clone()),
         })
     }
 
-    /// Like [`Pusher::new`] with the sensor replaced by [`SensorConfig::for_forces`] of the
-    /// part's smallest ideal force (keeping the configured placement, rate, filter and seed): a sensor
-    /// that can read this part.
-    pub fn with_matched_sensor(part: &Part, config: &SimConfig) -> Result<Self, SimError> {
-        let mut pusher = Self::new(part, config)?;
-        let min_force = pusher
-            .ideal
-            .iter()
-            .map(|f| f.cw_n.min(f.ccw_n))
-            .fold(part.sliding_friction_n(), f64::min);
-        let mut sensor = SensorConfig::for_forces(min_force);
-        sensor.fence_x_m = config.sensor.fence_x_m;
-        sensor.sample_rate_hz = config.sensor.sample_rate_hz;
-        sensor.filter_s = config.sensor.filter_s;
-        sensor.seed = config.sensor.seed;
-        pusher.config.sensor = sensor;
-        pusher.config.validate()?;
-        pusher.sense = sense_config(&pusher.config, min_force);
-        Ok(pusher)
+    /// Like [`Pusher::new`] with the sensor replaced by [`FtSensor::for_forces`] of the part's
+    /// smallest force (keeping the configured placement, rate and filter): a sensor that can
+    /// read this part by the rules of thumb of §7.1.4.
+    pub fn with_matched_sensor(
+        mechanics: &Mechanics,
+        config: &SimConfig,
+    ) -> Result<Self, SimError> {
+        let mut config = config.clone();
+        config.sensor = matched_sensor(mechanics, &config.sensor)?;
+        Self::new(mechanics, &config)
+    }
+
+    /// The part's mechanics.
+    #[must_use]
+    pub fn mechanics(&self) -> &Mechanics {
+        &self.mechanics
     }
 
     /// The part.
     #[must_use]
     pub fn part(&self) -> &Part {
-        &self.part
+        self.mechanics.part()
     }
 
     /// The push model the simulation is compared with.
     #[must_use]
     pub fn model(&self) -> &PushModel {
-        &self.model
+        self.mechanics.push_model()
     }
 
     /// Ideal forces per state (N).
     #[must_use]
     pub fn ideal_forces(&self) -> &[IdealForces] {
-        &self.ideal
+        // ok: `Pusher::new` computed them, so they are there.
+        self.mechanics.ideal_forces().unwrap_or(&[])
     }
 
     /// The simulation settings.
@@ -186,7 +162,8 @@ impl Pusher {
         &self.config
     }
 
-    /// The fo-sense settings matching the simulated sensor (placement, rate, noise).
+    /// The fo-sense settings of the simulated sensor: its description and default detector
+    /// settings, what `fo sense` uses on a trace that carries that description.
     #[must_use]
     pub fn sense_config(&self) -> &SenseConfig {
         &self.sense
@@ -194,7 +171,7 @@ impl Pusher {
 
     /// One push from facing angle `facing_rad` (rad) with the configured sensor seed.
     pub fn push(&self, facing_rad: f64) -> Result<PushReport, SimError> {
-        self.push_seeded(facing_rad, self.config.sensor.seed)
+        self.push_seeded(facing_rad, self.config.noise_seed)
     }
 
     /// One push from facing angle `facing_rad` (rad) with sensor noise seed `seed`.
@@ -202,15 +179,15 @@ impl Pusher {
         if !facing_rad.is_finite() {
             return Err(SimError::NonFiniteFacing(facing_rad));
         }
-        let expected = self.model.push(facing_rad)?;
+        let expected = self.model().push(facing_rad)?;
         let started = Instant::now();
         let mut config = self.config.clone();
-        config.sensor.seed = seed;
-        let mut sim = ConveyorSim::new(&self.part, &config, facing_rad)?;
+        config.noise_seed = seed;
+        let mut sim = ConveyorSim::new(self.part(), &config, facing_rad)?;
         let dt = config.time_step_s;
         let settle_steps = (config.settle_time_s / dt).ceil().max(1.0) as usize;
         let max_steps = (config.max_time_s / dt).ceil() as u64;
-        let weight = self.part.sliding_friction_n();
+        let weight = self.part().sliding_friction_n();
         let start_angle = sim.pose().angle_rad;
 
         let mut samples = Vec::with_capacity(
@@ -258,7 +235,7 @@ impl Pusher {
         } else {
             Some(Rotation::Ccw)
         };
-        let state = &self.model.states()[final_state];
+        let state = &self.model().states()[final_state];
         let n = force_x.len();
         // Landing: the first step in which the far end of the final edge touches the fence (the
         // end opposite the vertex that touches just before landing, DESIGN.md "Contact before
@@ -287,14 +264,14 @@ impl Pusher {
                 .collect();
             (!w.is_empty()).then(|| w.iter().sum::<f64>() / w.len() as f64)
         });
-        let ideal_force_n = direction_true.map(|d| self.ideal[final_state].for_direction(d));
+        let ideal_force_n = direction_true
+            .and_then(|d| Some(self.ideal_forces().get(final_state)?.for_direction(d)));
         // The second half of the steady stretch, clear of the landing transient.
         let tail = &force_x[n.saturating_sub(settle_steps / 2)..];
         let force_after_n = tail.iter().sum::<f64>() / tail.len().max(1) as f64;
 
-        let observation =
-            observe(&samples, &self.sense).map_err(|e| SimError::Sense(e.to_string()))?;
-        let direction_sensed = observation.direction.map(rotation_of);
+        let observation = observe(&samples, &self.sense).map_err(|e| SimError::Sense(e.into()))?;
+        let direction_sensed = observation.direction;
         let wall_time_s = started.elapsed().as_secs_f64();
         Ok(PushReport {
             facing_rad,
@@ -321,7 +298,7 @@ impl Pusher {
 
     /// The stable state whose ψ is nearest `facing_rad`, and the distance (rad).
     fn nearest_state(&self, facing_rad: f64) -> (usize, f64) {
-        self.model
+        self.model()
             .states()
             .iter()
             .map(|s| (s.id, circular_distance(s.psi_rad, facing_rad)))
@@ -330,24 +307,12 @@ impl Pusher {
     }
 }
 
-/// fo-sense settings for the simulated sensor: its placement and rate, its noise with the
-/// quantisation step q added as q/√12, and a contact threshold of a quarter of `min_force_n`
-/// (the smallest force the part presses with) where that is below fo-sense's default.
-#[must_use]
-pub fn sense_config(config: &SimConfig, min_force_n: f64) -> SenseConfig {
-    let s = &config.sensor;
-    let with_step = |sigma: f64, counts: Option<f64>| {
-        let q = counts.map_or(0.0, |k| 1.0 / k);
-        (sigma * sigma + q * q / 12.0).sqrt()
-    };
-    SenseConfig {
-        fence_x_m: s.fence_x_m,
-        sample_rate_hz: s.sample_rate_hz,
-        force_noise_n: with_step(s.force_noise_n, s.counts_per_n),
-        torque_noise_nm: with_step(s.torque_noise_nm, s.counts_per_nm),
-        contact_force_n: SenseConfig::default()
-            .contact_force_n
-            .min(0.25 * min_force_n),
-        ..SenseConfig::default()
-    }
+/// [`FtSensor::for_forces`] of the part's smallest force, placed, sampled and filtered as
+/// `placement`.
+pub fn matched_sensor(mechanics: &Mechanics, placement: &FtSensor) -> Result<FtSensor, SimError> {
+    let mut sensor = FtSensor::for_forces(mechanics.min_force_n()?);
+    sensor.fence_sensor_x_m = placement.fence_sensor_x_m;
+    sensor.sample_rate_hz = placement.sample_rate_hz;
+    sensor.filter_s = placement.filter_s;
+    Ok(sensor)
 }

@@ -8,8 +8,8 @@ use nalgebra::{Point2, Vector2, Vector3};
 
 use crate::WrenchSample;
 
-use crate::config::SensorConfig;
 use crate::rng::Rng;
+use fo_sense::FtSensor;
 
 /// One force the part applies to the fence (world frame).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,7 +31,7 @@ struct Planar {
 /// Samples the fence wrench at a fixed rate.
 #[derive(Debug, Clone)]
 pub struct SimulatedSensor {
-    config: SensorConfig,
+    config: FtSensor,
     origin_m: Point2<f64>,
     period_s: f64,
     window_s: f64,
@@ -42,15 +42,16 @@ pub struct SimulatedSensor {
 }
 
 impl SimulatedSensor {
-    /// A sensor whose frame origin is at world `origin_m` (axes parallel to the world).
+    /// A sensor whose frame origin is at world `origin_m` (axes parallel to the world), its
+    /// noise drawn from a generator seeded with `seed`.
     #[must_use]
-    pub fn new(config: &SensorConfig, origin_m: Point2<f64>) -> Self {
+    pub fn new(config: &FtSensor, origin_m: Point2<f64>, seed: u64) -> Self {
         Self {
             config: config.clone(),
             origin_m,
             period_s: 1.0 / config.sample_rate_hz,
             window_s: config.filter_s.max(1.0 / config.sample_rate_hz),
-            rng: Rng::new(config.seed),
+            rng: Rng::new(seed),
             recent: VecDeque::new(),
             next_index: 1,
         }
@@ -127,16 +128,16 @@ impl SimulatedSensor {
         let force = Vector3::new(w.fx, w.fy, 0.0) + c.force_bias_n;
         let torque = Vector3::new(0.0, 0.0, w.mz) + c.torque_bias_nm;
         let (sf, st) = (c.force_noise_n, c.torque_noise_nm);
-        let (qf, qt) = (c.counts_per_n, c.counts_per_nm);
-        let mut noisy = |x: f64, sigma: f64, counts: Option<f64>| {
+        let (qf, qt) = (c.force_resolution_n, c.torque_resolution_nm);
+        let mut noisy = |x: f64, sigma: f64, step: Option<f64>| {
             let y = if sigma > 0.0 {
                 x + sigma * self.rng.normal()
             } else {
                 x
             };
-            match counts {
+            match step {
                 // `+ 0.0` turns a rounded −0 into 0.
-                Some(k) => (y * k).round() / k + 0.0,
+                Some(q) => (y / q).round() * q + 0.0,
                 None => y,
             }
         };
@@ -172,22 +173,24 @@ mod tests {
     #[test]
     fn ideal_sensor_gives_back_the_contact_location() {
         // Fence face at world x = 0, sensor 50 mm downstream: x_f = −0.05 in the sensor frame.
-        let cfg = SensorConfig::ideal();
-        let mut s = SimulatedSensor::new(&cfg, Point2::new(0.05, 0.0));
+        let cfg = FtSensor::ideal();
+        let mut s = SimulatedSensor::new(&cfg, Point2::new(0.05, 0.0), 1);
         assert!(s.feed(0.001, 0.001, &push_at(0.012, 0.7)).is_some());
         let sample = s
             .feed(0.002, 0.001, &push_at(0.012, 0.7))
             .expect("one sample per step at 1 kHz");
         let (fx, fy, mz) = (sample.force_n.x, sample.force_n.y, sample.torque_nm.z);
-        let y = (cfg.fence_x_m * fy - mz) / fx;
+        let y = (cfg.fence_sensor_x_m * fy - mz) / fx;
         assert!((y - 0.012).abs() < 1e-15, "{y}");
         assert!((fx - 0.7).abs() < 1e-15);
     }
 
     #[test]
     fn samples_average_over_their_period() {
-        let cfg = SensorConfig::ideal().sample_rate_hz(250.0).filter_s(0.004);
-        let mut s = SimulatedSensor::new(&cfg, Point2::new(0.05, 0.0));
+        let cfg = FtSensor::ideal()
+            .with_sample_rate_hz(250.0)
+            .with_filter_s(0.004);
+        let mut s = SimulatedSensor::new(&cfg, Point2::new(0.05, 0.0), 1);
         let mut out = Vec::new();
         for k in 1..=8 {
             let f = if k <= 4 { 1.0 } else { 3.0 };
@@ -202,10 +205,10 @@ mod tests {
 
     #[test]
     fn quantisation_and_bias_apply() {
-        let cfg = SensorConfig::ideal()
-            .bias(Vector3::new(0.1, 0.0, 0.0), Vector3::zeros())
-            .quantisation(Some(10.0), None);
-        let mut s = SimulatedSensor::new(&cfg, Point2::new(0.05, 0.0));
+        let cfg = FtSensor::ideal()
+            .with_bias(Vector3::new(0.1, 0.0, 0.0), Vector3::zeros())
+            .with_resolution(Some(0.1), None);
+        let mut s = SimulatedSensor::new(&cfg, Point2::new(0.05, 0.0), 1);
         let x = s.feed(0.001, 0.001, &push_at(0.0, 0.73)).expect("sample");
         // One step of 0.73 N in a 2 ms window holds the mean of what it has seen.
         assert!((x.force_n.x - 0.8).abs() < 1e-12, "{}", x.force_n.x);
@@ -213,9 +216,9 @@ mod tests {
 
     #[test]
     fn noise_has_the_configured_spread_and_replays() {
-        let cfg = SensorConfig::ideal().noise(0.01, 0.0).seed(42);
+        let cfg = FtSensor::ideal().with_noise(0.01, 0.0);
         let run = || {
-            let mut s = SimulatedSensor::new(&cfg, Point2::new(0.05, 0.0));
+            let mut s = SimulatedSensor::new(&cfg, Point2::new(0.05, 0.0), 42);
             (1..=20_000)
                 .filter_map(|k| s.feed(k as f64 * 0.001, 0.001, &push_at(0.0, 1.0)))
                 .map(|x| x.force_n.x - 1.0)

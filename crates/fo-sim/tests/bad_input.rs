@@ -14,7 +14,8 @@ fn block() -> Part {
 
 #[test]
 fn non_finite_facing_angle_is_refused() {
-    let pusher = Pusher::new(&block(), &SimConfig::default()).expect("pusher");
+    let pusher =
+        Pusher::new(&fo_geom::Mechanics::new(&block()), &SimConfig::default()).expect("pusher");
     for phi in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         let err = pusher.push(phi).unwrap_err();
         assert!(matches!(err, SimError::NonFiniteFacing(_)), "{err:?}");
@@ -28,7 +29,11 @@ fn non_finite_facing_angle_is_refused() {
 
 #[test]
 fn zero_belt_speed_is_refused() {
-    let err = Pusher::new(&block(), &SimConfig::default().belt_speed_m_s(0.0)).unwrap_err();
+    let err = Pusher::new(
+        &fo_geom::Mechanics::new(&block()),
+        &SimConfig::default().belt_speed_m_s(0.0),
+    )
+    .unwrap_err();
     assert!(
         matches!(
             err,
@@ -48,7 +53,11 @@ fn zero_belt_speed_is_refused() {
 #[test]
 fn time_step_out_of_range_is_refused() {
     for dt in [1.0 / 60.0, 0.0, -1e-3, 1e-6, f64::NAN] {
-        let err = Pusher::new(&block(), &SimConfig::default().time_step_s(dt)).unwrap_err();
+        let err = Pusher::new(
+            &fo_geom::Mechanics::new(&block()),
+            &SimConfig::default().time_step_s(dt),
+        )
+        .unwrap_err();
         assert!(
             matches!(
                 err,

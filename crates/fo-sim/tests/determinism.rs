@@ -35,7 +35,8 @@ fn a_seeded_push_replays_bit_for_bit() {
         "/../../parts/triangle-right-30x40.toml"
     ))
     .expect("part");
-    let pusher = Pusher::new(&part, &SimConfig::default()).expect("pusher");
+    let pusher =
+        Pusher::new(&fo_geom::Mechanics::new(&part), &SimConfig::default()).expect("pusher");
     let a = pusher.push_seeded(1.0, 7).expect("first run");
     let b = pusher.push_seeded(1.0, 7).expect("second run");
     assert!(!a.samples.is_empty());

@@ -34,7 +34,9 @@ fn every_part_agrees_with_the_push_model() {
     let mut failures = Vec::new();
     for file in &files {
         let part = Part::from_path(file).expect("valid part");
-        let pusher = Pusher::with_matched_sensor(&part, &SimConfig::default()).expect("pusher");
+        let pusher =
+            Pusher::with_matched_sensor(&fo_geom::Mechanics::new(&part), &SimConfig::default())
+                .expect("pusher");
         let angles = check_angles(pusher.model(), ANGLES, DEFAULT_MARGIN_RAD);
         let report = run_check(&pusher, &angles);
         for row in &report.rows {

@@ -2,7 +2,7 @@
 //! motion, and the simulated sensor's wrench giving back the contact location of paper §7.1.4.
 
 use fo_geom::{LimitSurface, LimitSurfaceConfig, Part, PartSpec, Twist};
-use fo_sim::SensorConfig;
+use fo_sim::fo_sense::FtSensor;
 use fo_sim::friction::BeltFriction;
 use fo_sim::sensor::{ContactForce, SimulatedSensor};
 use nalgebra::{Point2, Rotation2, Vector2};
@@ -83,8 +83,8 @@ proptest! {
     /// (paper §7.1.4), for any fence offset, contact and (small) tangential force.
     #[test]
     fn sensor_wrench_locates_the_contact((y, fx, fy) in strategies::contact(), x_f in -0.2..-0.01f64) {
-        let cfg = SensorConfig::ideal().fence_x_m(x_f);
-        let mut sensor = SimulatedSensor::new(&cfg, Point2::new(-x_f, 0.0));
+        let cfg = FtSensor::ideal().with_fence_sensor_x_m(x_f);
+        let mut sensor = SimulatedSensor::new(&cfg, Point2::new(-x_f, 0.0), 1);
         let contact = [ContactForce { point_m: Point2::new(0.0, y), force_n: Vector2::new(fx, fy) }];
         sensor.feed(0.001, 0.001, &contact);
         let s = sensor.feed(0.002, 0.001, &contact).expect("sample at 1 kHz");

@@ -15,7 +15,8 @@ fn block() -> Part {
 #[test]
 fn thirty_and_twenty_degrees_turn_opposite_ways_onto_the_predicted_edges() {
     let part = block();
-    let pusher = Pusher::new(&part, &SimConfig::default()).expect("pusher");
+    let pusher =
+        Pusher::new(&fo_geom::Mechanics::new(&part), &SimConfig::default()).expect("pusher");
     let model = PushModel::new(&part);
     // Closed form: the corner directions of a 40 × 20 rectangle are at ±atan(10/20) = ±26.57°
     // from the long-side normal ψ = 0; 20° lies inside state 0's basin (CCW back to 0°), 30° in

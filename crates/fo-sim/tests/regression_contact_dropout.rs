@@ -19,7 +19,9 @@ fn pushes_show_no_sensing_anomalies() {
     ] {
         let path = format!("{}/../../parts/{name}.toml", env!("CARGO_MANIFEST_DIR"));
         let part = Part::from_path(&path).expect("part");
-        let pusher = Pusher::with_matched_sensor(&part, &SimConfig::default()).expect("pusher");
+        let pusher =
+            Pusher::with_matched_sensor(&fo_geom::Mechanics::new(&part), &SimConfig::default())
+                .expect("pusher");
         let report = pusher.push(f64::to_radians(facing_deg)).expect("push");
         assert!(
             report.observation.anomalies.is_empty(),

@@ -9,7 +9,8 @@
 //! step).
 
 use fo_geom::Part;
-use fo_sim::{ConveyorSim, SensorConfig, SimConfig};
+use fo_sim::fo_sense::FtSensor;
+use fo_sim::{ConveyorSim, SimConfig};
 
 #[test]
 fn fence_force_is_normal_and_smooth_while_the_part_turns() {
@@ -18,7 +19,7 @@ fn fence_force_is_normal_and_smooth_while_the_part_turns() {
         "/../../parts/block-40x20.toml"
     ))
     .expect("part");
-    let config = SimConfig::default().sensor(SensorConfig::ideal());
+    let config = SimConfig::default().sensor(FtSensor::ideal());
     let mut sim = ConveyorSim::new(&part, &config, 20f64.to_radians()).expect("sim");
     let mut single = Vec::new();
     for _ in 0..3000 {

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Result, bail};
-use fo_geom::Rotation;
+use fo_geom::{Mechanics, Rotation};
 use fo_sim::check::DEFAULT_MARGIN_RAD;
 use fo_sim::{CheckReport, Pusher, SimConfig, check_angles, run_check};
 use serde::Serialize;
@@ -103,7 +103,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         );
     }
     let part = load::part(&args.part)?;
-    let pusher = Pusher::with_matched_sensor(&part, &SimConfig::default())?;
+    let pusher = Pusher::with_matched_sensor(&Mechanics::new(&part), &SimConfig::default())?;
     let angles = check_angles(pusher.model(), args.angles, DEFAULT_MARGIN_RAD);
     let report = run_check(&pusher, &angles);
     let rows = rows_json(&pusher, &report);

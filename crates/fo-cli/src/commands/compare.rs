@@ -6,8 +6,8 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use fo_geom::{LimitSurface, LimitSurfaceConfig, PushModel};
-use fo_plan::{Algorithm, Plan, Planner, PlannerInput, SensorKind};
+use fo_geom::Mechanics;
+use fo_plan::{Algorithm, Plan, Planner, SensorKind};
 
 use crate::commands::plan::sensor_params;
 use crate::load;
@@ -52,35 +52,31 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     for path in &args.parts {
         let part = load::part(path)?;
         let where_ = || path.display().to_string();
-        let model = PushModel::new(&part);
+        let mechanics = Mechanics::new(&part);
         // Without ideal forces the force column says why instead of failing the whole table.
-        let forces = LimitSurface::new(&part, &LimitSurfaceConfig::default())
-            .and_then(|s| s.ideal_forces(&model));
-        if let Err(e) = &forces {
-            eprintln!(
-                "fo: warning: {}: no ideal forces ({e}); force column left empty",
-                where_()
-            );
-        }
-        let forces = forces.ok();
+        let forces_ok = match mechanics.ideal_forces() {
+            Ok(_) => true,
+            Err(e) => {
+                eprintln!(
+                    "fo: warning: {}: no ideal forces ({e}); force column left empty",
+                    where_()
+                );
+                false
+            }
+        };
         let mut optimal = Vec::new();
         let mut greedy = Vec::new();
         let (mut optimal_ms, mut greedy_ms) = (0.0, 0.0);
         let mut m = String::from("—");
         for &sensor in &models {
-            if sensor.kind() == SensorKind::Force && forces.is_none() {
+            if sensor.kind() == SensorKind::Force && !forces_ok {
                 optimal.push("—".to_owned());
                 greedy.push("—".to_owned());
                 continue;
             }
-            let planner = Planner::from_model(&PlannerInput {
-                part: &part,
-                model: &model,
-                ideal_forces: forces.as_deref(),
-                sensor,
-            })
-            .with_context(where_)?
-            .with_search_limit(args.max_expansions);
+            let planner = Planner::new(&mechanics, sensor)
+                .with_context(where_)?
+                .with_search_limit(args.max_expansions);
             if sensor.kind() == SensorKind::Force {
                 m = planner.largest_indistinguishable_set().to_string();
             }
@@ -110,8 +106,8 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         println!(
             "| {} | {} | {} | {m} | {} | {} | {optimal_ms:.1} | {greedy_ms:.1} |",
             part.name(),
-            model.n(),
-            model.period_count(),
+            mechanics.push_model().n(),
+            mechanics.push_model().period_count(),
             optimal.join(" | "),
             greedy.join(" | "),
         );

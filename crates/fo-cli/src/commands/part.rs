@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
-use fo_geom::{LimitSurface, LimitSurfaceConfig, Part, PushModel};
+use fo_geom::{Mechanics, Part};
 use nalgebra::Point2;
 use serde::Serialize;
 
@@ -76,9 +76,9 @@ fn mm(p: Point2<f64>) -> [f64; 2] {
 }
 
 fn summarise(part: &Part, facing_deg: Option<f64>) -> Result<Summary> {
-    let model = PushModel::new(part);
-    let surface = LimitSurface::new(part, &LimitSurfaceConfig::default())?;
-    let forces = surface.ideal_forces(&model)?;
+    let mechanics = Mechanics::new(part);
+    let model = mechanics.push_model();
+    let forces = mechanics.ideal_forces()?;
     let push = match facing_deg {
         None => None,
         Some(phi) => {
@@ -119,7 +119,7 @@ fn summarise(part: &Part, facing_deg: Option<f64>) -> Result<Summary> {
         stable_states: model
             .states()
             .iter()
-            .zip(&forces)
+            .zip(forces)
             .map(|(s, f)| StateJson {
                 id: s.id,
                 psi_deg: s.psi_rad.to_degrees(),

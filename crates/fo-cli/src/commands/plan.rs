@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
+use fo_geom::Mechanics;
 use fo_plan::{Algorithm, Planner, SensorKind, SensorModel};
 
 use crate::load;
@@ -83,7 +84,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     let algorithm: Algorithm = args.planner.parse().context("--planner")?;
     let part = load::part(&args.part)?;
     let built = Instant::now();
-    let planner = Planner::new(&part, sensor)
+    let planner = Planner::new(&Mechanics::new(&part), sensor)
         .with_context(|| format!("{}", args.part.display()))?
         .with_search_limit(args.max_expansions);
     let model_ms = built.elapsed().as_secs_f64() * 1e3;

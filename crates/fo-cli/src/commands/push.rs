@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
-use fo_geom::Rotation;
+use fo_geom::{Mechanics, Rotation};
 use fo_sim::{PushReport, Pusher, SimConfig};
 use serde::Serialize;
 
@@ -105,12 +105,13 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     }
     let part = load::part(&args.part)?;
     let config = SimConfig::default();
-    let pusher = Pusher::with_matched_sensor(&part, &config)?;
+    let pusher = Pusher::with_matched_sensor(&Mechanics::new(&part), &config)?;
     let report = pusher
         .push_seeded(args.facing_deg.to_radians(), args.seed)
         .with_context(|| format!("push of {} from {}°", part.name(), args.facing_deg))?;
     if let Some(path) = &args.trace {
-        fo_sim::fo_sense::trace::write_csv_path(path, &report.samples)
+        let sensor = &pusher.config().sensor;
+        fo_sim::fo_sense::trace::write_trace_path(path, &report.samples, Some(sensor))
             .with_context(|| format!("--trace {}", path.display()))?;
     }
     if args.json {

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
-use fo_sense::{Observation, SenseConfig, observe, trace};
+use fo_sense::{FtSensor, Observation, SenseConfig, observe, trace};
 use serde::Serialize;
 
 /// Flags of `fo sense`.
@@ -12,18 +12,21 @@ use serde::Serialize;
 pub struct Args {
     /// Trace file: CSV with header t_s,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm (sensor frame, one push).
     pub trace: PathBuf,
-    /// Fence face x = X in the sensor frame (mm, signed).
+    /// Fence face x = X in the sensor frame (mm, signed); required unless the trace describes
+    /// its sensor (a `# sensor:` line, as `fo push --trace` writes).
     #[arg(long, value_name = "X", allow_hyphen_values = true)]
-    pub fence_x_mm: f64,
-    /// Sample rate (Hz); default: from the trace's median time step.
+    pub fence_x_mm: Option<f64>,
+    /// Sample rate (Hz); default: the trace's sensor, else the trace's median time step.
     #[arg(long, value_name = "HZ")]
     pub rate_hz: Option<f64>,
-    /// Noise (standard deviation) of each force channel (N), for the jump threshold.
-    #[arg(long, value_name = "N", default_value_t = SenseConfig::default().force_noise_n)]
-    pub force_noise_n: f64,
-    /// Noise (standard deviation) of the torque about z (N·m), for the jump threshold.
-    #[arg(long, value_name = "NM", default_value_t = SenseConfig::default().torque_noise_nm)]
-    pub torque_noise_nm: f64,
+    /// Noise (standard deviation) of each force channel (N), for the jump threshold; default:
+    /// the trace's sensor, else 0.02.
+    #[arg(long, value_name = "N")]
+    pub force_noise_n: Option<f64>,
+    /// Noise (standard deviation) of the torque about z (N·m), for the jump threshold;
+    /// default: the trace's sensor, else 0.001.
+    #[arg(long, value_name = "NM")]
+    pub torque_noise_nm: Option<f64>,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -91,11 +94,12 @@ fn newtons(v: Option<f64>) -> String {
     v.map_or_else(|| "—".to_owned(), |f| format!("{f:.4} N"))
 }
 
-fn print_text(args: &Args, count: usize, rate_hz: f64, obs: &Observation) {
+fn print_text(args: &Args, count: usize, sensor: &FtSensor, obs: &Observation) {
     println!(
-        "push {}: {count} samples at {rate_hz:.0} Hz, fence at x = {} mm",
+        "push {}: {count} samples at {:.0} Hz, fence at x = {} mm",
         args.trace.display(),
-        args.fence_x_mm
+        sensor.sample_rate_hz,
+        sensor.fence_sensor_x_m * 1e3
     );
     let direction = match obs.direction {
         Some(d) => d.as_str().to_owned(),
@@ -132,35 +136,56 @@ fn print_text(args: &Args, count: usize, rate_hz: f64, obs: &Observation) {
 
 /// Runs `fo sense`.
 pub fn run(args: &Args) -> Result<ExitCode> {
-    finite("fence-x-mm", args.fence_x_mm)?;
+    if let Some(x) = args.fence_x_mm {
+        finite("fence-x-mm", x)?;
+    }
     if let Some(rate) = args.rate_hz {
         positive("rate-hz", rate)?;
     }
-    non_negative("force-noise-n", args.force_noise_n)?;
-    non_negative("torque-noise-nm", args.torque_noise_nm)?;
-    let samples =
-        trace::read_csv_path(&args.trace).with_context(|| args.trace.display().to_string())?;
-    let rate_hz = match args.rate_hz {
-        Some(r) => r,
-        None => trace::estimate_rate_hz(&samples).with_context(|| {
-            format!(
-                "{}: no two samples with increasing time: give --rate-hz",
-                args.trace.display()
-            )
-        })?,
-    };
-    let config = SenseConfig {
-        fence_x_m: args.fence_x_mm * 1e-3,
-        sample_rate_hz: rate_hz,
-        force_noise_n: args.force_noise_n,
-        torque_noise_nm: args.torque_noise_nm,
-        ..SenseConfig::default()
-    };
+    if let Some(v) = args.force_noise_n {
+        non_negative("force-noise-n", v)?;
+    }
+    if let Some(v) = args.torque_noise_nm {
+        non_negative("torque-noise-nm", v)?;
+    }
+    let name = || args.trace.display().to_string();
+    let recorded = trace::read_trace_path(&args.trace).with_context(name)?;
+    let samples = recorded.samples;
+    // The trace's own sensor description, overridden flag by flag.
+    let described = recorded.sensor.is_some();
+    let mut sensor = recorded.sensor.unwrap_or_default();
+    match args.fence_x_mm {
+        Some(x) => sensor.fence_sensor_x_m = x * 1e-3,
+        None if described => {}
+        None => bail!(
+            "{}: the trace does not say where the fence is: give --fence-x-mm",
+            name()
+        ),
+    }
+    match args.rate_hz {
+        Some(r) => sensor.sample_rate_hz = r,
+        None if described => {}
+        None => {
+            sensor.sample_rate_hz = trace::estimate_rate_hz(&samples).with_context(|| {
+                format!(
+                    "{}: no two samples with increasing time: give --rate-hz",
+                    name()
+                )
+            })?;
+        }
+    }
+    if let Some(v) = args.force_noise_n {
+        sensor.force_noise_n = v;
+    }
+    if let Some(v) = args.torque_noise_nm {
+        sensor.torque_noise_nm = v;
+    }
+    let config = SenseConfig::for_sensor(sensor);
     let obs = observe(&samples, &config)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&to_json(&obs))?);
     } else {
-        print_text(args, samples.len(), rate_hz, &obs);
+        print_text(args, samples.len(), &config.sensor, &obs);
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -187,12 +212,9 @@ mod tests {
         let Command::Sense(args) = cli.command else {
             panic!("expected the sense subcommand")
         };
-        assert_eq!(args.fence_x_mm, -50.0);
+        assert_eq!(args.fence_x_mm, Some(-50.0));
         assert_eq!(args.rate_hz, Some(7000.0));
+        assert_eq!(args.force_noise_n, None);
         assert!(args.json);
-        assert!(
-            Cli::try_parse_from(["fo", "sense", "t.csv"]).is_err(),
-            "--fence-x-mm is required"
-        );
     }
 }

@@ -5,8 +5,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Result, bail};
-use fo_geom::{LimitSurface, LimitSurfaceConfig, PushModel, Rotation};
-use fo_sense::sensitivity::{EdgeLoad, RulesOfThumb, SensorCheck, SensorResolution};
+use fo_geom::{Mechanics, Rotation};
+use fo_sense::FtSensor;
+use fo_sense::sensitivity::{EdgeLoad, RulesOfThumb, SensorCheck};
 use serde::Serialize;
 
 use crate::load;
@@ -95,21 +96,19 @@ fn report(args: &Args) -> Result<Report> {
         .unwrap_or(args.resolution_n * DEFAULT_TORQUE_ARM_M);
     positive("torque-resolution-nm", torque)?;
     let part = load::part(&args.part)?;
-    let model = PushModel::new(&part);
-    let surface = LimitSurface::new(&part, &LimitSurfaceConfig::default())?;
-    let forces = surface.ideal_forces(&model)?;
+    let mechanics = Mechanics::new(&part);
+    let model = mechanics.push_model();
+    let forces = mechanics.ideal_forces()?;
     let rules = RulesOfThumb::default();
     let check = SensorCheck {
-        resolution: SensorResolution {
-            force_n: args.resolution_n,
-            torque_nm: torque,
-        },
-        fence_x_m: args.fence_x_mm * 1e-3,
+        sensor: FtSensor::ideal()
+            .with_resolution(Some(args.resolution_n), Some(torque))
+            .with_fence_sensor_x_m(args.fence_x_mm * 1e-3),
         rules,
     };
     let c = part.center_of_mass();
     let mut edges = Vec::new();
-    for (st, f) in model.states().iter().zip(&forces) {
+    for (st, f) in model.states().iter().zip(forces) {
         let [a, b] = st.edge_m;
         let d = b - a;
         let foot = a + d * ((c - a).dot(&d) / d.norm_squared());

@@ -9,7 +9,7 @@ use std::f64::consts::TAU;
 
 use fo_geom::angle::unit;
 use fo_geom::{LimitSurface, LimitSurfaceConfig, Part, PushModel, Rotation};
-use fo_sense::{Direction, WrenchSample};
+use fo_sense::WrenchSample;
 use nalgebra::{Point2, Vector2, Vector3};
 
 /// SplitMix64 with Box–Muller normals: small, seeded, reproducible.
@@ -177,7 +177,7 @@ impl Scenario {
 /// What really happened in a synthetic push.
 #[derive(Debug, Clone)]
 pub struct Truth {
-    pub direction: Option<Direction>,
+    pub direction: Option<Rotation>,
     pub state: usize,
     /// Every contact jump in order (m, signed): unstable edges, then the landing.
     pub jumps_m: Vec<f64>,
@@ -267,10 +267,7 @@ impl Bench {
         // φ0 unwrapped next to ψ.
         let phi0 = psi + fo_geom::angle::wrap_pi(sc.phi0_rad - psi);
         let mu_mg = self.part.sliding_friction_n();
-        let dir = out.direction.map(|r| match r {
-            Rotation::Cw => Direction::Cw,
-            Rotation::Ccw => Direction::Ccw,
-        });
+        let dir = out.direction;
         let sign = match out.direction {
             Some(Rotation::Cw) => 1.0,
             Some(Rotation::Ccw) => -1.0,
