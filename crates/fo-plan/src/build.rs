@@ -5,6 +5,8 @@ use std::collections::HashMap;
 use std::fmt;
 use std::str::FromStr;
 
+use serde::{Deserialize, Serialize};
+
 use crate::error::PlanError;
 use crate::greedy::{no_plan_cap, plan_greedy};
 use crate::levels::{LEVEL_BUDGET, Levels};
@@ -16,8 +18,9 @@ use crate::search::{Decisions, Search};
 use crate::sensorless::{recenter, sensorless_plan};
 use crate::set::StateSet;
 
-/// Which planner to run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+/// Which planner to run (serde, as in plan files: `"optimal"`, `"greedy"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Algorithm {
     /// Minimal worst-case length (paper §5.1). The default.
     #[default]
@@ -87,7 +90,7 @@ impl Planner {
     pub fn plan_from(&self, states: StateSet, algorithm: Algorithm) -> Result<Plan, PlanError> {
         if states.is_empty() || !states.is_subset(self.all_states()) {
             return Err(PlanError::BadStates {
-                states: states.to_string(),
+                states,
                 n: self.n(),
             });
         }
@@ -105,10 +108,10 @@ impl Planner {
                 hash: self.part_hash.clone(),
             },
             sensor: SensorSpec::of(self.sensor),
-            planner: algorithm.as_str().to_owned(),
+            planner: algorithm,
             length,
             length_if_first_push_rotates: rotating,
-            goal: self.goal_kind().as_str().to_owned(),
+            goal: self.goal_kind(),
             states: self
                 .push_model()
                 .states()
@@ -163,18 +166,18 @@ impl Planner {
             let v = search.value(r, cap);
             if search.expansions >= search.limit {
                 return Err(PlanError::SearchLimit {
-                    states: r.to_string(),
+                    states: r,
                     expansions: search.expansions,
                 });
             }
             let v = v.ok_or_else(|| PlanError::NoPlan {
-                states: r.to_string(),
+                states: r,
                 max_pushes: usize::from(cap),
             })?;
             search.extract(r, v, &mut optimal);
             if search.expansions >= search.limit {
                 return Err(PlanError::SearchLimit {
-                    states: r.to_string(),
+                    states: r,
                     expansions: search.expansions,
                 });
             }
@@ -189,8 +192,8 @@ impl Planner {
         let mut optimal = Decisions::new();
         for &r in roots {
             let cap = usize::from(no_plan_cap(self));
-            let seq = sensorless_plan(self, r, cap).ok_or_else(|| PlanError::NoPlan {
-                states: r.to_string(),
+            let seq = sensorless_plan(self, r, cap).ok_or(PlanError::NoPlan {
+                states: r,
                 max_pushes: cap,
             })?;
             let mut cur = r;
@@ -228,7 +231,7 @@ impl Planner {
             }));
         }
         let internal = || PlanError::NoPlan {
-            states: set.to_string(),
+            states: set,
             max_pushes: level,
         };
         if level > 4 * 64 {

@@ -2,6 +2,9 @@
 
 use fo_geom::GeomError;
 
+use crate::sensor::SensorKind;
+use crate::set::StateSet;
+
 /// Why a planner, a plan file or a plan check was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -24,8 +27,8 @@ pub enum PlanError {
     /// No plan reaches the goal from these states within the depth searched.
     #[error("no plan orients states {states} within {max_pushes} pushes")]
     NoPlan {
-        /// The states (ids, as `{a,b,…}`) that cannot be oriented.
-        states: String,
+        /// The states that cannot be oriented.
+        states: StateSet,
         /// The largest plan length searched.
         max_pushes: usize,
     },
@@ -36,15 +39,15 @@ pub enum PlanError {
     )]
     SearchLimit {
         /// The states being planned.
-        states: String,
+        states: StateSet,
         /// Sets expanded.
         expansions: u64,
     },
     /// A state set named a state the part does not have, or was empty.
     #[error("state set {states} is not a non-empty set of the part's {n} states")]
     BadStates {
-        /// The states asked for.
-        states: String,
+        /// The states asked for (empty when the part has no usable states at all).
+        states: StateSet,
         /// The part's number of stable states.
         n: usize,
     },
@@ -56,9 +59,29 @@ pub enum PlanError {
         /// States of the part.
         n: usize,
     },
-    /// A plan file could not be parsed or is inconsistent.
+    /// A plan file could not be parsed (the JSON parser's message, which names unknown
+    /// planners, goals and sensors and what was expected) or its tree is inconsistent.
     #[error("plan: {0}")]
     BadPlan(String),
+    /// The plan's format tag is not [`crate::PLAN_FORMAT`].
+    #[error("plan: format \"{0}\" is not \"{expected}\"", expected = crate::PLAN_FORMAT)]
+    UnsupportedFormat(String),
+    /// The plan's sensor lacks a parameter its kind needs.
+    #[error("plan: sensor {kind} needs sensor.{field}")]
+    MissingSensorParameter {
+        /// The sensor kind.
+        kind: SensorKind,
+        /// The missing field: `tolerance` or `delta_mm`.
+        field: &'static str,
+    },
+    /// The plan's `length` is not the depth of its tree.
+    #[error("plan: length {length} but the tree is {depth} pushes deep")]
+    LengthMismatch {
+        /// The length the plan states (pushes).
+        length: usize,
+        /// The depth of its tree (pushes).
+        depth: usize,
+    },
     /// The plan was made for another part (content hash differs).
     #[error("plan was made for part \"{plan_part}\" ({plan_hash}), not for \"{part}\" ({hash})")]
     WrongPart {

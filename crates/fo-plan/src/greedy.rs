@@ -87,8 +87,8 @@ fn greedy(
             // follow the shortest sensorless sequence from it; every branch lies inside the
             // sensorless image, so the rest of the sequence orients it too.
             let cap = usize::from(no_plan_cap(planner));
-            let seq = sensorless_plan(planner, set, cap).ok_or_else(|| PlanError::NoPlan {
-                states: set.to_string(),
+            let seq = sensorless_plan(planner, set, cap).ok_or(PlanError::NoPlan {
+                states: set,
                 max_pushes: cap,
             })?;
             follow(planner, set, &seq, decisions, depths)?
@@ -98,7 +98,7 @@ fn greedy(
             // plan the set by the complete optimal search.
             let cap = no_plan_cap(planner);
             let v = search.value(set, cap).ok_or_else(|| PlanError::NoPlan {
-                states: set.to_string(),
+                states: set,
                 max_pushes: usize::from(cap),
             })?;
             let mut sub = Decisions::new();
@@ -136,7 +136,7 @@ fn follow(
     }
     let Some((first, rest)) = seq.split_first() else {
         return Err(PlanError::NoPlan {
-            states: set.to_string(),
+            states: set,
             max_pushes: 0,
         });
     };

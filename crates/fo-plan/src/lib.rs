@@ -6,7 +6,7 @@
 //!
 //! ```
 //! use fo_geom::Part;
-//! use fo_plan::{Algorithm, Executor, Planner, Reading, SensorModel, Step};
+//! use fo_plan::{Algorithm, Executor, GoalKind, Planner, Reading, SensorModel, Step};
 //!
 //! let part = Part::from_toml_str(
 //!     r#"
@@ -20,7 +20,7 @@
 //! // A rectangle's push function has two periods: direction readings orient it to symmetry.
 //! let planner = Planner::new(&part, SensorModel::Direction)?;
 //! let plan = planner.plan(Algorithm::Optimal)?;
-//! assert_eq!(plan.goal, "symmetry-class");
+//! assert_eq!(plan.goal, GoalKind::SymmetryClass);
 //! assert!(plan.length <= planner.n() / planner.push_model().period_count());
 //!
 //! // A controller follows it with the readings of each push.

@@ -1,10 +1,14 @@
 //! The plan format `fo-plan/1` (DESIGN.md "What a plan means"): a stable, versioned JSON tree
 //! of push-align operations and reading conditions.
 
-use fo_geom::Rotation;
-use serde::{Deserialize, Serialize};
+use std::fmt;
 
+use fo_geom::Rotation;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+use crate::build::Algorithm;
 use crate::error::PlanError;
+use crate::planner::GoalKind;
 use crate::sensor::{SensorKind, SensorModel};
 
 /// The format tag of plan files written by this version.
@@ -20,16 +24,16 @@ pub struct Plan {
     pub part: PartRef,
     /// The sensor model it assumes.
     pub sensor: SensorSpec,
-    /// `"optimal"` or `"greedy"`.
-    pub planner: String,
+    /// The planner that made it (`"optimal"` or `"greedy"` in the file).
+    pub planner: Algorithm,
     /// Worst-case number of pushes, the very first push included and every branch (the
     /// no-step branch of the first push too).
     pub length: usize,
     /// Worst-case number of pushes when the first push rotates the part (the no-step branch
     /// left out).
     pub length_if_first_push_rotates: usize,
-    /// `"state"` or `"symmetry-class"`.
-    pub goal: String,
+    /// What the done nodes reach (`"state"` or `"symmetry-class"` in the file).
+    pub goal: GoalKind,
     /// The part's stable states.
     pub states: Vec<StateEntry>,
     /// The first node: for a plan from unknown orientation, the first push with
@@ -51,8 +55,8 @@ pub struct PartRef {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SensorSpec {
-    /// `"none"`, `"direction"`, `"force"` or `"diameter"`.
-    pub kind: String,
+    /// The model (`"none"`, `"direction"`, `"force"` or `"diameter"` in the file).
+    pub kind: SensorKind,
     /// Relative force tolerance (for `force`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tolerance: Option<f64>,
@@ -71,28 +75,54 @@ impl SensorSpec {
             _ => (None, None),
         };
         Self {
-            kind: model.kind().as_str().to_owned(),
+            kind: model.kind(),
             tolerance,
             delta_mm,
         }
     }
 
-    /// The sensor model it describes.
+    /// The sensor model it describes, its parameters validated.
     pub fn model(&self) -> Result<SensorModel, PlanError> {
-        let kind: SensorKind = self.kind.parse()?;
-        match kind {
+        let missing = |field| PlanError::MissingSensorParameter {
+            kind: self.kind,
+            field,
+        };
+        match self.kind {
             SensorKind::None => Ok(SensorModel::None),
             SensorKind::Direction => Ok(SensorModel::Direction),
-            SensorKind::Force => SensorModel::force(
-                self.tolerance
-                    .ok_or_else(|| PlanError::BadPlan("sensor.tolerance missing".into()))?,
-            ),
-            SensorKind::Diameter => SensorModel::diameter(
-                self.delta_mm
-                    .ok_or_else(|| PlanError::BadPlan("sensor.delta_mm missing".into()))?
-                    * 1e-3,
-            ),
+            SensorKind::Force => {
+                SensorModel::force(self.tolerance.ok_or_else(|| missing("tolerance"))?)
+            }
+            SensorKind::Diameter => {
+                SensorModel::diameter(self.delta_mm.ok_or_else(|| missing("delta_mm"))? * 1e-3)
+            }
         }
+    }
+}
+
+// The goal kind is the planning model's (crate::planner); its names in plan files live here,
+// with the rest of the format.
+const GOAL_NAMES: [&str; 2] = ["state", "symmetry-class"];
+
+impl fmt::Display for GoalKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl Serialize for GoalKind {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.as_str())
+    }
+}
+
+impl<'de> Deserialize<'de> for GoalKind {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let name = std::borrow::Cow::<'de, str>::deserialize(deserializer)?;
+        [GoalKind::State, GoalKind::SymmetryClass]
+            .into_iter()
+            .find(|g| g.as_str() == name)
+            .ok_or_else(|| serde::de::Error::unknown_variant(&name, &GOAL_NAMES))
     }
 }
 
@@ -213,21 +243,9 @@ impl Plan {
     /// Checks the plan's consistency (as [`Plan::from_json`] does).
     pub fn check(&self) -> Result<(), PlanError> {
         if self.format != PLAN_FORMAT {
-            return Err(PlanError::BadPlan(format!(
-                "format \"{}\" is not \"{PLAN_FORMAT}\"",
-                self.format
-            )));
+            return Err(PlanError::UnsupportedFormat(self.format.clone()));
         }
         self.sensor.model()?;
-        if !matches!(self.planner.as_str(), "optimal" | "greedy") {
-            return Err(PlanError::UnknownPlanner(self.planner.clone()));
-        }
-        if !matches!(self.goal.as_str(), "state" | "symmetry-class") {
-            return Err(PlanError::BadPlan(format!(
-                "goal \"{}\" is not state or symmetry-class",
-                self.goal
-            )));
-        }
         let n = self.states.len();
         if n == 0 || n > 64 || self.states.iter().enumerate().any(|(k, s)| s.id != k) {
             return Err(PlanError::BadPlan(
@@ -235,12 +253,12 @@ impl Plan {
             ));
         }
         check_node(&self.root, n, 0)?;
-        if self.root.depth() != self.length {
-            return Err(PlanError::BadPlan(format!(
-                "length {} but the tree is {} pushes deep",
-                self.length,
-                self.root.depth()
-            )));
+        let depth = self.root.depth();
+        if depth != self.length {
+            return Err(PlanError::LengthMismatch {
+                length: self.length,
+                depth,
+            });
         }
         Ok(())
     }

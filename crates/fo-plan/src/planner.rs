@@ -138,7 +138,7 @@ impl Planner {
         let n = model.n();
         if n == 0 || n > 64 {
             return Err(PlanError::BadStates {
-                states: "{}".into(),
+                states: StateSet::EMPTY,
                 n,
             });
         }

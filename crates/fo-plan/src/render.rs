@@ -16,7 +16,7 @@ fn ids(states: &[usize]) -> String {
 }
 
 fn sensor_text(plan: &Plan) -> String {
-    let mut s = plan.sensor.kind.clone();
+    let mut s = plan.sensor.kind.to_string();
     if let Some(t) = plan.sensor.tolerance {
         let _ = write!(s, " ±{:.0}%", t * 100.0);
     }

@@ -4,6 +4,8 @@
 use std::fmt;
 use std::str::FromStr;
 
+use serde::{Deserialize, Serialize};
+
 use crate::error::PlanError;
 
 /// Default relative force tolerance: readings are f_ideal·(1 ± 0.4) (paper §8.2).
@@ -11,8 +13,10 @@ pub const DEFAULT_FORCE_TOLERANCE: f64 = 0.4;
 /// Default diameter sensor uncertainty: width ± 0.5 mm (m).
 pub const DEFAULT_DIAMETER_DELTA_M: f64 = 0.5e-3;
 
-/// The name of a sensor model, as on the command line and in plan files.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// The name of a sensor model, as on the command line and in plan files (serde: `"none"`,
+/// `"direction"`, `"force"`, `"diameter"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum SensorKind {
     /// No sensing: sensorless orienting to symmetry.
     None,

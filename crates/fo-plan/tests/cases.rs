@@ -4,7 +4,7 @@
 mod common;
 
 use common::part_mm;
-use fo_plan::{Algorithm, Node, Planner, SensorKind, SensorModel, VerifyConfig, verify};
+use fo_plan::{Algorithm, GoalKind, Node, Planner, SensorKind, SensorModel, VerifyConfig, verify};
 
 fn plan(part: &fo_geom::Part, sensor: SensorModel) -> fo_plan::Plan {
     let planner = Planner::new(part, sensor).expect("planner");
@@ -29,7 +29,7 @@ fn rectangle() {
     .unwrap();
     for kind in [SensorKind::None, SensorKind::Direction] {
         let p = plan(&part, SensorModel::with_defaults(kind));
-        assert_eq!(p.goal, "symmetry-class");
+        assert_eq!(p.goal, GoalKind::SymmetryClass);
         assert_eq!(p.length, 2, "{kind}");
         let Node::Push(root) = &p.root else { panic!() };
         assert_eq!(root.action.rotate_ccw_deg, 0.0);
@@ -59,7 +59,7 @@ fn square() {
     for kind in SensorKind::ALL {
         let p = plan(&part, SensorModel::with_defaults(kind));
         assert_eq!(p.length, 1, "{kind}");
-        assert_eq!(p.goal, "symmetry-class");
+        assert_eq!(p.goal, GoalKind::SymmetryClass);
     }
 }
 
@@ -72,7 +72,7 @@ fn equilateral_triangle() {
     for kind in SensorKind::ALL {
         let p = plan(&part, SensorModel::with_defaults(kind));
         assert_eq!(p.length, 1, "{kind}");
-        assert_eq!(p.goal, "symmetry-class");
+        assert_eq!(p.goal, GoalKind::SymmetryClass);
         assert_eq!(p.root.states().len(), 3);
     }
 }
@@ -98,7 +98,7 @@ fn three_state_part_direction_needs_three_force_two() {
         assert!((s[i].basin.hi_rad - s[i].psi_rad).to_degrees() < 90.0);
     }
     let direction = plan(&part, SensorModel::Direction);
-    assert_eq!((direction.length, direction.goal.as_str()), (3, "state"));
+    assert_eq!((direction.length, direction.goal), (3, GoalKind::State));
 
     let tol = 0.05;
     let surface =

@@ -6,7 +6,7 @@ mod common;
 use common::{l_bracket, part_mm};
 use fo_geom::Rotation;
 use fo_plan::{
-    Algorithm, ExecError, Executor, Node, Plan, PlanError, Planner, Reading, SensorKind,
+    Algorithm, ExecError, Executor, GoalKind, Node, Plan, PlanError, Planner, Reading, SensorKind,
     SensorModel, Step,
 };
 
@@ -186,8 +186,44 @@ fn bad_plan_files_are_refused() {
     let planner = Planner::new(&part, SensorModel::Direction).unwrap();
     let text = planner.plan(Algorithm::Optimal).unwrap().to_json().unwrap();
     let bad = text.replace("fo-plan/1", "fo-plan/9");
-    assert!(matches!(Plan::from_json(&bad), Err(PlanError::BadPlan(m)) if m.contains("fo-plan/9")));
+    assert_eq!(
+        Plan::from_json(&bad),
+        Err(PlanError::UnsupportedFormat("fo-plan/9".into()))
+    );
     assert!(Plan::from_json("{").is_err());
+    // Unknown names of closed sets are refused by the parser, which says what it expected.
+    for (from, to, expected) in [
+        (
+            "\"planner\": \"optimal\"",
+            "\"planner\": \"best\"",
+            "`optimal` or `greedy`",
+        ),
+        (
+            "\"goal\": \"state\"",
+            "\"goal\": \"states\"",
+            "`state` or `symmetry-class`",
+        ),
+        (
+            "\"kind\": \"direction\"",
+            "\"kind\": \"sonar\"",
+            "`none`, `direction`, `force`",
+        ),
+    ] {
+        assert!(text.contains(from), "{from}");
+        let err = Plan::from_json(&text.replace(from, to)).unwrap_err();
+        let message = err.to_string();
+        assert!(matches!(err, PlanError::BadPlan(_)), "{err:?}");
+        assert!(
+            message.contains("unknown variant") && message.contains(expected),
+            "{message}"
+        );
+    }
+    let mut short: Plan = Plan::from_json(&text).unwrap();
+    short.length -= 1;
+    assert!(matches!(
+        short.check(),
+        Err(PlanError::LengthMismatch { .. })
+    ));
     let other = part_mm(
         "other",
         &[[0.0, 0.0], [30.0, 0.0], [30.0, 10.0], [0.0, 10.0]],
@@ -268,4 +304,89 @@ fn count_leaves(node: &Node) -> usize {
         Node::Done(_) => 1,
         Node::Push(p) => p.branches.iter().map(|b| count_leaves(&b.node)).sum(),
     }
+}
+
+/// A `fo-plan/1` file as written before the plan's closed sets became enums: a 4-state part,
+/// force sensor, greedy planner, symmetry-class goal.
+const PLAN_V1: &str = r#"{
+  "format": "fo-plan/1",
+  "part": {
+    "name": "block",
+    "hash": "0123456789abcdef"
+  },
+  "sensor": {
+    "kind": "force",
+    "tolerance": 0.4
+  },
+  "planner": "greedy",
+  "length": 2,
+  "length_if_first_push_rotates": 1,
+  "goal": "symmetry-class",
+  "states": [
+    { "id": 0, "psi_deg": 0.0 },
+    { "id": 1, "psi_deg": 90.0 },
+    { "id": 2, "psi_deg": 180.0 },
+    { "id": 3, "psi_deg": 270.0 }
+  ],
+  "root": {
+    "states": [0, 1, 2, 3],
+    "action": { "rotate_ccw_deg": 0.0, "margin_deg": 180.0 },
+    "branches": [
+      {
+        "direction": "cw",
+        "force_n": [0.5, 1.25],
+        "width_mm": null,
+        "node": { "states": [0, 2], "done": true }
+      },
+      {
+        "direction": "ccw",
+        "force_n": [0.5, 1.25],
+        "width_mm": null,
+        "node": { "states": [1, 3], "done": true }
+      },
+      {
+        "direction": null,
+        "force_n": null,
+        "width_mm": null,
+        "node": {
+          "states": [0, 1, 2, 3],
+          "action": { "rotate_ccw_deg": 45.0, "margin_deg": 18.43 },
+          "branches": [
+            {
+              "direction": "cw",
+              "force_n": [0.5, 1.25],
+              "width_mm": null,
+              "node": { "states": [0, 2], "done": true }
+            }
+          ]
+        }
+      }
+    ]
+  }
+}"#;
+
+#[test]
+fn plan_files_of_today_load_and_round_trip() {
+    let plan = Plan::from_json(PLAN_V1).unwrap();
+    assert_eq!(plan.planner, Algorithm::Greedy);
+    assert_eq!(plan.goal, GoalKind::SymmetryClass);
+    assert_eq!(plan.sensor.kind, SensorKind::Force);
+    assert_eq!(plan.sensor.model(), SensorModel::force(0.4));
+    // Same field names and values when written back, and lossless again from there.
+    let text = plan.to_json().unwrap();
+    let written: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let original: serde_json::Value = serde_json::from_str(PLAN_V1).unwrap();
+    assert_eq!(written, original);
+    assert_eq!(Plan::from_json(&text).unwrap(), plan);
+    // The typed names print as in the file.
+    assert_eq!(
+        (
+            Algorithm::Greedy.to_string(),
+            GoalKind::SymmetryClass.to_string(),
+            SensorKind::Force.to_string()
+        ),
+        ("greedy".into(), "symmetry-class".into(), "force".into())
+    );
+    assert_eq!("greedy".parse::<Algorithm>(), Ok(Algorithm::Greedy));
+    assert_eq!("force".parse::<SensorKind>(), Ok(SensorKind::Force));
 }
