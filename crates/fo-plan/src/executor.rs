@@ -1,5 +1,6 @@
 //! The executor a cell controller embeds: it walks a [`Plan`] push by push, following the
-//! branch whose reading condition holds, and can re-plan or restart when a reading fits none.
+//! branch whose reading condition holds; after a reading that fits none it is lost until it
+//! re-plans from the states still possible or restarts.
 
 use std::fmt;
 
@@ -9,7 +10,6 @@ use crate::build::Algorithm;
 use crate::error::PlanError;
 use crate::plan::{Branch, Node, Plan};
 use crate::planner::Planner;
-use crate::sensor::SensorModel;
 use crate::set::StateSet;
 
 /// What the sensor reported for one push.
@@ -70,18 +70,23 @@ impl fmt::Display for Reading {
     }
 }
 
+/// One push for the cell: rotate the part, put it upstream, let the belt push it into the fence.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PushCommand {
+    /// Counter-clockwise rotation of the part before the push (degrees, in [0, 360)).
+    pub rotate_ccw_deg: f64,
+    /// How far the rotation may err and still give the planned outcomes (degrees, ≥ 0): half
+    /// the width of the overlap range the action was taken from.
+    pub margin_deg: f64,
+    /// States (ids) the part may be in before the push.
+    pub states: Vec<usize>,
+}
+
 /// The next thing the cell should do.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Step {
-    /// Rotate the part CCW by this angle and push it; then report the reading.
-    Push {
-        /// CCW rotation before the push (degrees).
-        rotate_ccw_deg: f64,
-        /// How far the rotation may err (degrees).
-        margin_deg: f64,
-        /// States the part may be in now.
-        states: Vec<usize>,
-    },
+    /// Make this push, then report its reading with [`Executor::observe`].
+    Push(PushCommand),
     /// Oriented.
     Done {
         /// The final state (the smallest id of the class for a symmetry-class goal).
@@ -91,26 +96,120 @@ pub enum Step {
         /// The final state's goal class (one id for a `state` goal).
         states: Vec<usize>,
     },
+    /// A reading fit no branch: the plan no longer says what to do. Re-plan
+    /// ([`Executor::replan`]) or restart ([`Executor::restart`]).
+    Lost {
+        /// The states (ids) still consistent with the readings so far.
+        possible: Vec<usize>,
+    },
+}
+
+/// The reading condition of a branch, as a value (see [`Branch`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BranchCondition {
+    /// Whether the plan's sensor reads the direction. When `false` the condition says nothing
+    /// about it and `direction` is ignored.
+    pub senses_direction: bool,
+    /// Rotation direction required; `None` for "no step seen".
+    pub direction: Option<Rotation>,
+    /// Force readings that fit (N, closed interval), for `force`.
+    pub force_n: Option<[f64; 2]>,
+    /// Width readings that fit (mm, closed interval), for `diameter`.
+    pub width_mm: Option<[f64; 2]>,
+}
+
+impl BranchCondition {
+    /// The condition of `branch` in a plan whose sensor reads the direction or not.
+    #[must_use]
+    pub fn of(branch: &Branch, senses_direction: bool) -> Self {
+        Self {
+            senses_direction,
+            direction: branch.direction,
+            force_n: branch.force_n,
+            width_mm: branch.width_mm,
+        }
+    }
+
+    /// Whether `reading` fits: the direction where sensed, and every interval the condition
+    /// has holds the reading's value (a missing value fits no interval).
+    #[must_use]
+    pub fn admits(&self, reading: &Reading) -> bool {
+        if self.senses_direction && self.direction != reading.direction {
+            return false;
+        }
+        let within = |range: Option<[f64; 2]>, value: Option<f64>| match (range, value) {
+            (None, _) => true,
+            (Some([lo, hi]), Some(v)) => lo <= v && v <= hi,
+            (Some(_), None) => false,
+        };
+        within(self.force_n, reading.force_n) && within(self.width_mm, reading.width_mm)
+    }
+}
+
+impl fmt::Display for BranchCondition {
+    /// E.g. `cw, force 1.200–2.400 N`, `no step`, `width 39.500–40.500 mm`, `any reading`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut sep = "";
+        let mut part = |f: &mut fmt::Formatter<'_>, text: fmt::Arguments<'_>| {
+            let r = write!(f, "{sep}{text}");
+            sep = ", ";
+            r
+        };
+        if self.senses_direction {
+            match self.direction {
+                Some(d) => part(f, format_args!("{d}"))?,
+                None => part(f, format_args!("no step"))?,
+            }
+        }
+        if let Some([lo, hi]) = self.force_n {
+            part(f, format_args!("force {lo:.3}–{hi:.3} N"))?;
+        }
+        if let Some([lo, hi]) = self.width_mm {
+            part(f, format_args!("width {lo:.3}–{hi:.3} mm"))?;
+        }
+        if sep.is_empty() {
+            f.write_str("any reading")?;
+        }
+        Ok(())
+    }
+}
+
+/// `a; b; c` for the error message.
+fn conditions_text(expected: &[BranchCondition]) -> String {
+    let text: Vec<String> = expected.iter().map(ToString::to_string).collect();
+    text.join("; ")
+}
+
+/// State ids as a set, for messages (`{a,b}`).
+fn id_set(ids: &[usize]) -> StateSet {
+    StateSet::from_ids(ids.iter().copied())
 }
 
 /// Why the executor could not go on.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ExecError {
-    /// The reading fits no branch of the current node.
-    #[error("reading ({reading}) fits no branch; expected one of: {}", expected.join("; "))]
+    /// The reading fits no branch of the current node; the executor is now lost.
+    #[error("reading ({reading}) fits no branch; expected one of: {}", conditions_text(.expected))]
     UnexpectedReading {
-        /// The reading, as text.
-        reading: String,
-        /// The branch conditions of the current node, as text.
-        expected: Vec<String>,
+        /// The reading.
+        reading: Reading,
+        /// The branch conditions of the node, in branch order.
+        expected: Vec<BranchCondition>,
+    },
+    /// The executor is lost (an earlier reading fit no branch): it takes no readings until it
+    /// re-plans or restarts.
+    #[error(
+        "lost after a reading that fit no branch (possible states {}); re-plan or restart",
+        id_set(.possible)
+    )]
+    Lost {
+        /// The states (ids) still consistent with the readings so far.
+        possible: Vec<usize>,
     },
     /// The plan is already done: there is nothing to push.
     #[error("the plan is done; no further reading is expected")]
     Finished,
-    /// Re-planning failed (the planner's error is the source).
-    #[error("re-planning failed")]
-    Replan(#[from] PlanError),
 }
 
 /// Walks a plan for a cell controller.
@@ -121,22 +220,26 @@ pub struct Executor {
     path: Vec<usize>,
     senses_direction: bool,
     pushes: usize,
-    possible_after_failure: Option<StateSet>,
+    recoveries: usize,
+    /// After a reading that fit no branch: the states still possible.
+    lost: Option<StateSet>,
 }
 
 impl Executor {
-    /// An executor at the root of `plan`.
-    #[must_use]
-    pub fn new(plan: Plan) -> Self {
-        let senses_direction = plan.sensor.model().is_ok_and(SensorModel::senses_direction);
-        Self {
+    /// An executor at the root of `plan`, after checking it ([`Plan::check`], which validates
+    /// its sensor spec too).
+    pub fn new(plan: Plan) -> Result<Self, PlanError> {
+        plan.check()?;
+        let senses_direction = plan.sensor.model()?.senses_direction();
+        Ok(Self {
             original: plan.clone(),
             plan,
             path: Vec::new(),
             senses_direction,
             pushes: 0,
-            possible_after_failure: None,
-        }
+            recoveries: 0,
+            lost: None,
+        })
     }
 
     /// The plan being followed (after a re-plan, the new one).
@@ -145,17 +248,33 @@ impl Executor {
         &self.plan
     }
 
-    /// Pushes reported so far (since creation or the last restart).
+    /// Pushes reported so far (since creation or the last restart), readings that fit no
+    /// branch included.
     #[must_use]
     pub fn pushes(&self) -> usize {
         self.pushes
+    }
+
+    /// Re-plans made so far (since creation or the last restart).
+    #[must_use]
+    pub fn recoveries(&self) -> usize {
+        self.recoveries
+    }
+
+    /// Whether a reading fit no branch and the executor has not re-planned or restarted since.
+    #[must_use]
+    pub fn is_lost(&self) -> bool {
+        self.lost.is_some()
     }
 
     fn node(&self) -> &Node {
         let mut node = &self.plan.root;
         for &k in &self.path {
             match node {
-                Node::Push(p) => node = &p.branches[k].node,
+                Node::Push(p) => match p.branches.get(k) {
+                    Some(b) => node = &b.node,
+                    None => break,
+                },
                 Node::Done(_) => break,
             }
         }
@@ -165,12 +284,17 @@ impl Executor {
     /// The next command.
     #[must_use]
     pub fn next_step(&self) -> Step {
+        if let Some(possible) = self.lost {
+            return Step::Lost {
+                possible: possible.to_vec(),
+            };
+        }
         match self.node() {
-            Node::Push(p) => Step::Push {
+            Node::Push(p) => Step::Push(PushCommand {
                 rotate_ccw_deg: p.action.rotate_ccw_deg,
                 margin_deg: p.action.margin_deg,
                 states: p.states.clone(),
-            },
+            }),
             Node::Done(d) => {
                 let state = d.states.first().copied().unwrap_or(0);
                 Step::Done {
@@ -182,29 +306,39 @@ impl Executor {
         }
     }
 
-    fn matches(&self, b: &Branch, r: &Reading) -> bool {
-        if self.senses_direction && b.direction != r.direction {
-            return false;
+    /// The index of the branch of the current push node that `reading` fits (the first, in
+    /// branch order); `None` when none fits, or the executor is lost or done.
+    #[must_use]
+    pub fn branch_for(&self, reading: &Reading) -> Option<usize> {
+        if self.lost.is_some() {
+            return None;
         }
-        let within = |range: Option<[f64; 2]>, value: Option<f64>| match (range, value) {
-            (None, _) => true,
-            (Some([lo, hi]), Some(v)) => lo <= v && v <= hi,
-            (Some(_), None) => false,
+        let Node::Push(p) = self.node() else {
+            return None;
         };
-        within(b.force_n, r.force_n) && within(b.width_mm, r.width_mm)
+        p.branches
+            .iter()
+            .position(|b| BranchCondition::of(b, self.senses_direction).admits(reading))
     }
 
-    /// Reports the reading of the push just made and returns the next command. A reading that
-    /// fits no branch returns [`ExecError::UnexpectedReading`] naming what was expected; the
-    /// executor stays where it was (see [`Executor::possible_states`], [`Executor::replan`]).
+    /// Reports the reading of the push just made and returns the next command.
+    ///
+    /// A reading that fits no branch returns [`ExecError::UnexpectedReading`] naming what was
+    /// expected, and the executor becomes lost: [`Executor::next_step`] says
+    /// [`Step::Lost`] and every further reading is refused with [`ExecError::Lost`] until
+    /// [`Executor::replan`] or [`Executor::restart`].
     pub fn observe(&mut self, reading: &Reading) -> Result<Step, ExecError> {
+        if let Some(possible) = self.lost {
+            return Err(ExecError::Lost {
+                possible: possible.to_vec(),
+            });
+        }
         let Node::Push(p) = self.node() else {
             return Err(ExecError::Finished);
         };
-        if let Some(k) = p.branches.iter().position(|b| self.matches(b, reading)) {
+        if let Some(k) = self.branch_for(reading) {
             self.path.push(k);
             self.pushes += 1;
-            self.possible_after_failure = None;
             return Ok(self.next_step());
         }
         // What the readings so far still allow: the states of the branches with the direction
@@ -228,71 +362,62 @@ impl Executor {
         let expected = p
             .branches
             .iter()
-            .map(|b| describe(b, self.senses_direction))
+            .map(|b| BranchCondition::of(b, self.senses_direction))
             .collect();
         self.pushes += 1;
-        self.possible_after_failure = Some(possible);
+        self.lost = Some(possible);
         Err(ExecError::UnexpectedReading {
-            reading: reading.to_string(),
+            reading: *reading,
             expected,
         })
     }
 
-    /// The states the readings so far still allow: after an unexpected reading, the states the
-    /// last push can have led to; otherwise the current node's states.
+    /// The states the readings so far still allow: when lost, the states the last push can
+    /// have led to; otherwise the current node's states.
     #[must_use]
     pub fn possible_states(&self) -> Vec<usize> {
-        match self.possible_after_failure {
+        match self.lost {
             Some(s) => s.to_vec(),
             None => self.node().states().to_vec(),
         }
     }
 
     /// Plans afresh from [`Executor::possible_states`] with `planner` (which must be for the
-    /// plan's part) and follows the new plan.
-    pub fn replan(&mut self, planner: &Planner, algorithm: Algorithm) -> Result<Step, ExecError> {
+    /// plan's part) and follows the new plan, returning its first step; the executor is no
+    /// longer lost and [`Executor::recoveries`] counts one more. Fails, leaving the executor as it was,
+    /// when the planner is for another part ([`PlanError::WrongPart`]) or cannot plan those
+    /// states ([`Planner::plan_from`]).
+    pub fn replan(&mut self, planner: &Planner, algorithm: Algorithm) -> Result<Step, PlanError> {
         if planner.part_hash() != self.plan.part.hash {
-            return Err(ExecError::Replan(PlanError::WrongPart {
+            return Err(PlanError::WrongPart {
                 plan_part: self.plan.part.name.clone(),
                 plan_hash: self.plan.part.hash.clone(),
                 part: planner.part_name().to_owned(),
                 hash: planner.part_hash().to_owned(),
-            }));
+            });
         }
-        let set = StateSet::from_ids(self.possible_states());
-        self.plan = planner.plan_from(set, algorithm)?;
+        let plan = planner.plan_from(id_set(&self.possible_states()), algorithm)?;
+        self.senses_direction = planner.sensor().senses_direction();
+        self.plan = plan;
         self.path.clear();
-        self.possible_after_failure = None;
+        self.lost = None;
+        self.recoveries += 1;
         Ok(self.next_step())
     }
 
-    /// Goes back to the root of the original plan (orientation unknown again).
+    /// Goes back to the root of the original plan (orientation unknown again, or the original
+    /// plan's states); the counts of pushes and re-plans start again from 0.
     pub fn restart(&mut self) -> Step {
         self.plan = self.original.clone();
+        self.senses_direction = self
+            .original
+            .sensor
+            .model()
+            .is_ok_and(|m| m.senses_direction());
         self.path.clear();
         self.pushes = 0;
-        self.possible_after_failure = None;
+        self.recoveries = 0;
+        self.lost = None;
         self.next_step()
     }
-}
-
-/// A branch condition as text, e.g. `cw, force 1.20–2.40 N`.
-pub(crate) fn describe(b: &Branch, senses_direction: bool) -> String {
-    let mut parts = Vec::new();
-    if senses_direction {
-        parts.push(match b.direction {
-            Some(d) => d.as_str().to_owned(),
-            None => "no step".to_owned(),
-        });
-    }
-    if let Some([lo, hi]) = b.force_n {
-        parts.push(format!("force {lo:.3}–{hi:.3} N"));
-    }
-    if let Some([lo, hi]) = b.width_mm {
-        parts.push(format!("width {lo:.3}–{hi:.3} mm"));
-    }
-    if parts.is_empty() {
-        parts.push("any reading".to_owned());
-    }
-    parts.join(", ")
 }

@@ -24,11 +24,11 @@
 //! assert!(plan.length <= planner.n() / planner.push_model().period_count());
 //!
 //! // A controller follows it with the readings of each push.
-//! let mut exec = Executor::new(plan);
-//! let Step::Push { rotate_ccw_deg, .. } = exec.next_step() else { unreachable!() };
-//! assert_eq!(rotate_ccw_deg, 0.0);
+//! let mut exec = Executor::new(plan)?;
+//! let Step::Push(first) = exec.next_step() else { unreachable!() };
+//! assert_eq!(first.rotate_ccw_deg, 0.0);
 //! let mut step = exec.observe(&Reading::direction(fo_geom::Rotation::Cw))?;
-//! while let Step::Push { .. } = step {
+//! while let Step::Push(_) = step {
 //!     step = exec.observe(&Reading::direction(fo_geom::Rotation::Ccw))?;
 //! }
 //! assert!(matches!(step, Step::Done { .. }));
@@ -57,7 +57,7 @@ pub mod verify;
 
 pub use build::Algorithm;
 pub use error::PlanError;
-pub use executor::{ExecError, Executor, Reading, Step};
+pub use executor::{BranchCondition, ExecError, Executor, PushCommand, Reading, Step};
 pub use plan::{
     Action, Branch, DoneNode, Node, PLAN_FORMAT, PartRef, Plan, PushNode, SensorSpec, StateEntry,
 };

@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use crate::executor::describe;
+use crate::executor::BranchCondition;
 use crate::plan::{Node, Plan};
 use crate::sensor::SensorModel;
 
@@ -87,7 +87,7 @@ fn write_node(out: &mut String, plan: &Plan, node: &Node, indent: &str, dir: boo
                 out,
                 "{indent}{}{} → {}",
                 if last { "└─ " } else { "├─ " },
-                describe(b, dir),
+                BranchCondition::of(b, dir),
                 node_label(plan, &b.node)
             );
             let deeper = format!("{indent}{}", if last { "   " } else { "│  " });
@@ -154,7 +154,8 @@ fn dot_node(out: &mut String, plan: &Plan, node: &Node, next: &mut usize, dir: b
             );
             for b in &p.branches {
                 let child = dot_node(out, plan, &b.node, next, dir);
-                let _ = writeln!(out, "  n{id} -> n{child} [label=\"{}\"];", describe(b, dir));
+                let condition = BranchCondition::of(b, dir);
+                let _ = writeln!(out, "  n{id} -> n{child} [label=\"{condition}\"];");
             }
         }
     }

@@ -7,7 +7,7 @@ use std::f64::consts::TAU;
 use fo_geom::{Rotation, angle::wrap_2pi};
 
 use crate::error::PlanError;
-use crate::executor::{Executor, Reading, Step};
+use crate::executor::{Executor, PushCommand, Reading, Step};
 use crate::plan::Plan;
 use crate::planner::Planner;
 use crate::sensor::SensorModel;
@@ -83,13 +83,14 @@ pub fn verify(
             .map(|&id| (f64::NAN, Some(id)))
             .collect()
     };
+    let start = Executor::new(plan.clone())?;
     let mut report = VerifyReport::default();
     for (phi0, lying_on) in starts {
         if lying_on.is_none() && near_boundary(planner, phi0) {
             continue;
         }
         report.runs += 1;
-        let mut exec = Executor::new(plan.clone());
+        let mut exec = start.clone();
         let mut state = lying_on;
         let mut step = exec.next_step();
         let mut pushes = 0;
@@ -101,7 +102,12 @@ pub fn verify(
                         other => Err(format!("ended in {states:?} but the part is in {other:?}")),
                     };
                 }
-                Step::Push { rotate_ccw_deg, .. } => {
+                Step::Lost { possible } => {
+                    break Err(format!(
+                        "lost after {pushes} pushes, in one of {possible:?}"
+                    ));
+                }
+                Step::Push(PushCommand { rotate_ccw_deg, .. }) => {
                     if pushes >= plan.length {
                         break Err(format!("not done after {pushes} pushes"));
                     }

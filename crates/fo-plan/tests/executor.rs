@@ -6,8 +6,8 @@ mod common;
 use common::{l_bracket, part_mm};
 use fo_geom::Rotation;
 use fo_plan::{
-    Algorithm, ExecError, Executor, GoalKind, Node, Plan, PlanError, Planner, Reading, SensorKind,
-    SensorModel, Step,
+    Algorithm, ExecError, Executor, GoalKind, Node, Plan, PlanError, Planner, PushCommand, Reading,
+    SensorKind, SensorModel, Step,
 };
 
 /// A reading that satisfies `b`'s condition: the middle of its intervals.
@@ -23,7 +23,7 @@ fn reading_for(b: &fo_plan::Branch) -> Reading {
 fn walk(plan: &Plan, node: &Node, prefix: &[Reading], count: &mut usize) {
     match node {
         Node::Done(d) => {
-            let mut exec = Executor::new(plan.clone());
+            let mut exec = Executor::new(plan.clone()).unwrap();
             let mut step = exec.next_step();
             for r in prefix {
                 step = exec.observe(r).expect("planned reading is accepted");
@@ -85,34 +85,99 @@ fn bad_readings_give_an_error_value_and_replanning_recovers() {
     let part = l_bracket();
     let planner = Planner::new(&part, SensorModel::force(0.2).unwrap()).unwrap();
     let plan = planner.plan(Algorithm::Optimal).unwrap();
-    let mut exec = Executor::new(plan.clone());
+    let mut exec = Executor::new(plan.clone()).unwrap();
     // A force far outside every interval.
-    let err = exec
-        .observe(&Reading::direction(Rotation::Cw).with_force_n(1e6))
-        .unwrap_err();
+    let bad = Reading::direction(Rotation::Ccw).with_force_n(1e6);
+    assert_eq!(exec.branch_for(&bad), None);
+    let err = exec.observe(&bad).unwrap_err();
     let ExecError::UnexpectedReading { expected, reading } = &err else {
         panic!("{err:?}")
     };
-    assert!(reading.contains("cw"));
-    assert!(!expected.is_empty());
-    assert!(err.to_string().contains("expected one of"), "{err}");
-    // A direction reading with no force at all is unexpected too.
-    assert!(exec.observe(&Reading::direction(Rotation::Ccw)).is_err());
-    // Re-plan from what the readings still allow (CCW: any state reachable CCW).
+    assert_eq!(*reading, bad);
+    let Node::Push(root) = &plan.root else {
+        panic!("the root pushes")
+    };
+    assert_eq!(expected.len(), root.branches.len());
+    for (condition, branch) in expected.iter().zip(&root.branches) {
+        assert_eq!(condition.direction, branch.direction);
+        assert_eq!(condition.force_n, branch.force_n);
+        assert!(condition.senses_direction);
+    }
+    let text = err.to_string();
+    assert!(
+        text.starts_with(
+            "reading (ccw, 1000000.000 N) fits no branch; expected one of: cw, force "
+        ),
+        "{text}"
+    );
+    assert!(text.ends_with("; no step"), "{text}");
+    // Lost: what the readings still allow is every state a CCW push reaches; nothing more is
+    // taken until a re-plan.
+    let ccw: Vec<usize> = {
+        let mut ids: Vec<usize> = root
+            .branches
+            .iter()
+            .filter(|b| b.direction == Some(Rotation::Ccw))
+            .flat_map(|b| b.node.states().to_vec())
+            .collect();
+        ids.sort_unstable();
+        ids.dedup();
+        ids
+    };
     let possible = exec.possible_states();
-    assert!(!possible.is_empty());
+    assert_eq!(possible, ccw);
+    assert!(exec.is_lost());
+    assert_eq!(
+        exec.next_step(),
+        Step::Lost {
+            possible: possible.clone()
+        }
+    );
+    let refused = exec.observe(&Reading::direction(Rotation::Ccw));
+    assert_eq!(
+        refused,
+        Err(ExecError::Lost {
+            possible: possible.clone()
+        })
+    );
+    assert!(
+        refused
+            .unwrap_err()
+            .to_string()
+            .contains("re-plan or restart")
+    );
+    assert_eq!(exec.pushes(), 1);
+    // Re-plan from what the readings still allow.
+    // A planner for another part is refused and leaves the executor lost.
+    let other = part_mm(
+        "other",
+        &[[0.0, 0.0], [30.0, 0.0], [30.0, 10.0], [0.0, 10.0]],
+        None,
+    )
+    .unwrap();
+    let wrong = Planner::new(&other, SensorModel::force(0.2).unwrap()).unwrap();
+    assert!(matches!(
+        exec.replan(&wrong, Algorithm::Optimal),
+        Err(PlanError::WrongPart { .. })
+    ));
+    assert!(exec.is_lost());
     let step = exec.replan(&planner, Algorithm::Optimal).unwrap();
+    assert_eq!((exec.recoveries(), exec.is_lost()), (1, false));
     match step {
-        Step::Push { states, .. } => assert_eq!(states, possible),
+        Step::Push(command) => assert_eq!(command.states, possible),
         Step::Done { states, .. } => assert_eq!(states, possible),
+        Step::Lost { .. } => panic!("still lost after a re-plan"),
     }
     let sub = exec.plan().clone();
     let report = fo_plan::verify(&sub, &planner, &fo_plan::VerifyConfig::default()).unwrap();
     assert!(report.ok(), "{:?}", report.failures);
     // Restart from unknown orientation.
     let step = exec.restart();
-    assert!(matches!(step, Step::Push { rotate_ccw_deg, .. } if rotate_ccw_deg == 0.0));
+    assert!(
+        matches!(step, Step::Push(PushCommand { rotate_ccw_deg, .. }) if rotate_ccw_deg == 0.0)
+    );
     assert_eq!(exec.plan(), &plan);
+    assert_eq!((exec.pushes(), exec.recoveries()), (0, 0));
 }
 
 #[test]
@@ -120,9 +185,9 @@ fn direction_plan_rejects_unknown_direction_after_the_first_push() {
     let part = l_bracket();
     let planner = Planner::new(&part, SensorModel::Direction).unwrap();
     let plan = planner.plan(Algorithm::Optimal).unwrap();
-    let mut exec = Executor::new(plan);
+    let mut exec = Executor::new(plan).unwrap();
     let step = exec.observe(&Reading::direction(Rotation::Cw)).unwrap();
-    assert!(matches!(step, Step::Push { .. }));
+    assert!(matches!(step, Step::Push(_)));
     // After the first push every push rotates: "no step" fits no branch.
     assert!(matches!(
         exec.observe(&Reading::no_step()),
@@ -139,7 +204,7 @@ fn done_plan_refuses_more_readings() {
     )
     .unwrap();
     let planner = Planner::new(&part, SensorModel::None).unwrap();
-    let mut exec = Executor::new(planner.plan(Algorithm::Optimal).unwrap());
+    let mut exec = Executor::new(planner.plan(Algorithm::Optimal).unwrap()).unwrap();
     assert!(matches!(
         exec.observe(&Reading::no_step()).unwrap(),
         Step::Done { .. }
@@ -222,6 +287,10 @@ fn bad_plan_files_are_refused() {
     short.length -= 1;
     assert!(matches!(
         short.check(),
+        Err(PlanError::LengthMismatch { .. })
+    ));
+    assert!(matches!(
+        Executor::new(short),
         Err(PlanError::LengthMismatch { .. })
     ));
     let other = part_mm(
@@ -378,6 +447,16 @@ fn plan_files_of_today_load_and_round_trip() {
     let original: serde_json::Value = serde_json::from_str(PLAN_V1).unwrap();
     assert_eq!(written, original);
     assert_eq!(Plan::from_json(&text).unwrap(), plan);
+    // And it runs: the no-step branch, then CW.
+    let mut exec = Executor::new(plan).unwrap();
+    let Step::Push(push) = exec.observe(&Reading::no_step()).unwrap() else {
+        panic!("the no-step branch pushes again")
+    };
+    assert_eq!((push.rotate_ccw_deg, push.margin_deg), (45.0, 18.43));
+    let step = exec
+        .observe(&Reading::direction(Rotation::Cw).with_force_n(1.0))
+        .unwrap();
+    assert!(matches!(step, Step::Done { state: 0, ref states, .. } if states == &[0, 2]));
     // The typed names print as in the file.
     assert_eq!(
         (
