@@ -1,8 +1,9 @@
 //! Orienting planners of **fo** (paper §4.4–6; DESIGN.md "Sensor models and readings", "What a
 //! plan means"): state sets as `u64` bitsets, sensor models, representative actions, the
 //! optimal AND/OR planner and the greedy polynomial planner, the `fo-plan/1` plan format with a
-//! tree printer and Graphviz export, an [`Executor`] for a cell controller and plan
-//! verification by replay in the push model.
+//! tree printer and Graphviz export, an [`Executor`] for a cell controller, the [`Cell`] trait
+//! a controller implements with the plan runner [`run_plan`], and plan verification by replay
+//! in the push model.
 //!
 //! ```
 //! use fo_geom::Part;
@@ -39,6 +40,7 @@
 
 mod arcs;
 pub mod build;
+pub mod cell;
 pub mod error;
 pub mod executor;
 mod family;
@@ -56,6 +58,7 @@ pub mod set;
 pub mod verify;
 
 pub use build::Algorithm;
+pub use cell::{Cell, DEFAULT_MAX_PUSHES, PushRecord, Run, RunConfig, RunOutcome, run_plan};
 pub use error::PlanError;
 pub use executor::{BranchCondition, ExecError, Executor, PushCommand, Reading, Step};
 pub use plan::{

@@ -145,7 +145,11 @@ pub fn verify(
 
 /// The reading the model predicts for landing on `state` via `direction`: the direction (where
 /// sensed), the ideal force (for `force`, when the part turned) and the state's width.
-fn predicted_reading(planner: &Planner, state: usize, direction: Option<Rotation>) -> Reading {
+pub(crate) fn predicted_reading(
+    planner: &Planner,
+    state: usize,
+    direction: Option<Rotation>,
+) -> Reading {
     let model = planner.push_model();
     match planner.sensor() {
         SensorModel::None => Reading::no_step(),

@@ -1,0 +1,501 @@
+//! The push-align cell a plan runs on: the [`Cell`] trait a cell controller implements, and
+//! [`run_plan`], which walks an [`Executor`] over a cell push by push (DESIGN.md "Closed-loop
+//! trials").
+//!
+//! ```
+//! use fo_geom::Part;
+//! use fo_plan::{
+//!     Algorithm, Cell, Executor, Planner, PushCommand, Reading, RunConfig, RunOutcome,
+//!     SensorModel, run_plan,
+//! };
+//!
+//! /// A cell without sensing: every push reads nothing.
+//! struct Blind {
+//!     rotations_deg: Vec<f64>,
+//! }
+//!
+//! impl Cell for Blind {
+//!     type Failure = std::io::Error;
+//!     fn push(&mut self, command: &PushCommand) -> Result<Reading, std::io::Error> {
+//!         // A real cell turns the part, lets the belt push it and reads its F/T sensor here.
+//!         self.rotations_deg.push(command.rotate_ccw_deg);
+//!         Ok(Reading::no_step())
+//!     }
+//! }
+//!
+//! let part = Part::from_toml_str(
+//!     r#"
+//!     name = "square"
+//!     mass_kg = 0.1
+//!     friction = 0.37
+//!     outline = [[0, 0], [25, 0], [25, 25], [0, 25]]
+//!     "#,
+//!     "square.toml",
+//! )?;
+//! let planner = Planner::new(&part, SensorModel::None)?;
+//! let mut executor = Executor::new(planner.plan(Algorithm::Optimal)?)?;
+//! let mut cell = Blind { rotations_deg: Vec::new() };
+//! let run = run_plan(&mut executor, &mut cell, Some(&planner), &RunConfig::default());
+//! // All four sides of a square are alike: one push orients it.
+//! assert!(matches!(run.outcome, RunOutcome::Done { recovered: false, .. }));
+//! assert_eq!(cell.rotations_deg, [0.0]);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use crate::build::Algorithm;
+use crate::error::PlanError;
+use crate::executor::{BranchCondition, ExecError, Executor, PushCommand, Reading, Step};
+use crate::planner::Planner;
+
+/// A push-align cell: a manipulator that turns the part and a belt and fence that push it.
+pub trait Cell {
+    /// Why a push could not give a reading (pick failed, sensing anomaly, no contact, …).
+    type Failure: std::error::Error;
+
+    /// Rotate the part CCW by `command.rotate_ccw_deg` (degrees), put it upstream, let the belt
+    /// push it into the fence, and return the push's reading.
+    fn push(&mut self, command: &PushCommand) -> Result<Reading, Self::Failure>;
+}
+
+/// Default [`RunConfig::max_pushes`]: 4 × 64 = 256 pushes, four per state of the largest part
+/// a plan can be made for (64 states). Sensorless plans need at most 2n − 1 pushes and
+/// readings only shorten plans, so this leaves room for several re-plans.
+pub const DEFAULT_MAX_PUSHES: usize = 4 * 64;
+
+/// Settings of [`run_plan`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunConfig {
+    /// The run stops with [`RunOutcome::TooManyPushes`] once this many pushes (readings that
+    /// fit no branch and failed pushes included) have been made without reaching a goal.
+    /// Default [`DEFAULT_MAX_PUSHES`].
+    pub max_pushes: usize,
+    /// The planner that re-plans (when [`run_plan`] is given one). Default
+    /// [`Algorithm::Optimal`].
+    pub algorithm: Algorithm,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self {
+            max_pushes: DEFAULT_MAX_PUSHES,
+            algorithm: Algorithm::Optimal,
+        }
+    }
+}
+
+/// One push of a run, as the runner saw it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PushRecord {
+    /// The push the cell was asked to make.
+    pub command: PushCommand,
+    /// The reading; `None` when the cell failed.
+    pub reading: Option<Reading>,
+    /// Index of the branch taken in the node; `None` where the reading fit none (or the cell
+    /// failed).
+    pub branch: Option<usize>,
+    /// The states (ids) the part may be in after the push: the states of the node the branch
+    /// leads to or, when the reading fit no branch, the states still possible. After a failed
+    /// push, the states before it.
+    pub states_after: Vec<usize>,
+    /// Whether the runner re-planned after this push (its reading fit no branch).
+    pub replanned: bool,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum RunOutcome<F> {
+    /// The executor reached a goal.
+    Done {
+        /// The goal's states (ids): the part is in one of them.
+        states: Vec<usize>,
+        /// Whether at least one re-plan happened on the way.
+        recovered: bool,
+    },
+    /// A reading fit no branch and no planner was given to re-plan.
+    ReadingFitsNoBranch {
+        /// The reading.
+        reading: Reading,
+        /// The branch conditions of the node, in branch order.
+        expected: Vec<BranchCondition>,
+    },
+    /// The executor was already lost when the run began and no planner was given to re-plan.
+    Lost {
+        /// The states (ids) still possible.
+        possible: Vec<usize>,
+    },
+    /// The cell could not make a push.
+    CellFailed(F),
+    /// Re-planning failed.
+    ReplanFailed(PlanError),
+    /// [`RunConfig::max_pushes`] pushes were made without reaching a goal.
+    TooManyPushes {
+        /// Pushes made.
+        pushes: usize,
+    },
+}
+
+/// A run of a plan on a cell: every push and how it ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run<F> {
+    /// The pushes, in order.
+    pub pushes: Vec<PushRecord>,
+    /// How the run ended.
+    pub outcome: RunOutcome<F>,
+}
+
+/// Walks `executor` over `cell` from its current step until a goal, a failure or
+/// `config.max_pushes` pushes.
+///
+/// With `recovery = Some(planner)` (a planner for the plan's part), a reading that fits no
+/// branch makes the executor lost; the runner re-plans from the states still possible
+/// ([`Executor::replan`] with `config.algorithm`) and carries on, and a run that then reaches a
+/// goal is `Done { recovered: true, .. }`. Without it such a reading ends the run with
+/// [`RunOutcome::ReadingFitsNoBranch`].
+#[must_use]
+pub fn run_plan<C: Cell>(
+    executor: &mut Executor,
+    cell: &mut C,
+    recovery: Option<&Planner>,
+    config: &RunConfig,
+) -> Run<C::Failure> {
+    let mut pushes: Vec<PushRecord> = Vec::new();
+    let mut recovered = false;
+    let outcome = loop {
+        let command = match executor.next_step() {
+            Step::Done { states, .. } => break RunOutcome::Done { states, recovered },
+            Step::Lost { possible } => {
+                let Some(planner) = recovery else {
+                    break RunOutcome::Lost { possible };
+                };
+                if let Err(e) = executor.replan(planner, config.algorithm) {
+                    break RunOutcome::ReplanFailed(e);
+                }
+                recovered = true;
+                if let Some(last) = pushes.last_mut() {
+                    last.replanned = true;
+                }
+                continue;
+            }
+            Step::Push(command) => command,
+        };
+        if pushes.len() >= config.max_pushes {
+            break RunOutcome::TooManyPushes {
+                pushes: pushes.len(),
+            };
+        }
+        let reading = match cell.push(&command) {
+            Ok(reading) => reading,
+            Err(failure) => {
+                pushes.push(PushRecord {
+                    command,
+                    reading: None,
+                    branch: None,
+                    states_after: executor.possible_states(),
+                    replanned: false,
+                });
+                break RunOutcome::CellFailed(failure);
+            }
+        };
+        let branch = executor.branch_for(&reading);
+        let observed = executor.observe(&reading);
+        pushes.push(PushRecord {
+            command,
+            reading: Some(reading),
+            branch,
+            states_after: executor.possible_states(),
+            replanned: false,
+        });
+        match observed {
+            // The next step (a push, done or lost) is taken at the top of the loop.
+            Ok(_) | Err(ExecError::Lost { .. } | ExecError::Finished) => {}
+            Err(ExecError::UnexpectedReading { reading, expected }) => {
+                if recovery.is_none() {
+                    break RunOutcome::ReadingFitsNoBranch { reading, expected };
+                }
+            }
+        }
+    };
+    Run { pushes, outcome }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::fmt;
+
+    use fo_geom::angle::wrap_2pi;
+    use fo_geom::{GeomError, Part, Rotation};
+
+    use super::*;
+    use crate::sensor::{SensorKind, SensorModel};
+    use crate::verify::predicted_reading;
+
+    const L_BRACKET: &str = r#"
+        name = "l-bracket"
+        mass_kg = 0.2
+        friction = 0.37
+        outline = [[0.0, 0.0], [60.0, 0.0], [60.0, 10.0], [10.0, 10.0], [10.0, 40.0], [0.0, 40.0]]
+    "#;
+    const HAMMER: &str = r#"
+        name = "hammer"
+        mass_kg = 0.5
+        friction = 0.37
+        outline = [[0.0, -6.0], [120.0, -6.0], [120.0, -25.0], [150.0, -25.0], [150.0, 25.0],
+                   [120.0, 25.0], [120.0, 6.0], [0.0, 6.0]]
+        center_of_mass = [118.0, 0.0]
+    "#;
+
+    fn part(toml: &str) -> Part {
+        Part::from_toml_str(toml, "part.toml").unwrap()
+    }
+
+    /// A truthful simulator of the push model: it holds the part's true facing angle (before
+    /// the first push) or state, pushes with `PushModel::push(ψ_true − θ)` and answers the
+    /// reading the model predicts for that outcome (direction, ideal force, width), except
+    /// that push number `corrupt` (0-based) answers `bad` instead.
+    struct ModelCell<'a> {
+        planner: &'a Planner,
+        facing_rad: f64,
+        state: Option<usize>,
+        /// The true state after each push.
+        history: Vec<usize>,
+        pushes: usize,
+        corrupt: Option<(usize, Reading)>,
+    }
+
+    impl<'a> ModelCell<'a> {
+        fn new(planner: &'a Planner, facing_rad: f64) -> Self {
+            Self {
+                planner,
+                facing_rad,
+                state: None,
+                history: Vec::new(),
+                pushes: 0,
+                corrupt: None,
+            }
+        }
+    }
+
+    impl Cell for ModelCell<'_> {
+        type Failure = GeomError;
+        fn push(&mut self, command: &PushCommand) -> Result<Reading, GeomError> {
+            let model = self.planner.push_model();
+            let phi = match self.state {
+                Some(s) => wrap_2pi(model.state(s)?.psi_rad - command.rotate_ccw_deg.to_radians()),
+                None => wrap_2pi(self.facing_rad - command.rotate_ccw_deg.to_radians()),
+            };
+            let out = model.push(phi)?;
+            self.state = Some(out.state);
+            self.history.push(out.state);
+            let k = self.pushes;
+            self.pushes += 1;
+            Ok(match self.corrupt {
+                Some((at, bad)) if at == k => bad,
+                _ => predicted_reading(self.planner, out.state, out.direction),
+            })
+        }
+    }
+
+    /// Every state lying flat (ψ exactly: no step) and the middles of both halves of its
+    /// basin (arriving CW and CCW).
+    fn starts(planner: &Planner) -> Vec<f64> {
+        planner
+            .push_model()
+            .states()
+            .iter()
+            .flat_map(|s| {
+                [
+                    0.5 * (s.basin.lo_rad + s.psi_rad),
+                    s.psi_rad,
+                    0.5 * (s.psi_rad + s.basin.hi_rad),
+                ]
+            })
+            .map(wrap_2pi)
+            .collect()
+    }
+
+    /// A reading that fits no branch of a push after the first, for a model that reads
+    /// something (`None` for `none`, whose single branch takes any reading).
+    fn bad_reading(sensor: SensorModel) -> Option<Reading> {
+        match sensor.kind() {
+            SensorKind::None => None,
+            SensorKind::Direction => Some(Reading::no_step()),
+            SensorKind::Force => Some(Reading::direction(Rotation::Cw).with_force_n(1e6)),
+            SensorKind::Diameter => Some(Reading::no_step().with_width_mm(1e6)),
+        }
+    }
+
+    fn assert_done_in_true_state(run: &Run<GeomError>, cell: &ModelCell<'_>, recovered: bool) {
+        let RunOutcome::Done {
+            states,
+            recovered: r,
+        } = &run.outcome
+        else {
+            panic!("{:?}", run.outcome)
+        };
+        let truth = cell.state.unwrap();
+        assert!(
+            states.contains(&truth),
+            "done in {states:?}, part in {truth}"
+        );
+        assert_eq!(*r, recovered);
+    }
+
+    #[test]
+    fn truthful_cells_end_done_in_the_true_state_for_every_sensor_and_start() {
+        for toml in [L_BRACKET, HAMMER] {
+            let part = part(toml);
+            for kind in SensorKind::ALL {
+                let planner = Planner::new(&part, SensorModel::with_defaults(kind)).unwrap();
+                for algorithm in [Algorithm::Optimal, Algorithm::Greedy] {
+                    let plan = planner.plan(algorithm).unwrap();
+                    for phi in starts(&planner) {
+                        let mut exec = Executor::new(plan.clone()).unwrap();
+                        let mut cell = ModelCell::new(&planner, phi);
+                        let run = run_plan(&mut exec, &mut cell, None, &RunConfig::default());
+                        assert_done_in_true_state(&run, &cell, false);
+                        assert_eq!(run.pushes.len(), cell.pushes);
+                        assert!(run.pushes.len() <= plan.length);
+                        assert!(
+                            run.pushes
+                                .iter()
+                                .all(|p| p.branch.is_some() && !p.replanned)
+                        );
+                        let last = run.pushes.last().unwrap();
+                        let RunOutcome::Done { states, .. } = &run.outcome else {
+                            unreachable!()
+                        };
+                        assert_eq!(&last.states_after, states);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_reading_outside_every_branch_is_recovered_by_replanning() {
+        for toml in [L_BRACKET, HAMMER] {
+            let part = part(toml);
+            for kind in SensorKind::ALL {
+                let planner = Planner::new(&part, SensorModel::with_defaults(kind)).unwrap();
+                let Some(bad) = bad_reading(planner.sensor()) else {
+                    continue;
+                };
+                let plan = planner.plan(Algorithm::Optimal).unwrap();
+                // Every reading fits one of the first push's branches of a direction plan
+                // (the no-step branch included), so corrupt its second push.
+                let at = usize::from(kind == SensorKind::Direction);
+                let mut recovered = 0;
+                for phi in starts(&planner) {
+                    let mut exec = Executor::new(plan.clone()).unwrap();
+                    let mut cell = ModelCell::new(&planner, phi);
+                    cell.corrupt = Some((at, bad));
+                    let run = run_plan(&mut exec, &mut cell, Some(&planner), &RunConfig::default());
+                    if cell.pushes <= at {
+                        // Done before the corrupted push.
+                        assert_done_in_true_state(&run, &cell, false);
+                        continue;
+                    }
+                    assert_done_in_true_state(&run, &cell, true);
+                    assert_eq!(run.pushes.len(), cell.pushes);
+                    let lost = &run.pushes[at];
+                    assert_eq!(
+                        (lost.reading, lost.branch, lost.replanned),
+                        (Some(bad), None, true)
+                    );
+                    // The states still possible hold the state the part really landed on.
+                    assert!(lost.states_after.contains(&cell.history[at]));
+                    assert_eq!(run.pushes.iter().filter(|p| p.replanned).count(), 1);
+                    assert_eq!(exec.recoveries(), 1);
+                    recovered += 1;
+                }
+                assert!(recovered > 0, "{kind}: no run got to the corrupted push");
+            }
+        }
+    }
+
+    #[test]
+    fn without_recovery_a_reading_outside_every_branch_ends_the_run() {
+        let part = part(L_BRACKET);
+        let planner = Planner::new(&part, SensorModel::with_defaults(SensorKind::Force)).unwrap();
+        let plan = planner.plan(Algorithm::Optimal).unwrap();
+        let bad = Reading::direction(Rotation::Ccw).with_force_n(1e6);
+        let mut exec = Executor::new(plan.clone()).unwrap();
+        let mut cell = ModelCell::new(&planner, 1.0);
+        cell.corrupt = Some((0, bad));
+        let run = run_plan(&mut exec, &mut cell, None, &RunConfig::default());
+        let RunOutcome::ReadingFitsNoBranch { reading, expected } = &run.outcome else {
+            panic!("{:?}", run.outcome)
+        };
+        assert_eq!(*reading, bad);
+        let crate::plan::Node::Push(root) = &plan.root else {
+            panic!("the root pushes")
+        };
+        assert_eq!(expected.len(), root.branches.len());
+        assert_eq!(run.pushes.len(), 1);
+        assert_eq!(run.pushes[0].branch, None);
+        assert!(exec.is_lost());
+        // The lost executor, run again without a planner, stays lost; with one it recovers.
+        let again = run_plan(&mut exec, &mut cell, None, &RunConfig::default());
+        assert!(
+            matches!(again.outcome, RunOutcome::Lost { .. }),
+            "{again:?}"
+        );
+        assert!(again.pushes.is_empty());
+        let again = run_plan(&mut exec, &mut cell, Some(&planner), &RunConfig::default());
+        assert_done_in_true_state(&again, &cell, true);
+    }
+
+    #[derive(Debug)]
+    struct PickFailed;
+
+    impl fmt::Display for PickFailed {
+        fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            f.write_str("pick failed")
+        }
+    }
+
+    impl std::error::Error for PickFailed {}
+
+    struct FailingCell;
+
+    impl Cell for FailingCell {
+        type Failure = PickFailed;
+        fn push(&mut self, _: &PushCommand) -> Result<Reading, PickFailed> {
+            Err(PickFailed)
+        }
+    }
+
+    #[test]
+    fn a_failing_cell_ends_the_run_and_a_push_cap_stops_it() {
+        let part = part(L_BRACKET);
+        let planner = Planner::new(&part, SensorModel::Direction).unwrap();
+        let plan = planner.plan(Algorithm::Optimal).unwrap();
+        let mut exec = Executor::new(plan.clone()).unwrap();
+        let run = run_plan(&mut exec, &mut FailingCell, None, &RunConfig::default());
+        assert!(matches!(run.outcome, RunOutcome::CellFailed(PickFailed)));
+        assert_eq!(run.pushes.len(), 1);
+        assert_eq!(run.pushes[0].reading, None);
+        assert_eq!(run.pushes[0].states_after, plan.root.states());
+        // A start the plan needs more than one push from, capped at one push.
+        let fresh = Executor::new(plan).unwrap();
+        let config = RunConfig {
+            max_pushes: 1,
+            ..RunConfig::default()
+        };
+        let phi = starts(&planner)
+            .into_iter()
+            .find(|&phi| {
+                let mut cell = ModelCell::new(&planner, phi);
+                run_plan(&mut fresh.clone(), &mut cell, None, &RunConfig::default())
+                    .pushes
+                    .len()
+                    > 1
+            })
+            .unwrap();
+        let mut cell = ModelCell::new(&planner, phi);
+        let run = run_plan(&mut fresh.clone(), &mut cell, None, &config);
+        assert_eq!(run.outcome, RunOutcome::TooManyPushes { pushes: 1 });
+        assert_eq!(run.pushes.len(), 1);
+    }
+}
