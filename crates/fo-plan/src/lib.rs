@@ -1,12 +1,13 @@
 //! Orienting planners of **fo** (paper §4.4–6; DESIGN.md "Sensor models and readings", "What a
 //! plan means"): state sets as `u64` bitsets, sensor models, representative actions, the
 //! optimal AND/OR planner and the greedy polynomial planner, the `fo-plan/1` plan format with a
-//! tree printer and Graphviz export, an [`Executor`] for a cell controller and plan
-//! verification by replay in the push model.
+//! tree printer and Graphviz export, an [`Executor`] for a cell controller, the [`Cell`] trait
+//! a controller implements with the plan runner [`run_plan`], and plan verification by replay
+//! in the push model.
 //!
 //! ```
 //! use fo_geom::Part;
-//! use fo_plan::{Algorithm, Executor, Planner, Reading, SensorModel, Step};
+//! use fo_plan::{Algorithm, Executor, GoalKind, Planner, Reading, SensorModel, Step};
 //!
 //! let part = Part::from_toml_str(
 //!     r#"
@@ -20,15 +21,15 @@
 //! // A rectangle's push function has two periods: direction readings orient it to symmetry.
 //! let planner = Planner::new(&fo_geom::Mechanics::new(&part), SensorModel::Direction)?;
 //! let plan = planner.plan(Algorithm::Optimal)?;
-//! assert_eq!(plan.goal, "symmetry-class");
+//! assert_eq!(plan.goal, GoalKind::SymmetryClass);
 //! assert!(plan.length <= planner.n() / planner.push_model().period_count());
 //!
 //! // A controller follows it with the readings of each push.
-//! let mut exec = Executor::new(plan);
-//! let Step::Push { rotate_ccw_deg, .. } = exec.next_step() else { unreachable!() };
-//! assert_eq!(rotate_ccw_deg, 0.0);
+//! let mut exec = Executor::new(plan)?;
+//! let Step::Push(first) = exec.next_step() else { unreachable!() };
+//! assert_eq!(first.rotate_ccw_deg, 0.0);
 //! let mut step = exec.observe(&Reading::direction(fo_geom::Rotation::Cw))?;
-//! while let Step::Push { .. } = step {
+//! while let Step::Push(_) = step {
 //!     step = exec.observe(&Reading::direction(fo_geom::Rotation::Ccw))?;
 //! }
 //! assert!(matches!(step, Step::Done { .. }));
@@ -39,6 +40,7 @@
 
 mod arcs;
 pub mod build;
+pub mod cell;
 pub mod error;
 pub mod executor;
 mod family;
@@ -56,8 +58,9 @@ pub mod set;
 pub mod verify;
 
 pub use build::Algorithm;
+pub use cell::{Cell, DEFAULT_MAX_PUSHES, PushRecord, Run, RunConfig, RunOutcome, run_plan};
 pub use error::PlanError;
-pub use executor::{ExecError, Executor, Reading, Step};
+pub use executor::{BranchCondition, ExecError, Executor, PushCommand, Reading, Step};
 pub use plan::{
     Action, Branch, DoneNode, Node, PLAN_FORMAT, PartRef, Plan, PushNode, SensorSpec, StateEntry,
 };

@@ -6,8 +6,8 @@ mod common;
 use common::{l_bracket, part_mm};
 use fo_geom::Rotation;
 use fo_plan::{
-    Algorithm, ExecError, Executor, Node, Plan, PlanError, Planner, Reading, SensorKind,
-    SensorModel, Step,
+    Algorithm, ExecError, Executor, GoalKind, Node, Plan, PlanError, Planner, PushCommand, Reading,
+    SensorKind, SensorModel, Step,
 };
 
 /// A reading that satisfies `b`'s condition: the middle of its intervals.
@@ -23,7 +23,7 @@ fn reading_for(b: &fo_plan::Branch) -> Reading {
 fn walk(plan: &Plan, node: &Node, prefix: &[Reading], count: &mut usize) {
     match node {
         Node::Done(d) => {
-            let mut exec = Executor::new(plan.clone());
+            let mut exec = Executor::new(plan.clone()).unwrap();
             let mut step = exec.next_step();
             for r in prefix {
                 step = exec.observe(r).expect("planned reading is accepted");
@@ -97,34 +97,103 @@ fn bad_readings_give_an_error_value_and_replanning_recovers() {
     )
     .unwrap();
     let plan = planner.plan(Algorithm::Optimal).unwrap();
-    let mut exec = Executor::new(plan.clone());
+    let mut exec = Executor::new(plan.clone()).unwrap();
     // A force far outside every interval.
-    let err = exec
-        .observe(&Reading::direction(Rotation::Cw).with_force_n(1e6))
-        .unwrap_err();
+    let bad = Reading::direction(Rotation::Ccw).with_force_n(1e6);
+    assert_eq!(exec.branch_for(&bad), None);
+    let err = exec.observe(&bad).unwrap_err();
     let ExecError::UnexpectedReading { expected, reading } = &err else {
         panic!("{err:?}")
     };
-    assert!(reading.contains("cw"));
-    assert!(!expected.is_empty());
-    assert!(err.to_string().contains("expected one of"), "{err}");
-    // A direction reading with no force at all is unexpected too.
-    assert!(exec.observe(&Reading::direction(Rotation::Ccw)).is_err());
-    // Re-plan from what the readings still allow (CCW: any state reachable CCW).
+    assert_eq!(*reading, bad);
+    let Node::Push(root) = &plan.root else {
+        panic!("the root pushes")
+    };
+    assert_eq!(expected.len(), root.branches.len());
+    for (condition, branch) in expected.iter().zip(&root.branches) {
+        assert_eq!(condition.direction, branch.direction);
+        assert_eq!(condition.force_n, branch.force_n);
+        assert!(condition.senses_direction);
+    }
+    let text = err.to_string();
+    assert!(
+        text.starts_with(
+            "reading (ccw, 1000000.000 N) fits no branch; expected one of: cw, force "
+        ),
+        "{text}"
+    );
+    assert!(text.ends_with("; no step"), "{text}");
+    // Lost: what the readings still allow is every state a CCW push reaches; nothing more is
+    // taken until a re-plan.
+    let ccw: Vec<usize> = {
+        let mut ids: Vec<usize> = root
+            .branches
+            .iter()
+            .filter(|b| b.direction == Some(Rotation::Ccw))
+            .flat_map(|b| b.node.states().to_vec())
+            .collect();
+        ids.sort_unstable();
+        ids.dedup();
+        ids
+    };
     let possible = exec.possible_states();
-    assert!(!possible.is_empty());
+    assert_eq!(possible, ccw);
+    assert!(exec.is_lost());
+    assert_eq!(
+        exec.next_step(),
+        Step::Lost {
+            possible: possible.clone()
+        }
+    );
+    let refused = exec.observe(&Reading::direction(Rotation::Ccw));
+    assert_eq!(
+        refused,
+        Err(ExecError::Lost {
+            possible: possible.clone()
+        })
+    );
+    assert!(
+        refused
+            .unwrap_err()
+            .to_string()
+            .contains("re-plan or restart")
+    );
+    assert_eq!(exec.pushes(), 1);
+    // Re-plan from what the readings still allow.
+    // A planner for another part is refused and leaves the executor lost.
+    let other = part_mm(
+        "other",
+        &[[0.0, 0.0], [30.0, 0.0], [30.0, 10.0], [0.0, 10.0]],
+        None,
+    )
+    .unwrap();
+    let wrong = Planner::new(
+        &fo_geom::Mechanics::new(&other),
+        SensorModel::force(0.2).unwrap(),
+    )
+    .unwrap();
+    assert!(matches!(
+        exec.replan(&wrong, Algorithm::Optimal),
+        Err(PlanError::WrongPart { .. })
+    ));
+    assert!(exec.is_lost());
     let step = exec.replan(&planner, Algorithm::Optimal).unwrap();
+    assert_eq!((exec.recoveries(), exec.is_lost()), (1, false));
     match step {
-        Step::Push { states, .. } => assert_eq!(states, possible),
+        Step::Push(command) => assert_eq!(command.states, possible),
         Step::Done { states, .. } => assert_eq!(states, possible),
+        Step::Lost { .. } => panic!("still lost after a re-plan"),
     }
     let sub = exec.plan().clone();
     let report = fo_plan::verify(&sub, &planner, &fo_plan::VerifyConfig::default()).unwrap();
     assert!(report.ok(), "{:?}", report.failures);
     // Restart from unknown orientation.
     let step = exec.restart();
-    assert!(matches!(step, Step::Push { rotate_ccw_deg, .. } if rotate_ccw_deg == 0.0));
+    assert!(
+        matches!(step, Step::Push(PushCommand { rotate_ccw_deg, .. }) if rotate_ccw_deg == 0.0)
+    );
     assert_eq!(exec.plan(), &plan);
+    assert_eq!((exec.pushes(), exec.recoveries()), (0, 0));
 }
 
 #[test]
@@ -132,9 +201,9 @@ fn direction_plan_rejects_unknown_direction_after_the_first_push() {
     let part = l_bracket();
     let planner = Planner::new(&fo_geom::Mechanics::new(&part), SensorModel::Direction).unwrap();
     let plan = planner.plan(Algorithm::Optimal).unwrap();
-    let mut exec = Executor::new(plan);
+    let mut exec = Executor::new(plan).unwrap();
     let step = exec.observe(&Reading::direction(Rotation::Cw)).unwrap();
-    assert!(matches!(step, Step::Push { .. }));
+    assert!(matches!(step, Step::Push(_)));
     // After the first push every push rotates: "no step" fits no branch.
     assert!(matches!(
         exec.observe(&Reading::no_step()),
@@ -151,7 +220,7 @@ fn done_plan_refuses_more_readings() {
     )
     .unwrap();
     let planner = Planner::new(&fo_geom::Mechanics::new(&part), SensorModel::None).unwrap();
-    let mut exec = Executor::new(planner.plan(Algorithm::Optimal).unwrap());
+    let mut exec = Executor::new(planner.plan(Algorithm::Optimal).unwrap()).unwrap();
     assert!(matches!(
         exec.observe(&Reading::no_step()).unwrap(),
         Step::Done { .. }
@@ -206,8 +275,48 @@ fn bad_plan_files_are_refused() {
     let planner = Planner::new(&fo_geom::Mechanics::new(&part), SensorModel::Direction).unwrap();
     let text = planner.plan(Algorithm::Optimal).unwrap().to_json().unwrap();
     let bad = text.replace("fo-plan/1", "fo-plan/9");
-    assert!(matches!(Plan::from_json(&bad), Err(PlanError::BadPlan(m)) if m.contains("fo-plan/9")));
+    assert_eq!(
+        Plan::from_json(&bad),
+        Err(PlanError::UnsupportedFormat("fo-plan/9".into()))
+    );
     assert!(Plan::from_json("{").is_err());
+    // Unknown names of closed sets are refused by the parser, which says what it expected.
+    for (from, to, expected) in [
+        (
+            "\"planner\": \"optimal\"",
+            "\"planner\": \"best\"",
+            "`optimal` or `greedy`",
+        ),
+        (
+            "\"goal\": \"state\"",
+            "\"goal\": \"states\"",
+            "`state` or `symmetry-class`",
+        ),
+        (
+            "\"kind\": \"direction\"",
+            "\"kind\": \"sonar\"",
+            "`none`, `direction`, `force`",
+        ),
+    ] {
+        assert!(text.contains(from), "{from}");
+        let err = Plan::from_json(&text.replace(from, to)).unwrap_err();
+        let message = err.to_string();
+        assert!(matches!(err, PlanError::BadPlan(_)), "{err:?}");
+        assert!(
+            message.contains("unknown variant") && message.contains(expected),
+            "{message}"
+        );
+    }
+    let mut short: Plan = Plan::from_json(&text).unwrap();
+    short.length -= 1;
+    assert!(matches!(
+        short.check(),
+        Err(PlanError::LengthMismatch { .. })
+    ));
+    assert!(matches!(
+        Executor::new(short),
+        Err(PlanError::LengthMismatch { .. })
+    ));
     let other = part_mm(
         "other",
         &[[0.0, 0.0], [30.0, 0.0], [30.0, 10.0], [0.0, 10.0]],
@@ -288,4 +397,99 @@ fn count_leaves(node: &Node) -> usize {
         Node::Done(_) => 1,
         Node::Push(p) => p.branches.iter().map(|b| count_leaves(&b.node)).sum(),
     }
+}
+
+/// A `fo-plan/1` file as written before the plan's closed sets became enums: a 4-state part,
+/// force sensor, greedy planner, symmetry-class goal.
+const PLAN_V1: &str = r#"{
+  "format": "fo-plan/1",
+  "part": {
+    "name": "block",
+    "hash": "0123456789abcdef"
+  },
+  "sensor": {
+    "kind": "force",
+    "tolerance": 0.4
+  },
+  "planner": "greedy",
+  "length": 2,
+  "length_if_first_push_rotates": 1,
+  "goal": "symmetry-class",
+  "states": [
+    { "id": 0, "psi_deg": 0.0 },
+    { "id": 1, "psi_deg": 90.0 },
+    { "id": 2, "psi_deg": 180.0 },
+    { "id": 3, "psi_deg": 270.0 }
+  ],
+  "root": {
+    "states": [0, 1, 2, 3],
+    "action": { "rotate_ccw_deg": 0.0, "margin_deg": 180.0 },
+    "branches": [
+      {
+        "direction": "cw",
+        "force_n": [0.5, 1.25],
+        "width_mm": null,
+        "node": { "states": [0, 2], "done": true }
+      },
+      {
+        "direction": "ccw",
+        "force_n": [0.5, 1.25],
+        "width_mm": null,
+        "node": { "states": [1, 3], "done": true }
+      },
+      {
+        "direction": null,
+        "force_n": null,
+        "width_mm": null,
+        "node": {
+          "states": [0, 1, 2, 3],
+          "action": { "rotate_ccw_deg": 45.0, "margin_deg": 18.43 },
+          "branches": [
+            {
+              "direction": "cw",
+              "force_n": [0.5, 1.25],
+              "width_mm": null,
+              "node": { "states": [0, 2], "done": true }
+            }
+          ]
+        }
+      }
+    ]
+  }
+}"#;
+
+#[test]
+fn plan_files_of_today_load_and_round_trip() {
+    let plan = Plan::from_json(PLAN_V1).unwrap();
+    assert_eq!(plan.planner, Algorithm::Greedy);
+    assert_eq!(plan.goal, GoalKind::SymmetryClass);
+    assert_eq!(plan.sensor.kind, SensorKind::Force);
+    assert_eq!(plan.sensor.model(), SensorModel::force(0.4));
+    // Same field names and values when written back, and lossless again from there.
+    let text = plan.to_json().unwrap();
+    let written: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let original: serde_json::Value = serde_json::from_str(PLAN_V1).unwrap();
+    assert_eq!(written, original);
+    assert_eq!(Plan::from_json(&text).unwrap(), plan);
+    // And it runs: the no-step branch, then CW.
+    let mut exec = Executor::new(plan).unwrap();
+    let Step::Push(push) = exec.observe(&Reading::no_step()).unwrap() else {
+        panic!("the no-step branch pushes again")
+    };
+    assert_eq!((push.rotate_ccw_deg, push.margin_deg), (45.0, 18.43));
+    let step = exec
+        .observe(&Reading::direction(Rotation::Cw).with_force_n(1.0))
+        .unwrap();
+    assert!(matches!(step, Step::Done { state: 0, ref states, .. } if states == &[0, 2]));
+    // The typed names print as in the file.
+    assert_eq!(
+        (
+            Algorithm::Greedy.to_string(),
+            GoalKind::SymmetryClass.to_string(),
+            SensorKind::Force.to_string()
+        ),
+        ("greedy".into(), "symmetry-class".into(), "force".into())
+    );
+    assert_eq!("greedy".parse::<Algorithm>(), Ok(Algorithm::Greedy));
+    assert_eq!("force".parse::<SensorKind>(), Ok(SensorKind::Force));
 }
