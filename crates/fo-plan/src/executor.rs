@@ -54,6 +54,21 @@ impl Reading {
     }
 }
 
+/// The reading of an F/T observation (paper §7.1.2, §8.4): its rotation direction and the
+/// force just before the final step. `direction: None` is "no step" only when the push saw no
+/// step at all; a cell must treat an observation whose steps disagree (no direction, but steps)
+/// or that has anomalies as a sensing failure, not as this reading. Widths come from a
+/// diameter sensor, not from the F/T stream ([`Reading::with_width_mm`]).
+impl From<&fo_sense::Observation> for Reading {
+    fn from(obs: &fo_sense::Observation) -> Self {
+        Self {
+            direction: obs.direction,
+            force_n: obs.force_before_step_n,
+            width_mm: None,
+        }
+    }
+}
+
 impl fmt::Display for Reading {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self.direction {
