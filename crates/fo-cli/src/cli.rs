@@ -28,6 +28,8 @@ pub enum Command {
     Push(commands::push::Args),
     /// Physics check: simulated pushes over the circle against the push model.
     Check(commands::check::Args),
+    /// Run whole plans in the simulated cell: trials from random orientations (paper §8).
+    Sim(commands::sim::Args),
     /// Compute an orienting plan for a part and a sensor model.
     Plan(commands::plan::Args),
     /// Compare plan lengths across sensor models and parts (Markdown table).

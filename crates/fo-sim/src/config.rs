@@ -32,6 +32,12 @@ pub struct SimConfig {
     /// Gap between the part's leading point and the fence at the start (m), positive.
     /// Default 0.003.
     pub start_gap_m: f64,
+    /// World y of the part's centre of mass at the start (m): where across the fence, from the
+    /// sensor axis, it arrives. Default 0.
+    pub start_y_m: f64,
+    /// How the belt departs from the model: μ scale and variation, pressure deviation.
+    /// Default [`BeltSurface::default`] (none).
+    pub belt: BeltSurface,
     /// Slip speed below which belt friction is linear in slip (m/s), positive. Default 0.001:
     /// the force before landing is within 1.5 % of the ideal force at 1 mm/s, while a floor
     /// of μ·g·dt (≈ 4 mm/s) costs up to 10 % at this belt speed.
@@ -45,8 +51,47 @@ pub struct SimConfig {
     pub solver_iterations: usize,
     /// The force/torque sensor under the fence. Default [`fine_sensor`].
     pub sensor: FtSensor,
-    /// Seed of the sensor's noise. Default 1.
+    /// Seed of the push's randomness: the sensor's noise and, where they are on, the belt's
+    /// friction field and pressure deviation. Default 1.
     pub noise_seed: u64,
+}
+
+/// How the belt's friction departs from the part's nominal μ and from the model's support
+/// pressure (paper §8.2: μ measured 0.30–0.44 around 0.37, and another ±20 % for deviations
+/// from the limit-surface model). Default: none of it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BeltSurface {
+    /// This push's μ over the part's μ, positive. Default 1.
+    pub friction_scale: f64,
+    /// Relative amplitude of μ's variation along the belt, in [0, 1): μ·(1 ± this) between
+    /// knots [`friction_wavelength_m`](Self::friction_wavelength_m) apart, the belt section
+    /// under the part drawn from the seed. Default 0.
+    pub friction_spread: f64,
+    /// Knot spacing of that variation (m), positive. Default 0.03.
+    pub friction_wavelength_m: f64,
+    /// Relative deviation of the support pressure from the model's distribution, in [0, 1)
+    /// (see [`crate::friction::deviate_pressure`]). Default 0.
+    pub pressure_deviation: f64,
+}
+
+impl Default for BeltSurface {
+    fn default() -> Self {
+        Self {
+            friction_scale: 1.0,
+            friction_spread: 0.0,
+            friction_wavelength_m: 0.03,
+            pressure_deviation: 0.0,
+        }
+    }
+}
+
+impl BeltSurface {
+    fn validate(&self) -> Result<(), SimError> {
+        positive("belt.friction_scale", self.friction_scale)?;
+        fraction("belt.friction_spread", self.friction_spread)?;
+        positive("belt.friction_wavelength_m", self.friction_wavelength_m)?;
+        fraction("belt.pressure_deviation", self.pressure_deviation)
+    }
 }
 
 impl Default for SimConfig {
@@ -57,6 +102,8 @@ impl Default for SimConfig {
             patch_size_m: 0.004,
             fence_world_x_m: 0.0,
             start_gap_m: 0.003,
+            start_y_m: 0.0,
+            belt: BeltSurface::default(),
             slip_regularization_m_s: 0.001,
             settle_time_s: 0.25,
             max_time_s: 30.0,
@@ -167,6 +214,8 @@ impl SimConfig {
         positive("patch_size_m", self.patch_size_m)?;
         finite("fence_world_x_m", self.fence_world_x_m)?;
         positive("start_gap_m", self.start_gap_m)?;
+        finite("start_y_m", self.start_y_m)?;
+        self.belt.validate()?;
         positive("slip_regularization_m_s", self.slip_regularization_m_s)?;
         positive("settle_time_s", self.settle_time_s)?;
         positive("max_time_s", self.max_time_s)?;
@@ -201,6 +250,18 @@ fn positive(field: &'static str, value: f64) -> Result<(), SimError> {
             field,
             value,
             why: "must be a positive finite number",
+        })
+    }
+}
+
+fn fraction(field: &'static str, value: f64) -> Result<(), SimError> {
+    if value.is_finite() && (0.0..1.0).contains(&value) {
+        Ok(())
+    } else {
+        Err(SimError::InvalidConfig {
+            field,
+            value,
+            why: "must be in [0, 1)",
         })
     }
 }

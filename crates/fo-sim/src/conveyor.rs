@@ -10,7 +10,8 @@ use fo_geom::{Part, PushModel};
 use crate::backend::{Backend, BackendSetup, FenceContact};
 use crate::config::SimConfig;
 use crate::error::SimError;
-use crate::friction::BeltFriction;
+use crate::friction::{BeltFriction, FrictionField, deviate_pressure};
+use crate::rng::Rng;
 use crate::mass::polar_inertia_kg_m2;
 use crate::sensor::{ContactForce, SimulatedSensor};
 
@@ -53,6 +54,8 @@ pub struct ConveyorSim {
     raw_contacts: Vec<FenceContact>,
     contacts: Vec<ContactForce>,
     center_of_mass_m: Point2<f64>,
+    /// Belt coordinate under world x = 0 at the start (m).
+    belt_start_m: f64,
 }
 
 impl std::fmt::Debug for ConveyorSim {
@@ -74,20 +77,53 @@ impl ConveyorSim {
         if !facing_rad.is_finite() {
             return Err(SimError::NonFiniteFacing(facing_rad));
         }
-        let patches =
+        let mut patches =
             fo_geom::pressure::support_patches(part, patch_count(part, config.patch_size_m))?;
+        let belt_cfg = &config.belt;
+        // The belt's imperfections draw from their own stream of the push's seed.
+        let mut rng = Rng::new(config.noise_seed ^ 0xBE17_5EED_0000_0001);
+        deviate_pressure(
+            &mut patches,
+            part.center_of_mass(),
+            part.extent_m(),
+            belt_cfg.pressure_deviation,
+            || rng.symmetric(),
+        );
         // Friction is linear in slip only below ε. An explicit force with ε < μ·g·dt could
         // overshoot if the whole part were near zero slip at once, but in a push that never
         // happens: the part rides at exactly the belt's speed (zero slip, zero force) until it
         // touches, and from then on only the patches near the centre of rotation slip slowly.
         let eps = config.slip_regularization_m_s;
-        let friction = BeltFriction::new(&patches, part.center_of_mass(), part.friction(), eps);
+        let mut friction = BeltFriction::new(
+            &patches,
+            part.center_of_mass(),
+            part.friction() * belt_cfg.friction_scale,
+            eps,
+        );
+        // Belt coordinate s = x − travel + s0, s0 drawn over 10 m of belt; the part spans at
+        // most its extent upstream of the fence while the belt travels speed × time limit.
+        let belt_start_m = 10.0 * rng.uniform();
+        if belt_cfg.friction_spread > 0.0 {
+            let span = part.extent_m() + config.start_gap_m;
+            let travel = config.belt_speed_m_s * config.max_time_s;
+            let lo = config.fence_world_x_m - 2.0 * span - travel + belt_start_m;
+            friction = friction.with_field(FrictionField::new(
+                lo,
+                3.0 * span + travel,
+                belt_cfg.friction_wavelength_m,
+                belt_cfg.friction_spread,
+                || rng.symmetric(),
+            ));
+        }
         let c = part.center_of_mass();
         let hull_about_com: Vec<Point2<f64>> =
             part.hull().iter().map(|v| Point2::from(v - c)).collect();
         let radius = PushModel::new(part).radius(facing_rad);
         let angle = wrap_pi(-facing_rad);
-        let position = Point2::new(config.fence_world_x_m - radius - config.start_gap_m, 0.0);
+        let position = Point2::new(
+            config.fence_world_x_m - radius - config.start_gap_m,
+            config.start_y_m,
+        );
         let belt = Vector2::new(config.belt_speed_m_s, 0.0);
         let backend = Backend::new(&BackendSetup {
             hull_about_com_m: &hull_about_com,
@@ -115,6 +151,7 @@ impl ConveyorSim {
             raw_contacts: Vec::new(),
             contacts: Vec::new(),
             center_of_mass_m: c,
+            belt_start_m,
         })
     }
 
@@ -122,9 +159,14 @@ impl ConveyorSim {
     /// fence contacts, and a sensor sample when one is due.
     pub fn step(&mut self) -> Result<Option<WrenchSample>, SimError> {
         let s = self.backend.state();
-        let w = self
-            .friction
-            .wrench(s.angle_rad, s.velocity_m_s, s.angular_rad_s, self.belt_m_s);
+        let travel = self.belt_m_s.x * self.time_s;
+        let w = self.friction.wrench_on_belt(
+            s.angle_rad,
+            s.velocity_m_s,
+            s.angular_rad_s,
+            self.belt_m_s,
+            s.position_m.x - travel + self.belt_start_m,
+        );
         self.backend.step(w.force_n, w.moment_nm);
         self.steps += 1;
         self.time_s = self.steps as f64 * self.dt_s;

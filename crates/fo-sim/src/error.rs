@@ -39,6 +39,20 @@ pub enum SimError {
     /// fo-sense refused the simulated wrench stream or its settings.
     #[error("sensing")]
     Sense(#[source] std::sync::Arc<fo_sense::SenseError>),
+    /// A cell file could not be read or has a bad field (the message names it).
+    #[error("{file}: {why}")]
+    CellFile {
+        /// The file as the user named it.
+        file: String,
+        /// What is wrong, naming the field.
+        why: String,
+    },
+    /// The part with the cell's added mass is not a valid part.
+    #[error("the loaded part")]
+    Part(#[source] fo_geom::PartError),
+    /// The plan cannot be executed.
+    #[error("plan")]
+    Plan(#[source] fo_plan::PlanError),
     /// The push model or limit surface could not answer.
     #[error(transparent)]
     Geom(#[from] fo_geom::GeomError),

@@ -24,12 +24,62 @@ pub struct BeltWrench {
     pub moment_nm: f64,
 }
 
+/// Friction that varies along the belt (dust and dirt, paper §8.2): μ at belt coordinate s is
+/// μ·(1 + spread·u(s)), u piecewise linear between knots `spacing_m` apart with values drawn
+/// uniformly in [−1, 1]. The belt coordinate of a world point x at belt travel d is x − d.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrictionField {
+    /// Belt coordinate of the first knot (m).
+    start_m: f64,
+    /// Knot spacing (m), positive.
+    spacing_m: f64,
+    /// 1 + spread·u at each knot.
+    factors: Vec<f64>,
+}
+
+impl FrictionField {
+    /// A field over belt coordinates [`start_m`, `start_m` + `length_m`] with knots
+    /// `spacing_m` apart and relative amplitude `spread` (in [0, 1)), drawn from `draw`
+    /// (uniform in [−1, 1] per knot). Outside the range the end knots hold.
+    pub(crate) fn new(
+        start_m: f64,
+        length_m: f64,
+        spacing_m: f64,
+        spread: f64,
+        mut draw: impl FnMut() -> f64,
+    ) -> Self {
+        let knots = ((length_m / spacing_m).ceil().clamp(1.0, 100_000.0) as usize) + 1;
+        Self {
+            start_m,
+            spacing_m,
+            factors: (0..knots).map(|_| 1.0 + spread * draw()).collect(),
+        }
+    }
+
+    /// The friction factor 1 + spread·u(s) at belt coordinate `s_m` (m).
+    #[must_use]
+    pub fn factor(&self, s_m: f64) -> f64 {
+        let last = self.factors.len() - 1;
+        let x = ((s_m - self.start_m) / self.spacing_m).clamp(0.0, last as f64);
+        // ok: x is finite and in [0, last].
+        let k = (x.floor() as usize).min(last.saturating_sub(1));
+        let t = x - k as f64;
+        match (self.factors.get(k), self.factors.get(k + 1)) {
+            (Some(a), Some(b)) => a + (b - a) * t,
+            (Some(a), None) => *a,
+            _ => 1.0,
+        }
+    }
+}
+
 /// Distributed Coulomb friction between the part and the belt.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BeltFriction {
     patches: Vec<Patch>,
     /// Slip speed below which the force is linear in slip (m/s).
     regularization_m_s: f64,
+    /// Friction varying along the belt, if any.
+    field: Option<FrictionField>,
 }
 
 impl BeltFriction {
@@ -53,7 +103,15 @@ impl BeltFriction {
         Self {
             patches,
             regularization_m_s,
+            field: None,
         }
+    }
+
+    /// This friction with μ varying along the belt as `field`.
+    #[must_use]
+    pub fn with_field(mut self, field: FrictionField) -> Self {
+        self.field = Some(field);
+        self
     }
 
     /// Number of patches.
@@ -80,6 +138,21 @@ impl BeltFriction {
         angular_rad_s: f64,
         belt_m_s: Vector2<f64>,
     ) -> BeltWrench {
+        self.wrench_on_belt(angle_rad, velocity_m_s, angular_rad_s, belt_m_s, 0.0)
+    }
+
+    /// [`BeltFriction::wrench`] where each patch's μ is scaled by the friction field (if any)
+    /// at its belt coordinate: world x of the patch minus `belt_offset_m`, which is the
+    /// centre of mass's world x minus the belt's travel so far (m).
+    #[must_use]
+    pub fn wrench_on_belt(
+        &self,
+        angle_rad: f64,
+        velocity_m_s: Vector2<f64>,
+        angular_rad_s: f64,
+        belt_m_s: Vector2<f64>,
+        belt_offset_m: f64,
+    ) -> BeltWrench {
         let rot = Rotation2::new(angle_rad);
         let (c, s) = (rot.matrix()[(0, 0)], rot.matrix()[(1, 0)]);
         let rel = velocity_m_s - belt_m_s;
@@ -93,7 +166,11 @@ impl BeltFriction {
             );
             let slip = Vector2::new(rel.x - angular_rad_s * r.y, rel.y + angular_rad_s * r.x);
             let speed = slip.norm();
-            let f = slip * (-p.capacity_n / speed.max(eps));
+            let capacity = match &self.field {
+                Some(field) => p.capacity_n * field.factor(belt_offset_m + r.x),
+                None => p.capacity_n,
+            };
+            let f = slip * (-capacity / speed.max(eps));
             force += f;
             moment += r.perp(&f);
         }
@@ -101,6 +178,50 @@ impl BeltFriction {
             force_n: force,
             moment_nm: moment,
         }
+    }
+}
+
+/// Deviates the support pressure from the model's distribution (paper §8.2: "deviations from
+/// the limit surface model", ±20 %): each patch's load N_k becomes N_k·(1 + deviation·ξ(q_k))
+/// with ξ a random quadratic field over q = (r − c)/`extent_m` scaled to a largest |ξ| of 1,
+/// then corrected by N_k·(α + β·q_k) so that the loads still sum to m·g and their resultant
+/// still passes through the centre of mass c (a rigid part in equilibrium), and clipped at 0.
+/// `draw` gives values uniform in [−1, 1].
+pub fn deviate_pressure(
+    patches: &mut [SupportPatch],
+    center_of_mass_m: nalgebra::Point2<f64>,
+    extent_m: f64,
+    deviation: f64,
+    mut draw: impl FnMut() -> f64,
+) {
+    if deviation <= 0.0 || patches.is_empty() || extent_m <= 0.0 {
+        return;
+    }
+    let (a, b, c) = (draw(), draw(), draw());
+    let q = |p: &SupportPatch| (p.center_m - center_of_mass_m) / extent_m;
+    let xi = |v: Vector2<f64>| a * v.x * v.x + b * v.y * v.y + c * v.x * v.y;
+    let peak = patches
+        .iter()
+        .map(|p| xi(q(p)).abs())
+        .fold(0.0, f64::max);
+    if peak <= 0.0 {
+        return;
+    }
+    let mut moments = nalgebra::Matrix3::zeros();
+    let mut excess = nalgebra::Vector3::zeros();
+    for p in patches.iter() {
+        let v = q(p);
+        let basis = nalgebra::Vector3::new(1.0, v.x, v.y);
+        moments += p.normal_force_n * basis * basis.transpose();
+        excess += p.normal_force_n * deviation * xi(v) / peak * basis;
+    }
+    let Some(coef) = moments.lu().solve(&(-excess)) else {
+        return;
+    };
+    for p in patches.iter_mut() {
+        let v = q(p);
+        let factor = 1.0 + deviation * xi(v) / peak + coef.x + coef.y * v.x + coef.z * v.y;
+        p.normal_force_n = (p.normal_force_n * factor).max(0.0);
     }
 }
 
@@ -129,6 +250,43 @@ mod tests {
     fn friction_of(part: &Part, cells: usize) -> BeltFriction {
         let patches = fo_geom::pressure::support_patches(part, cells).expect("patches");
         BeltFriction::new(&patches, part.center_of_mass(), part.friction(), 1e-6)
+    }
+
+    #[test]
+    fn deviated_pressure_keeps_the_weight_and_the_centre_of_mass() {
+        let part = block();
+        let mut patches = fo_geom::pressure::support_patches(&part, 400).expect("patches");
+        let before: Vec<f64> = patches.iter().map(|p| p.normal_force_n).collect();
+        let mut values = [0.9, -0.7, 0.4].into_iter();
+        let c = part.center_of_mass();
+        deviate_pressure(&mut patches, c, 0.04, 0.2, || values.next().unwrap_or(0.0));
+        let total: f64 = patches.iter().map(|p| p.normal_force_n).sum();
+        let weight = part.mass_kg() * fo_geom::GRAVITY_M_S2;
+        assert!((total - weight).abs() < 1e-9 * weight, "{total} vs {weight}");
+        let moment: Vector2<f64> = patches
+            .iter()
+            .map(|p| (p.center_m - c) * p.normal_force_n)
+            .sum();
+        assert!(moment.norm() < 1e-9 * weight * 0.04, "{moment}");
+        let changed = patches
+            .iter()
+            .zip(&before)
+            .map(|(p, b)| (p.normal_force_n / b - 1.0).abs())
+            .fold(0.0, f64::max);
+        assert!(changed > 0.05 && changed < 0.45, "{changed}");
+    }
+
+    #[test]
+    fn friction_field_interpolates_between_its_knots() {
+        let mut values = [1.0, -1.0, 0.5].into_iter();
+        let field = FrictionField::new(0.0, 0.02, 0.01, 0.2, || values.next().unwrap_or(0.0));
+        assert!((field.factor(0.0) - 1.2).abs() < 1e-12);
+        assert!((field.factor(0.005) - 1.0).abs() < 1e-12);
+        assert!((field.factor(0.01) - 0.8).abs() < 1e-12);
+        assert!((field.factor(0.02) - 1.1).abs() < 1e-12);
+        // Beyond the ends the end knots hold.
+        assert!((field.factor(-1.0) - 1.2).abs() < 1e-12);
+        assert!((field.factor(1.0) - 1.1).abs() < 1e-12);
     }
 
     #[test]

@@ -46,6 +46,7 @@
 #![deny(missing_docs)]
 
 mod backend;
+pub mod cell;
 pub mod check;
 pub mod config;
 pub mod conveyor;
@@ -55,10 +56,15 @@ pub mod mass;
 pub mod push;
 mod rng;
 pub mod sensor;
+pub mod trials;
 
+pub use cell::{CellConfig, CellFailure, CellPreset, PushTruth, SimulatedCell};
 pub use check::{CheckReport, CheckRow, ForceRatioStats, check_angles, run_check};
-pub use config::{SimConfig, fine_sensor};
+pub use config::{BeltSurface, SimConfig, fine_sensor};
 pub use conveyor::{ConveyorSim, PartPose};
 pub use error::SimError;
 pub use fo_sense::{self, WrenchSample};
 pub use push::{PushReport, Pusher};
+pub use trials::{
+    FailureCause, TrialConfig, TrialOutcome, TrialPush, TrialRun, TrialsReport, run_trials,
+};

@@ -1,16 +1,16 @@
-//! A small seeded generator for sensor noise (SplitMix64 with Box–Muller normals): the same seed
-//! gives the same stream on every machine, and nothing else feeds it.
+//! A small seeded generator (SplitMix64 with Box–Muller normals) for sensor noise and the cell's
+//! imperfections: the same seed gives the same stream on every machine.
 
 /// SplitMix64 (Steele, Lea and Flood 2014) with a cached second Box–Muller normal.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Rng {
+pub struct Rng {
     state: u64,
     spare: Option<f64>,
 }
 
 impl Rng {
     /// A generator seeded with `seed`.
-    pub(crate) fn new(seed: u64) -> Self {
+    pub fn new(seed: u64) -> Self {
         Self {
             state: seed,
             spare: None,
@@ -29,6 +29,16 @@ impl Rng {
     /// Uniform in (0, 1]: never zero, so its logarithm is finite.
     fn uniform_open0(&mut self) -> f64 {
         ((self.next_u64() >> 11) as f64 + 1.0) / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [0, 1).
+    pub(crate) fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [−1, 1).
+    pub(crate) fn symmetric(&mut self) -> f64 {
+        2.0 * self.uniform() - 1.0
     }
 
     /// A standard normal variate (Box–Muller).

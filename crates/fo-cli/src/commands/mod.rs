@@ -13,6 +13,7 @@ pub mod plan;
 pub mod push;
 pub mod sense;
 pub mod sensor_check;
+pub mod sim;
 
 /// Runs one subcommand; only `main` turns the result into an exit code.
 pub fn run(command: Command) -> Result<ExitCode> {
@@ -24,5 +25,6 @@ pub fn run(command: Command) -> Result<ExitCode> {
         Command::Compare(args) => compare::run(&args),
         Command::Sense(args) => sense::run(&args),
         Command::SensorCheck(args) => sensor_check::run(&args),
+        Command::Sim(args) => sim::run(&args),
     }
 }

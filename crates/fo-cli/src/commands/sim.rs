@@ -1,0 +1,300 @@
+//! `fo sim`: run whole plans in the simulated cell (paper §8 trials): plan (or load a plan),
+//! run N trials from random orientations, report successes, recoveries and failures by cause.
+
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, Result, bail};
+use fo_geom::{Mechanics, Rotation};
+use fo_plan::{Algorithm, Plan, Planner, Reading};
+use fo_sim::{CellConfig, CellPreset, TrialConfig, TrialsReport, run_trials};
+use serde::Serialize;
+
+use crate::commands::plan::sensor_model;
+use crate::load;
+
+/// Flags of `fo sim`.
+#[derive(Debug, clap::Args, PartialEq)]
+pub struct Args {
+    /// Part file (.toml, or .json).
+    pub part: PathBuf,
+    /// Sensor model to plan for: none, direction, force or diameter (not with --plan).
+    #[arg(long, required_unless_present = "plan")]
+    pub sensor: Option<String>,
+    /// Relative force tolerance for `--sensor force`, in (0, 1) (default 0.4).
+    #[arg(long, allow_hyphen_values = true)]
+    pub tolerance: Option<f64>,
+    /// Width uncertainty for `--sensor diameter` (mm, ≥ 0; default 0.5).
+    #[arg(long, allow_hyphen_values = true)]
+    pub delta_mm: Option<f64>,
+    /// Run this plan (a `fo plan -o` file) instead of planning.
+    #[arg(long, value_name = "PLAN.json", conflicts_with_all = ["sensor", "tolerance", "delta_mm"])]
+    pub plan: Option<PathBuf>,
+    /// Number of trials.
+    #[arg(long, value_name = "N", default_value_t = 20)]
+    pub trials: usize,
+    /// Seed of all the randomness.
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    pub seed: u64,
+    /// The cell: a preset (ideal, paper) or a cell file (TOML).
+    #[arg(long, value_name = "ideal|paper|FILE", default_value = "ideal")]
+    pub cell: String,
+    /// Do not re-plan when a reading fits no branch: such a trial fails.
+    #[arg(long)]
+    pub no_replan: bool,
+    /// Print the JSON report (`fo-sim-report/1`) instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The cell named by `--cell`: a preset, or a file.
+fn cell_of(value: &str) -> Result<(String, CellConfig)> {
+    for preset in [CellPreset::Ideal, CellPreset::Paper] {
+        if value == preset.as_str() {
+            return Ok((value.to_owned(), CellConfig::preset(preset)));
+        }
+    }
+    let path = Path::new(value);
+    if !path.exists() {
+        bail!("--cell {value}: not a preset (ideal, paper) nor an existing cell file");
+    }
+    Ok((value.to_owned(), CellConfig::from_path(path)?))
+}
+
+#[derive(Serialize)]
+struct Report<'a> {
+    format: &'static str,
+    part: &'a str,
+    sensor: fo_plan::SensorKind,
+    plan_length: usize,
+    trials: usize,
+    seed: u64,
+    cell: CellJson<'a>,
+    successes: usize,
+    recovered: usize,
+    failures: BTreeMap<&'static str, usize>,
+    pushes: PushStats,
+    wall_time_s: f64,
+    sim_time_s: f64,
+    runs: Vec<RunJson>,
+}
+
+#[derive(Serialize)]
+struct CellJson<'a> {
+    name: &'a str,
+    #[serde(flatten)]
+    config: &'a CellConfig,
+}
+
+#[derive(Serialize)]
+struct PushStats {
+    mean: f64,
+    max: usize,
+}
+
+#[derive(Serialize)]
+struct RunJson {
+    trial: usize,
+    initial_facing_deg: f64,
+    outcome: &'static str,
+    true_final_state: Option<usize>,
+    plan_final_states: Option<Vec<usize>>,
+    pushes: Vec<PushJson>,
+}
+
+#[derive(Serialize)]
+struct PushJson {
+    rotate_ccw_deg: f64,
+    applied_ccw_deg: f64,
+    true_state: Option<usize>,
+    direction_true: Option<Rotation>,
+    reading: Option<ReadingJson>,
+    branch: Option<usize>,
+}
+
+#[derive(Serialize)]
+struct ReadingJson {
+    direction: Option<Rotation>,
+    force_n: Option<f64>,
+    width_mm: Option<f64>,
+}
+
+impl From<&Reading> for ReadingJson {
+    fn from(r: &Reading) -> Self {
+        Self {
+            direction: r.direction,
+            force_n: r.force_n,
+            width_mm: r.width_mm,
+        }
+    }
+}
+
+fn failures(report: &TrialsReport) -> BTreeMap<&'static str, usize> {
+    report
+        .failures()
+        .into_iter()
+        .map(|(c, n)| (c.as_str(), n))
+        .collect()
+}
+
+/// Runs `fo sim`.
+pub fn run(args: &Args) -> Result<ExitCode> {
+    if args.trials == 0 {
+        bail!("--trials 0: must be at least 1");
+    }
+    let (cell_name, cell) = cell_of(&args.cell)?;
+    let part = load::part(&args.part)?;
+    // Plans are made for the part as the cell carries it (with its added mass).
+    let loaded = cell
+        .loaded_part(&part)
+        .with_context(|| args.part.display().to_string())?;
+    let mechanics = Mechanics::new(&loaded);
+    let plan = match &args.plan {
+        Some(path) => load_plan(path, &part, &loaded, &cell)?,
+        None => {
+            let sensor = sensor_model(
+                args.sensor.as_deref().unwrap_or("direction"),
+                args.tolerance,
+                args.delta_mm,
+            )?;
+            Planner::new(&mechanics, sensor)
+                .and_then(|p| p.plan(Algorithm::Optimal))
+                .with_context(|| args.part.display().to_string())?
+        }
+    };
+    let planner = Planner::new(&mechanics, plan.sensor.model()?)
+        .with_context(|| args.part.display().to_string())?;
+    let config = TrialConfig {
+        trials: args.trials,
+        seed: args.seed,
+        replan: !args.no_replan,
+        ..TrialConfig::default()
+    };
+    let bar = if std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(args.trials as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} trials {elapsed}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Some(bar)
+    } else {
+        None
+    };
+    let tick = || {
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    };
+    let report = run_trials(&mechanics, &plan, &planner, &cell, &config, &tick)
+        .with_context(|| format!("trials of {}", part.name()))?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let (mean, max) = report.pushes();
+    if args.json {
+        let json = Report {
+            format: "fo-sim-report/1",
+            part: part.name(),
+            sensor: plan.sensor.kind,
+            plan_length: plan.length,
+            trials: args.trials,
+            seed: args.seed,
+            cell: CellJson {
+                name: &cell_name,
+                config: &cell,
+            },
+            successes: report.successes(),
+            recovered: report.recovered(),
+            failures: failures(&report),
+            pushes: PushStats { mean, max },
+            wall_time_s: report.wall_time_s,
+            sim_time_s: report.sim_time_s(),
+            runs: report
+                .runs
+                .iter()
+                .map(|r| RunJson {
+                    trial: r.trial,
+                    initial_facing_deg: r.initial_facing_deg,
+                    outcome: r.outcome.as_str(),
+                    true_final_state: r.true_final_state,
+                    plan_final_states: r.plan_final_states.clone(),
+                    pushes: r
+                        .pushes
+                        .iter()
+                        .map(|p| PushJson {
+                            rotate_ccw_deg: p.rotate_ccw_deg,
+                            applied_ccw_deg: p.applied_ccw_deg,
+                            true_state: p.true_state,
+                            direction_true: p.direction_true,
+                            reading: p.reading.as_ref().map(ReadingJson::from),
+                            branch: p.branch,
+                        })
+                        .collect(),
+                })
+                .collect(),
+        };
+        println!("{}", serde_json::to_string_pretty(&json)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "{}: {} trials of the {} plan ({} pushes worst case) in the {} cell, seed {}",
+        part.name(),
+        args.trials,
+        plan.sensor.kind,
+        plan.length,
+        cell_name,
+        args.seed
+    );
+    println!("  successes   {}", report.successes());
+    println!("  recovered   {}", report.recovered());
+    let fails = failures(&report);
+    if fails.is_empty() {
+        println!("  failures    none");
+    } else {
+        let total: usize = fails.values().sum();
+        let list: Vec<String> = fails.iter().map(|(c, n)| format!("{c} {n}")).collect();
+        println!("  failures    {total}: {}", list.join(", "));
+    }
+    println!(
+        "  pushes      mean {mean:.2}, max {max} (plan length {})",
+        plan.length
+    );
+    println!(
+        "  time        {:.1} s simulated, {:.2} s wall",
+        report.sim_time_s(),
+        report.wall_time_s
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Loads `--plan` and checks it was made for this part: the part as the cell carries it, or,
+/// for a plan that reads no force, the bare part (only force readings depend on the mass).
+fn load_plan(path: &Path, part: &fo_geom::Part, loaded: &fo_geom::Part, cell: &CellConfig) -> Result<Plan> {
+    let name = || format!("--plan {}", path.display());
+    let text = std::fs::read_to_string(path).with_context(name)?;
+    let plan = Plan::from_json(&text).with_context(name)?;
+    let reads_force = plan.sensor.kind == fo_plan::SensorKind::Force;
+    let matches = plan.part.hash == loaded.content_hash()
+        || (!reads_force && plan.part.hash == part.content_hash());
+    if !matches {
+        let mass = if cell.added_mass_kg > 0.0 && plan.part.name == part.name() {
+            format!(
+                " (a force plan must be made for the part with the cell's {} kg added)",
+                cell.added_mass_kg
+            )
+        } else {
+            String::new()
+        };
+        bail!(
+            "{}: the plan was made for part \"{}\" ({}), not for \"{}\" ({}){mass}",
+            name(),
+            plan.part.name,
+            plan.part.hash,
+            part.name(),
+            loaded.content_hash()
+        );
+    }
+    Ok(plan)
+}

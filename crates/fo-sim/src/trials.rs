@@ -1,0 +1,362 @@
+//! Closed-loop trials (DESIGN.md "Closed-loop trials", paper §8.3–8.4): a part arrives at a
+//! uniformly random orientation and a plan is executed push by push in the simulated cell
+//! until a done node; the trial succeeds when the part's true final state is in that node's
+//! goal. Every failure is classified. Trials run in parallel; each draws from its own seed, so
+//! results do not depend on the number of threads.
+
+use std::collections::BTreeMap;
+use std::f64::consts::TAU;
+use std::time::Instant;
+
+use fo_geom::{Mechanics, Rotation};
+use fo_plan::{
+    Algorithm, BranchCondition, Executor, Plan, Planner, Reading, RunConfig, RunOutcome,
+    run_plan,
+};
+use fo_sense::Anomaly;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::cell::{CellConfig, CellFailure, SimulatedCell};
+use crate::error::SimError;
+use crate::rng::Rng;
+
+/// Settings of a batch of trials.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrialConfig {
+    /// Number of trials, at least 1. Default 20 (as the paper).
+    pub trials: usize,
+    /// Seed of all the randomness (orientations, the cell's imperfections, sensor noise).
+    /// Default 1.
+    pub seed: u64,
+    /// Re-plan when a reading fits no branch (DESIGN.md): from the states still consistent
+    /// with the readings. Default `true`.
+    pub replan: bool,
+    /// Pushes after which a trial is given up. Default [`fo_plan::DEFAULT_MAX_PUSHES`].
+    pub max_pushes: usize,
+}
+
+impl Default for TrialConfig {
+    fn default() -> Self {
+        Self {
+            trials: 20,
+            seed: 1,
+            replan: true,
+            max_pushes: fo_plan::DEFAULT_MAX_PUSHES,
+        }
+    }
+}
+
+/// Why a trial failed (the report's `failures` keys).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FailureCause {
+    /// A reading fit no branch of the plan (without re-planning).
+    ReadingFitsNoBranch,
+    /// The plan ended at a goal the part is not in.
+    WrongFinalState,
+    /// fo-sense reported something that makes the push's reading untrustworthy.
+    SensingAnomaly,
+    /// The part did not settle on the fence (or the simulation failed).
+    DidNotSettle,
+    /// The manipulator failed to pick the part up.
+    PickFailed,
+    /// Re-planning after an unexpected reading found no plan.
+    ReplanFailed,
+    /// The trial made more pushes than allowed.
+    TooManyPushes,
+}
+
+impl FailureCause {
+    /// The snake-case name, as in the JSON report.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::ReadingFitsNoBranch => "reading_fits_no_branch",
+            Self::WrongFinalState => "wrong_final_state",
+            Self::SensingAnomaly => "sensing_anomaly",
+            Self::DidNotSettle => "did_not_settle",
+            Self::PickFailed => "pick_failed",
+            Self::ReplanFailed => "replan_failed",
+            Self::TooManyPushes => "too_many_pushes",
+        }
+    }
+}
+
+/// How one trial ended.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum TrialOutcome {
+    /// Oriented, every reading as planned.
+    Success,
+    /// Oriented right after at least one re-plan.
+    Recovered,
+    /// A reading fit no branch.
+    ReadingFitsNoBranch {
+        /// The reading.
+        reading: Reading,
+        /// The node's branch conditions.
+        expected: Vec<BranchCondition>,
+    },
+    /// Done, but the part is not in the goal.
+    WrongFinalState,
+    /// The sensed push was untrustworthy.
+    SensingAnomaly {
+        /// fo-sense's anomalies.
+        anomalies: Vec<Anomaly>,
+    },
+    /// The part did not settle, or the simulation failed.
+    DidNotSettle,
+    /// The pick failed.
+    PickFailed,
+    /// Re-planning failed.
+    ReplanFailed,
+    /// Too many pushes.
+    TooManyPushes,
+}
+
+impl TrialOutcome {
+    /// The failure cause; `None` for a success or a recovery.
+    #[must_use]
+    pub fn cause(&self) -> Option<FailureCause> {
+        match self {
+            Self::Success | Self::Recovered => None,
+            Self::ReadingFitsNoBranch { .. } => Some(FailureCause::ReadingFitsNoBranch),
+            Self::WrongFinalState => Some(FailureCause::WrongFinalState),
+            Self::SensingAnomaly { .. } => Some(FailureCause::SensingAnomaly),
+            Self::DidNotSettle => Some(FailureCause::DidNotSettle),
+            Self::PickFailed => Some(FailureCause::PickFailed),
+            Self::ReplanFailed => Some(FailureCause::ReplanFailed),
+            Self::TooManyPushes => Some(FailureCause::TooManyPushes),
+        }
+    }
+
+    /// `"success"`, `"recovered"` or the failure cause's name.
+    #[must_use]
+    pub fn as_str(&self) -> &'static str {
+        match (self, self.cause()) {
+            (_, Some(c)) => c.as_str(),
+            (Self::Recovered, None) => "recovered",
+            _ => "success",
+        }
+    }
+}
+
+/// One push of a trial: what the plan asked, what the cell did and what was read.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialPush {
+    /// The plan's rotation (degrees CCW).
+    pub rotate_ccw_deg: f64,
+    /// The rotation the manipulator applied (degrees CCW).
+    pub applied_ccw_deg: f64,
+    /// The state the part really came to rest on.
+    pub true_state: Option<usize>,
+    /// How the part really turned.
+    pub direction_true: Option<Rotation>,
+    /// The reading (`None` when the push failed).
+    pub reading: Option<Reading>,
+    /// Index of the branch taken (`None` where none fit).
+    pub branch: Option<usize>,
+    /// Whether the executor re-planned after this push.
+    pub replanned: bool,
+    /// Whether a conveyor jerk happened.
+    pub jerked: bool,
+    /// Simulated time of the push (s).
+    pub sim_time_s: f64,
+}
+
+/// One trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialRun {
+    /// Trial index, from 0.
+    pub trial: usize,
+    /// The facing angle the part arrived at (degrees, [0, 360)).
+    pub initial_facing_deg: f64,
+    /// How it ended.
+    pub outcome: TrialOutcome,
+    /// The state the part really lies on at the end.
+    pub true_final_state: Option<usize>,
+    /// The goal states of the done node reached (`None` when none was).
+    pub plan_final_states: Option<Vec<usize>>,
+    /// The pushes, in order.
+    pub pushes: Vec<TrialPush>,
+}
+
+/// The trials of one plan in one cell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialsReport {
+    /// Every trial, in index order.
+    pub runs: Vec<TrialRun>,
+    /// Wall-clock time of all trials (s).
+    pub wall_time_s: f64,
+}
+
+impl TrialsReport {
+    /// Trials oriented with every reading as planned.
+    #[must_use]
+    pub fn successes(&self) -> usize {
+        self.count(|o| *o == TrialOutcome::Success)
+    }
+
+    /// Trials oriented right after a re-plan.
+    #[must_use]
+    pub fn recovered(&self) -> usize {
+        self.count(|o| *o == TrialOutcome::Recovered)
+    }
+
+    fn count(&self, f: impl Fn(&TrialOutcome) -> bool) -> usize {
+        self.runs.iter().filter(|r| f(&r.outcome)).count()
+    }
+
+    /// Failures by cause.
+    #[must_use]
+    pub fn failures(&self) -> BTreeMap<FailureCause, usize> {
+        let mut out = BTreeMap::new();
+        for cause in self.runs.iter().filter_map(|r| r.outcome.cause()) {
+            *out.entry(cause).or_insert(0) += 1;
+        }
+        out
+    }
+
+    /// Pushes per trial: mean and max.
+    #[must_use]
+    pub fn pushes(&self) -> (f64, usize) {
+        let counts = self.runs.iter().map(|r| r.pushes.len());
+        let total: usize = counts.clone().sum();
+        let max = counts.max().unwrap_or(0);
+        (total as f64 / self.runs.len().max(1) as f64, max)
+    }
+
+    /// Simulated time of all pushes (s).
+    #[must_use]
+    pub fn sim_time_s(&self) -> f64 {
+        self.runs
+            .iter()
+            .flat_map(|r| &r.pushes)
+            .map(|p| p.sim_time_s)
+            .sum()
+    }
+}
+
+/// The seed of trial `k`: one SplitMix64 step from the batch seed and the index, so every
+/// trial has its own stream whatever thread runs it.
+fn trial_seed(seed: u64, k: usize) -> u64 {
+    let mut r = Rng::new(seed ^ (k as u64).wrapping_mul(0xA24B_AED4_963E_E407));
+    r.next_u64()
+}
+
+/// Runs `config.trials` trials of `plan` in the cell `cell`. `mechanics` is that of the part
+/// as the cell carries it ([`CellConfig::loaded_part`]) and `planner` its planner for the
+/// plan's sensor, used to re-plan. `progress` is called once per finished trial (from any
+/// thread).
+pub fn run_trials(
+    mechanics: &Mechanics,
+    plan: &Plan,
+    planner: &Planner,
+    cell: &CellConfig,
+    config: &TrialConfig,
+    progress: &(dyn Fn() + Sync),
+) -> Result<TrialsReport, SimError> {
+    if config.trials == 0 {
+        return Err(SimError::InvalidConfig {
+            field: "trials",
+            value: 0.0,
+            why: "must be at least 1",
+        });
+    }
+    cell.validate()?;
+    let executor = Executor::new(plan.clone()).map_err(SimError::Plan)?;
+    let algorithm = plan.planner;
+    let started = Instant::now();
+    let runs = (0..config.trials)
+        .into_par_iter()
+        .map(|k| {
+            let run = trial(mechanics, &executor, planner, algorithm, cell, config, k);
+            progress();
+            run
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(TrialsReport {
+        runs,
+        wall_time_s: started.elapsed().as_secs_f64(),
+    })
+}
+
+fn trial(
+    mechanics: &Mechanics,
+    executor: &Executor,
+    planner: &Planner,
+    algorithm: Algorithm,
+    cell_config: &CellConfig,
+    config: &TrialConfig,
+    k: usize,
+) -> Result<TrialRun, SimError> {
+    let mut rng = Rng::new(trial_seed(config.seed, k));
+    let facing = TAU * rng.uniform();
+    let reads = executor.plan().sensor.kind;
+    let mut cell = SimulatedCell::new(mechanics, cell_config, reads, facing, rng.next_u64())?;
+    let mut executor = executor.clone();
+    let run = run_plan(
+        &mut executor,
+        &mut cell,
+        config.replan.then_some(planner),
+        &RunConfig {
+            max_pushes: config.max_pushes,
+            algorithm,
+        },
+    );
+    let true_final_state = cell.true_state();
+    let mut plan_final_states = None;
+    let outcome = match run.outcome {
+        RunOutcome::Done { states, recovered } => {
+            let right = true_final_state.is_some_and(|s| states.contains(&s));
+            plan_final_states = Some(states);
+            match (right, recovered) {
+                (false, _) => TrialOutcome::WrongFinalState,
+                (true, false) => TrialOutcome::Success,
+                (true, true) => TrialOutcome::Recovered,
+            }
+        }
+        RunOutcome::ReadingFitsNoBranch { reading, expected } => {
+            TrialOutcome::ReadingFitsNoBranch { reading, expected }
+        }
+        RunOutcome::CellFailed(CellFailure::PickFailed) => TrialOutcome::PickFailed,
+        RunOutcome::CellFailed(CellFailure::SensingAnomaly { anomalies }) => {
+            TrialOutcome::SensingAnomaly { anomalies }
+        }
+        RunOutcome::CellFailed(CellFailure::DidNotSettle | CellFailure::Sim(_)) => {
+            TrialOutcome::DidNotSettle
+        }
+        RunOutcome::ReplanFailed(_) => TrialOutcome::ReplanFailed,
+        RunOutcome::TooManyPushes { .. } => TrialOutcome::TooManyPushes,
+        // A lost executor without a planner: the reading that lost it fit no branch.
+        _ => TrialOutcome::ReadingFitsNoBranch {
+            reading: Reading::no_step(),
+            expected: Vec::new(),
+        },
+    };
+    let pushes = run
+        .pushes
+        .iter()
+        .zip(&cell.truth)
+        .map(|(record, truth)| TrialPush {
+            rotate_ccw_deg: record.command.rotate_ccw_deg,
+            applied_ccw_deg: truth.applied_ccw_deg,
+            true_state: truth.true_state,
+            direction_true: truth.direction_true,
+            reading: record.reading,
+            branch: record.branch,
+            replanned: record.replanned,
+            jerked: truth.jerked,
+            sim_time_s: truth.sim_time_s,
+        })
+        .collect();
+    Ok(TrialRun {
+        trial: k,
+        initial_facing_deg: facing.to_degrees(),
+        outcome,
+        true_final_state,
+        plan_final_states,
+        pushes,
+    })
+}
