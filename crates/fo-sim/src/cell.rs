@@ -143,17 +143,17 @@ impl CellConfig {
             file: origin.to_owned(),
             why,
         };
-        let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-            bad(e.message().to_owned() + &line_of(text, e.span()))
-        })?;
+        let mut table: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| bad(e.message().to_owned() + &line_of(text, e.span())))?;
         let preset = match table.remove("preset") {
             None => CellPreset::Ideal,
-            Some(v) => v.try_into().map_err(|_| {
-                bad("field `preset`: expected \"ideal\" or \"paper\"".to_owned())
-            })?,
+            Some(v) => v
+                .try_into()
+                .map_err(|_| bad("field `preset`: expected \"ideal\" or \"paper\"".to_owned()))?,
         };
-        let mut base = toml::Table::try_from(Self::preset(preset))
-            .map_err(|e| bad(e.to_string()))?;
+        let mut base =
+            toml::Table::try_from(Self::preset(preset)).map_err(|e| bad(e.to_string()))?;
         for (key, value) in table {
             match (base.get_mut(&key), value) {
                 (Some(toml::Value::Table(into)), toml::Value::Table(from)) => into.extend(from),
@@ -213,7 +213,12 @@ impl CellConfig {
             ("pick_failure_probability", self.pick_failure_probability),
             ("jerk_probability", self.jerk_probability),
         ] {
-            check(field, v, (0.0..=1.0).contains(&v), "must be a probability in [0, 1]")?;
+            check(
+                field,
+                v,
+                (0.0..=1.0).contains(&v),
+                "must be a probability in [0, 1]",
+            )?;
         }
         self.sensor
             .validate()
@@ -364,7 +369,8 @@ impl SimulatedCell {
             truth.jerked = true;
             let mut samples = report.samples.clone();
             ring(&mut samples, jerk_at, c.jerk_force_n, &self.sense);
-            observe(&samples, &self.sense).map_err(|e| CellFailure::Sim(SimError::Sense(e.into())))?
+            observe(&samples, &self.sense)
+                .map_err(|e| CellFailure::Sim(SimError::Sense(e.into())))?
         } else {
             report.observation.clone()
         };
@@ -466,7 +472,9 @@ mod tests {
             ("jerk_probability = 2.0\n", "jerk_probability"),
             ("belt_speed_m_s = \"fast\"\n", "belt_speed_m_s"),
         ] {
-            let err = CellConfig::from_toml_str(text, "c.toml").unwrap_err().to_string();
+            let err = CellConfig::from_toml_str(text, "c.toml")
+                .unwrap_err()
+                .to_string();
             assert!(err.starts_with("c.toml: "), "{err}");
             assert!(err.contains(want), "{err} lacks {want}");
         }

@@ -11,8 +11,8 @@ use crate::backend::{Backend, BackendSetup, FenceContact};
 use crate::config::SimConfig;
 use crate::error::SimError;
 use crate::friction::{BeltFriction, FrictionField, deviate_pressure};
-use crate::rng::Rng;
 use crate::mass::polar_inertia_kg_m2;
+use crate::rng::Rng;
 use crate::sensor::{ContactForce, SimulatedSensor};
 
 /// The number of support patches asked of fo-geom for patches about `patch_size_m` across: the

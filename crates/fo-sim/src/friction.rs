@@ -200,10 +200,7 @@ pub fn deviate_pressure(
     let (a, b, c) = (draw(), draw(), draw());
     let q = |p: &SupportPatch| (p.center_m - center_of_mass_m) / extent_m;
     let xi = |v: Vector2<f64>| a * v.x * v.x + b * v.y * v.y + c * v.x * v.y;
-    let peak = patches
-        .iter()
-        .map(|p| xi(q(p)).abs())
-        .fold(0.0, f64::max);
+    let peak = patches.iter().map(|p| xi(q(p)).abs()).fold(0.0, f64::max);
     if peak <= 0.0 {
         return;
     }
@@ -262,7 +259,10 @@ mod tests {
         deviate_pressure(&mut patches, c, 0.04, 0.2, || values.next().unwrap_or(0.0));
         let total: f64 = patches.iter().map(|p| p.normal_force_n).sum();
         let weight = part.mass_kg() * fo_geom::GRAVITY_M_S2;
-        assert!((total - weight).abs() < 1e-9 * weight, "{total} vs {weight}");
+        assert!(
+            (total - weight).abs() < 1e-9 * weight,
+            "{total} vs {weight}"
+        );
         let moment: Vector2<f64> = patches
             .iter()
             .map(|p| (p.center_m - c) * p.normal_force_n)

@@ -10,8 +10,7 @@ use std::time::Instant;
 
 use fo_geom::{Mechanics, Rotation};
 use fo_plan::{
-    Algorithm, BranchCondition, Executor, Plan, Planner, Reading, RunConfig, RunOutcome,
-    run_plan,
+    Algorithm, BranchCondition, Executor, Plan, Planner, Reading, RunConfig, RunOutcome, run_plan,
 };
 use fo_sense::Anomaly;
 use rayon::prelude::*;

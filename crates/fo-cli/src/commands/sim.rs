@@ -271,7 +271,12 @@ pub fn run(args: &Args) -> Result<ExitCode> {
 
 /// Loads `--plan` and checks it was made for this part: the part as the cell carries it, or,
 /// for a plan that reads no force, the bare part (only force readings depend on the mass).
-fn load_plan(path: &Path, part: &fo_geom::Part, loaded: &fo_geom::Part, cell: &CellConfig) -> Result<Plan> {
+fn load_plan(
+    path: &Path,
+    part: &fo_geom::Part,
+    loaded: &fo_geom::Part,
+    cell: &CellConfig,
+) -> Result<Plan> {
     let name = || format!("--plan {}", path.display());
     let text = std::fs::read_to_string(path).with_context(name)?;
     let plan = Plan::from_json(&text).with_context(name)?;

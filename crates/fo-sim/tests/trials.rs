@@ -1,0 +1,105 @@
+//! Closed-loop trials (DESIGN.md "Closed-loop trials"): in the ideal cell every plan of every
+//! shipped part orients every trial within the plan's length (a failure is a bug in the model,
+//! the sensing or the loop, not noise); in the paper's cell direction plans orient at least
+//! 95 % of 200 seeded trials; results do not depend on the number of threads.
+
+use fo_geom::{Mechanics, Part};
+use fo_plan::{Algorithm, Planner, SensorKind, SensorModel};
+use fo_sim::{CellConfig, CellPreset, TrialConfig, TrialOutcome, TrialsReport, run_trials};
+
+fn library() -> Vec<Part> {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../parts");
+    let mut paths: Vec<_> = std::fs::read_dir(dir)
+        .expect("parts/")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            matches!(
+                p.extension().and_then(|e| e.to_str()),
+                Some("toml" | "json")
+            )
+        })
+        .collect();
+    paths.sort();
+    paths
+        .iter()
+        .map(|p| Part::from_path(p).expect("part"))
+        .collect()
+}
+
+fn trials(
+    part: &Part,
+    kind: SensorKind,
+    preset: CellPreset,
+    n: usize,
+    seed: u64,
+) -> (TrialsReport, usize) {
+    let cell = CellConfig::preset(preset);
+    let loaded = cell.loaded_part(part).expect("loaded part");
+    let mechanics = Mechanics::new(&loaded);
+    let planner = Planner::new(&mechanics, SensorModel::with_defaults(kind)).expect("planner");
+    let plan = planner.plan(Algorithm::Optimal).expect("plan");
+    let config = TrialConfig {
+        trials: n,
+        seed,
+        ..TrialConfig::default()
+    };
+    let report = run_trials(&mechanics, &plan, &planner, &cell, &config, &|| {}).expect("trials");
+    (report, plan.length)
+}
+
+#[test]
+fn ideal_cell_orients_every_part_with_every_sensor() {
+    for part in library() {
+        for kind in SensorKind::ALL {
+            let (report, length) = trials(&part, kind, CellPreset::Ideal, 50, 7);
+            for run in &report.runs {
+                assert_eq!(
+                    run.outcome,
+                    TrialOutcome::Success,
+                    "{} {kind} trial {} from {:.2}°: {:?}",
+                    part.name(),
+                    run.trial,
+                    run.initial_facing_deg,
+                    run
+                );
+                assert!(
+                    run.pushes.len() <= length,
+                    "{} {kind}: {run:?}",
+                    part.name()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn paper_cell_direction_plans_orient_at_least_95_percent() {
+    let parts = library();
+    let mut ok = 0;
+    let mut total = 0;
+    for name in ["l-bracket", "t-bar", "triangle-right-30x40", "trapezoid"] {
+        let part = parts.iter().find(|p| p.name() == name).expect("part");
+        let (report, _) = trials(part, SensorKind::Direction, CellPreset::Paper, 50, 11);
+        ok += report.successes() + report.recovered();
+        total += report.runs.len();
+    }
+    assert_eq!(total, 200);
+    assert!(ok * 100 >= 95 * total, "{ok} of {total}");
+}
+
+#[test]
+fn results_do_not_depend_on_the_number_of_threads() {
+    let parts = library();
+    let part = parts.iter().find(|p| p.name() == "hammer").expect("hammer");
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("pool");
+        let mut report =
+            pool.install(|| trials(part, SensorKind::Force, CellPreset::Paper, 8, 3).0);
+        report.wall_time_s = 0.0;
+        report
+    };
+    assert_eq!(run(1), run(2));
+}
