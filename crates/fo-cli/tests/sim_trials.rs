@@ -111,7 +111,10 @@ fn bad_input_gets_one_line_naming_what_is_wrong() {
         let out = fo(&args);
         assert_eq!(out.status.code(), Some(1), "{args:?}");
         let err = stderr(&out);
-        assert!(err.starts_with("fo: error: ") && err.contains(want), "{args:?}: {err}");
+        assert!(
+            err.starts_with("fo: error: ") && err.contains(want),
+            "{args:?}: {err}"
+        );
         assert_eq!(err.lines().count(), 1, "{err}");
     }
 }
