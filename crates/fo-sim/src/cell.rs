@@ -162,9 +162,9 @@ impl CellConfig {
                 }
             }
         }
-        let config: Self = toml::Value::Table(base)
-            .try_into()
-            .map_err(|e: toml::de::Error| bad(e.message().to_owned()))?;
+        // Read back from text, so that a bad value's error points at its key.
+        let merged = toml::to_string(&base).map_err(|e| bad(e.to_string()))?;
+        let config: Self = toml::from_str(&merged).map_err(|e| bad(field_error(&merged, &e)))?;
         config.validate().map_err(|e| bad(e.to_string()))?;
         Ok(config)
     }
@@ -236,6 +236,24 @@ impl CellConfig {
         spec.center_of_mass_m = Some(part.center_of_mass());
         Part::new(spec).map_err(SimError::Part)
     }
+}
+
+/// A deserialisation error of the merged cell text as "field `table.key`: message".
+fn field_error(text: &str, e: &toml::de::Error) -> String {
+    let Some(span) = e.span() else {
+        return e.message().to_owned();
+    };
+    let start = text[..span.start.min(text.len())]
+        .rfind('\n')
+        .map_or(0, |i| i + 1);
+    let line = text[start..].lines().next().unwrap_or("");
+    let key = line.split('=').next().unwrap_or("").trim();
+    let table = text[..start]
+        .lines()
+        .rev()
+        .find_map(|l| l.trim().strip_prefix('[')?.strip_suffix(']'))
+        .map_or_else(String::new, |t| format!("{t}."));
+    format!("field `{table}{key}`: {}", e.message())
 }
 
 fn line_of(text: &str, span: Option<std::ops::Range<usize>>) -> String {
