@@ -1,4 +1,5 @@
-//! The `fo` binary: plan and simulate force-sensing part orienting.
+//! The `fo` binary: plan and simulate force-sensing part orienting (its `main` is the root
+//! package's `src/main.rs`, which calls [`main`]).
 
 use std::process::ExitCode;
 
@@ -8,7 +9,9 @@ mod cli;
 mod commands;
 mod load;
 
-fn main() -> ExitCode {
+/// Parses the command line, runs the subcommand and turns its result into the exit code.
+#[must_use]
+pub fn main() -> ExitCode {
     let cli = cli::Cli::parse();
     match commands::run(cli.command) {
         Ok(code) => code,

@@ -11,7 +11,7 @@ fn fo(args: &[&str]) -> Output {
 }
 
 fn parts() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../parts")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("parts")
 }
 
 fn write_part(name: &str, body: &str) -> PathBuf {

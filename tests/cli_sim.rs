@@ -12,7 +12,7 @@ fn fo(args: &[&str]) -> Output {
 }
 
 fn part(name: &str) -> String {
-    format!("{}/../../parts/{name}", env!("CARGO_MANIFEST_DIR"))
+    format!("{}/parts/{name}", env!("CARGO_MANIFEST_DIR"))
 }
 
 fn stderr(out: &Output) -> String {

@@ -7,7 +7,7 @@ use std::process::{Command, Output};
 fn fo(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_fo"))
         .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("fo runs")
 }

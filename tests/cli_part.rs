@@ -1,6 +1,6 @@
 //! `fo part` run as a process: every shipped part summarises, bad input gets one line.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::{Command, Output};
 
 use serde_json::Value;
@@ -14,7 +14,7 @@ fn fo(args: &[&str]) -> Output {
 }
 
 fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
 fn shipped_parts() -> Vec<String> {
