@@ -108,35 +108,47 @@ fn plan_diameter_with_delta() {
 fn bad_flags_give_one_line_errors() {
     let part = write_part("rect3.toml", RECT);
     let p = part.to_str().unwrap();
-    for (args, needle) in [
-        (vec!["plan", p, "--sensor", "sonar"], "unknown sensor"),
+    // Usage errors (clap's) exit with 2, refused values with 1; both in one line.
+    for (args, code, needle) in [
+        (
+            vec!["plan", p, "--sensor", "sonar"],
+            2,
+            "invalid value 'sonar' for '--sensor",
+        ),
         (
             vec!["plan", p, "--sensor", "force", "--tolerance", "0"],
+            1,
             "tolerance",
         ),
         (
             vec!["plan", p, "--sensor", "force", "--tolerance", "1.5"],
+            1,
             "tolerance",
         ),
         (
             vec!["plan", p, "--sensor", "diameter", "--delta-mm", "-1"],
+            1,
             "--delta-mm",
         ),
         (
             vec!["plan", p, "--sensor", "direction", "--tolerance", "0.2"],
+            1,
             "--tolerance",
         ),
         (
             vec!["plan", p, "--sensor", "direction", "--planner", "best"],
-            "unknown planner",
+            2,
+            "invalid value 'best' for '--planner",
         ),
+        (vec!["plan", p], 2, "--sensor"),
         (
             vec!["plan", "/nonexistent/part.toml", "--sensor", "direction"],
+            1,
             "part.toml",
         ),
     ] {
         let out = fo(&args);
-        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        assert_eq!(out.status.code(), Some(code), "{args:?}");
         let line = stderr_line(&out);
         assert!(
             line.starts_with("fo: error: ") && line.contains(needle),

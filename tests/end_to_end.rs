@@ -131,3 +131,57 @@ fn plans_for_every_sensor_orient_a_model_truthful_cell_from_every_start() {
         }
     }
 }
+
+/// The whole chain in the rapier cell: part file → plan → trials → report. In the ideal cell
+/// every trial of every sensor's plan ends in the goal; in the paper's cell with re-planning
+/// every trial is accounted for (a success, a recovery or a classified failure) and the
+/// direction plan orients most of them.
+#[test]
+fn part_file_to_plan_to_trials_to_report() {
+    use fo::sim::{CellConfig, CellPreset, TrialConfig, TrialOutcome, run_trials};
+    let part = part("l-bracket.toml");
+    for (preset, kinds) in [
+        (CellPreset::Ideal, SensorKind::ALL.to_vec()),
+        (CellPreset::Paper, vec![SensorKind::Direction]),
+    ] {
+        let cell = CellConfig::preset(preset);
+        let loaded = cell.loaded_part(&part).expect("loaded part");
+        let mechanics = Mechanics::new(&loaded);
+        for kind in kinds {
+            let planner =
+                Planner::new(&mechanics, SensorModel::with_defaults(kind)).expect("planner");
+            let plan = planner.plan(Algorithm::Optimal).expect("plan");
+            let config = TrialConfig {
+                trials: 10,
+                seed: 21,
+                ..TrialConfig::default()
+            };
+            let report =
+                run_trials(&mechanics, &plan, &planner, &cell, &config, &|| {}).expect("trials");
+            assert_eq!(report.runs.len(), 10);
+            let failed: usize = report.failures().values().sum();
+            assert_eq!(report.successes() + report.recovered() + failed, 10);
+            for run in &report.runs {
+                let pushes_ok = run.pushes.len() <= plan.length;
+                match preset {
+                    CellPreset::Ideal => assert!(
+                        run.outcome == TrialOutcome::Success && pushes_ok,
+                        "{kind}: {run:?}"
+                    ),
+                    _ => assert!(run.pushes.iter().all(|p| p.applied_ccw_deg.is_finite())),
+                }
+                if run.outcome == TrialOutcome::Success {
+                    let goal = run.plan_final_states.as_deref().unwrap_or_default();
+                    assert!(goal.contains(&run.true_final_state.expect("state")));
+                }
+            }
+            if preset == CellPreset::Paper {
+                assert!(
+                    report.successes() + report.recovered() >= 8,
+                    "{:?}",
+                    report.failures()
+                );
+            }
+        }
+    }
+}

@@ -36,6 +36,49 @@ pub enum Command {
     Compare(commands::compare::Args),
 }
 
+/// A sensor model, as `--sensor` names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SensorArg {
+    /// No sensing: sensorless orienting to symmetry.
+    None,
+    /// Rotation direction of each push.
+    Direction,
+    /// Rotation direction and the force just before the step.
+    Force,
+    /// Width across the fence.
+    Diameter,
+}
+
+impl From<SensorArg> for fo_plan::SensorKind {
+    fn from(s: SensorArg) -> Self {
+        match s {
+            SensorArg::None => Self::None,
+            SensorArg::Direction => Self::Direction,
+            SensorArg::Force => Self::Force,
+            SensorArg::Diameter => Self::Diameter,
+        }
+    }
+}
+
+/// A planner, as `--planner` names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum PlannerArg {
+    /// Minimal worst-case length (paper §5.1).
+    #[default]
+    Optimal,
+    /// The greedy polynomial planner (paper §6.4).
+    Greedy,
+}
+
+impl From<PlannerArg> for fo_plan::Algorithm {
+    fn from(p: PlannerArg) -> Self {
+        match p {
+            PlannerArg::Optimal => Self::Optimal,
+            PlannerArg::Greedy => Self::Greedy,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

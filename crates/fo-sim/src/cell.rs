@@ -382,7 +382,11 @@ impl SimulatedCell {
         truth.true_state = Some(report.final_state);
         truth.direction_true = report.direction_true;
         truth.sim_time_s = report.sim_time_s;
-        self.facing_rad = report.final_facing_rad;
+        // The part lies with its edge flush on the fence: its facing angle is the state's ψ.
+        // (The simulation stops within a few tenths of a degree of it, the contact's allowed
+        // penetration over a short edge; a rigid fence leaves none, and plans of parts with
+        // many small facets have margins below a tenth of a degree.)
+        self.facing_rad = report.psi_rad;
         let observation = if jerk {
             truth.jerked = true;
             let mut samples = report.samples.clone();

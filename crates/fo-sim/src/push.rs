@@ -212,9 +212,14 @@ impl Pusher {
             contact.push(points);
             let pose = sim.pose();
             let (nearest, distance) = self.nearest_state(pose.facing_rad);
+            // Flat: near ψ, turning slowly, pressing, and the edge flush on the fence (a
+            // contact at each end). Near ψ alone is not enough: a part can start a push on
+            // the vertex next to a short edge, within a fraction of a degree of its ψ, and
+            // turn slowly away at first.
             let flat = distance < FLAT_TOLERANCE_RAD
                 && pose.angular_rad_s.abs() < STEADY_ANGULAR_RAD_S
-                && f > 0.5 * weight;
+                && f > 0.5 * weight
+                && self.edge_flush(nearest, &points);
             steady = if flat { steady + 1 } else { 0 };
             if steady >= settle_steps {
                 settled_on = Some(nearest);
@@ -294,6 +299,18 @@ impl Pusher {
             steps: sim.steps(),
             patch_count: sim.patch_count(),
         })
+    }
+
+    /// Whether both ends of `state`'s edge touch the fence: one of the contact points (part
+    /// frame) within a quarter of the edge's length of each end.
+    fn edge_flush(&self, state: usize, points: &[Option<Point2<f64>>; 2]) -> bool {
+        let Some(st) = self.model().states().get(state) else {
+            return false;
+        };
+        let near = 0.25 * st.edge_length_m();
+        st.edge_m
+            .iter()
+            .all(|end| points.iter().flatten().any(|p| (p - end).norm() < near))
     }
 
     /// The stable state whose ψ is nearest `facing_rad`, and the distance (rad).

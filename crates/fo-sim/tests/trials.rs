@@ -47,24 +47,15 @@ fn trials(
     (report, plan.length)
 }
 
-/// The rough discs (23 and 32 states, facets of a few degrees) are left out: their plans take
-/// actions with margins of a fraction of a degree next to narrow basins, and in the rapier cell
-/// some pushes from such angles end on a neighbouring state (sensorless plans fail in most
-/// trials). That is a known gap between the push model and the simulation at basin
-/// boundaries, recorded in BENCHMARKS.md, not noise.
-const MODEL_GAP: [&str; 2] = ["rough-disc-30", "rough-disc-40"];
-
 #[test]
 fn ideal_cell_orients_every_part_with_every_sensor() {
-    for part in library()
-        .into_iter()
-        .filter(|p| !MODEL_GAP.contains(&p.name()))
-    {
+    for part in library() {
         for kind in SensorKind::ALL {
             let (report, length) = trials(&part, kind, CellPreset::Ideal, 50, 7);
             for run in &report.runs {
-                // A recovery here is a sensing mistake the executor caught (a direction read
-                // wrong on a noiseless stream: the detector's open gap on some landings).
+                // A recovery here is a reading the executor caught as impossible: a direction
+                // read wrong on a noiseless stream (a push that starts a fifth of a degree from
+                // flat), or an action whose margin is too small for the part to turn visibly.
                 assert!(
                     matches!(run.outcome, TrialOutcome::Success | TrialOutcome::Recovered),
                     "{} {kind} trial {} from {:.2}°: {:?}",

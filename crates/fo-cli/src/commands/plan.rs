@@ -9,6 +9,7 @@ use anyhow::{Context, Result, bail};
 use fo_geom::Mechanics;
 use fo_plan::{Algorithm, Planner, SensorKind, SensorModel};
 
+use crate::cli::{PlannerArg, SensorArg};
 use crate::load;
 
 /// Flags of `fo plan`.
@@ -16,18 +17,18 @@ use crate::load;
 pub struct Args {
     /// Part file (.toml, or .json).
     pub part: PathBuf,
-    /// Sensor model: none, direction, force or diameter.
-    #[arg(long)]
-    pub sensor: String,
+    /// Sensor model.
+    #[arg(long, value_enum)]
+    pub sensor: SensorArg,
     /// Relative force tolerance for `--sensor force`, in (0, 1) (default 0.4).
     #[arg(long, allow_hyphen_values = true)]
     pub tolerance: Option<f64>,
     /// Width uncertainty for `--sensor diameter` (mm, ≥ 0; default 0.5).
     #[arg(long, allow_hyphen_values = true)]
     pub delta_mm: Option<f64>,
-    /// Planner: optimal or greedy.
-    #[arg(long, default_value = "optimal")]
-    pub planner: String,
+    /// Planner.
+    #[arg(long, value_enum, default_value_t = PlannerArg::Optimal)]
+    pub planner: PlannerArg,
     /// The optimal search gives up after expanding this many state sets.
     #[arg(long, value_name = "N", allow_hyphen_values = true, default_value_t = fo_plan::SEARCH_LIMIT_EXPANSIONS)]
     pub max_expansions: u64,
@@ -44,11 +45,11 @@ pub struct Args {
 
 /// The sensor model named by `--sensor` with `--tolerance` / `--delta-mm`, validated.
 pub fn sensor_model(
-    sensor: &str,
+    sensor: SensorArg,
     tolerance: Option<f64>,
     delta_mm: Option<f64>,
 ) -> Result<SensorModel> {
-    let kind: SensorKind = sensor.parse().context("--sensor")?;
+    let kind = SensorKind::from(sensor);
     if tolerance.is_some() && kind != SensorKind::Force {
         bail!("--tolerance applies only to --sensor force");
     }
@@ -80,8 +81,8 @@ pub fn sensor_params(
 
 /// Runs `fo plan`.
 pub fn run(args: &Args) -> Result<ExitCode> {
-    let sensor = sensor_model(&args.sensor, args.tolerance, args.delta_mm)?;
-    let algorithm: Algorithm = args.planner.parse().context("--planner")?;
+    let sensor = sensor_model(args.sensor, args.tolerance, args.delta_mm)?;
+    let algorithm = Algorithm::from(args.planner);
     let part = load::part(&args.part)?;
     let built = Instant::now();
     let planner = Planner::new(&Mechanics::new(&part), sensor)

@@ -12,6 +12,7 @@ use fo_plan::{Algorithm, Plan, Planner, Reading};
 use fo_sim::{CellConfig, CellPreset, TrialConfig, TrialsReport, run_trials};
 use serde::Serialize;
 
+use crate::cli::SensorArg;
 use crate::commands::plan::sensor_model;
 use crate::load;
 
@@ -20,9 +21,9 @@ use crate::load;
 pub struct Args {
     /// Part file (.toml, or .json).
     pub part: PathBuf,
-    /// Sensor model to plan for: none, direction, force or diameter (not with --plan).
-    #[arg(long, required_unless_present = "plan")]
-    pub sensor: Option<String>,
+    /// Sensor model to plan for (not with --plan).
+    #[arg(long, value_enum, required_unless_present = "plan")]
+    pub sensor: Option<SensorArg>,
     /// Relative force tolerance for `--sensor force`, in (0, 1) (default 0.4).
     #[arg(long, allow_hyphen_values = true)]
     pub tolerance: Option<f64>,
@@ -155,7 +156,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         Some(path) => load_plan(path, &part, &loaded, &cell)?,
         None => {
             let sensor = sensor_model(
-                args.sensor.as_deref().unwrap_or("direction"),
+                args.sensor.unwrap_or(SensorArg::Direction),
                 args.tolerance,
                 args.delta_mm,
             )?;
