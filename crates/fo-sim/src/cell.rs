@@ -68,12 +68,14 @@ pub struct CellConfig {
     pub added_mass_kg: f64,
     /// The F/T sensor. Default [`FtSensor::ideal`].
     pub sensor: FtSensor,
-    /// Standard deviation of the manipulator's rotation error (degrees), ≥ 0. Default 0.
+    /// Standard deviation of the manipulator's rotation error (degrees), ≥ 0, on every push but
+    /// the first. Default 0.
     pub rotation_sigma_deg: f64,
     /// Standard deviation of where across the belt the part is put down (mm), ≥ 0.
     /// Default 0.
     pub placement_sigma_mm: f64,
-    /// Probability that a pick fails, in [0, 1]. Default 0.
+    /// Probability that a pick fails, in [0, 1] (every push but the first, which pushes the
+    /// part as it arrives). Default 0.
     pub pick_failure_probability: f64,
     /// Probability that a push has a conveyor jerk, in [0, 1]: the belt's controller jerks and
     /// the F/T sensor rings (a damped 25 Hz oscillation for 0.1 s) at a random moment of the
@@ -336,8 +338,11 @@ impl SimulatedCell {
             .belt_speed_m_s(cell.belt_speed_m_s)
             .sensor(cell.sensor.clone());
         base.validate()?;
+        // Every push's pusher needs the ideal forces: computed once here, or already.
+        let mechanics = mechanics.clone();
+        mechanics.ideal_forces()?;
         Ok(Self {
-            mechanics: mechanics.clone(),
+            mechanics,
             cell: cell.clone(),
             sense: SenseConfig::for_sensor(cell.sensor.clone()),
             base,
@@ -425,7 +430,10 @@ impl Cell for SimulatedCell {
     type Failure = CellFailure;
 
     fn push(&mut self, command: &PushCommand) -> Result<Reading, CellFailure> {
-        let applied = command.rotate_ccw_deg + self.cell.rotation_sigma_deg * self.rng.normal();
+        // The first push is of the part as it arrives on the belt: nothing picks or turns it.
+        let handled = !self.truth.is_empty();
+        let error_deg = self.cell.rotation_sigma_deg * self.rng.normal();
+        let applied = command.rotate_ccw_deg + if handled { error_deg } else { 0.0 };
         // DESIGN.md: an action θ turns the part CCW, so the push starts at φ − θ.
         let mut truth = PushTruth {
             rotate_ccw_deg: command.rotate_ccw_deg,
@@ -437,7 +445,8 @@ impl Cell for SimulatedCell {
             jerked: false,
             sim_time_s: 0.0,
         };
-        let result = if self.rng.uniform() < self.cell.pick_failure_probability {
+        let pick_fails = self.rng.uniform() < self.cell.pick_failure_probability;
+        let result = if handled && pick_fails {
             Err(CellFailure::PickFailed)
         } else {
             self.simulate(&mut truth)

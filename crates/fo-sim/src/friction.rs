@@ -153,9 +153,19 @@ impl BeltFriction {
         belt_m_s: Vector2<f64>,
         belt_offset_m: f64,
     ) -> BeltWrench {
+        let motion = (angle_rad, velocity_m_s - belt_m_s, angular_rad_s);
+        // Two monomorphic loops, so that the common case without a field stays branch-free.
+        match &self.field {
+            None => self.sum(motion, |_| 1.0),
+            Some(field) => self.sum(motion, |x| field.factor(belt_offset_m + x)),
+        }
+    }
+
+    /// Σ over patches at world offset r of f = −μN·scale(r_x)·s/max(|s|, ε), s = v_rel + ω k̂×r,
+    /// and of r × f.
+    fn sum(&self, (angle_rad, rel, angular_rad_s): (f64, Vector2<f64>, f64), scale: impl Fn(f64) -> f64) -> BeltWrench {
         let rot = Rotation2::new(angle_rad);
         let (c, s) = (rot.matrix()[(0, 0)], rot.matrix()[(1, 0)]);
-        let rel = velocity_m_s - belt_m_s;
         let eps = self.regularization_m_s;
         let mut force = Vector2::zeros();
         let mut moment = 0.0;
@@ -165,12 +175,7 @@ impl BeltFriction {
                 s * p.offset_m.x + c * p.offset_m.y,
             );
             let slip = Vector2::new(rel.x - angular_rad_s * r.y, rel.y + angular_rad_s * r.x);
-            let speed = slip.norm();
-            let capacity = match &self.field {
-                Some(field) => p.capacity_n * field.factor(belt_offset_m + r.x),
-                None => p.capacity_n,
-            };
-            let f = slip * (-capacity / speed.max(eps));
+            let f = slip * (-p.capacity_n * scale(r.x) / slip.norm().max(eps));
             force += f;
             moment += r.perp(&f);
         }

@@ -264,6 +264,9 @@ pub fn run_trials(
         });
     }
     cell.validate()?;
+    // The ideal forces once for all trials (each cell clones the mechanics).
+    let mechanics = &mechanics.clone();
+    mechanics.ideal_forces()?;
     let executor = Executor::new(plan.clone()).map_err(SimError::Plan)?;
     let algorithm = plan.planner;
     let started = Instant::now();
