@@ -163,7 +163,11 @@ impl BeltFriction {
 
     /// Σ over patches at world offset r of f = −μN·scale(r_x)·s/max(|s|, ε), s = v_rel + ω k̂×r,
     /// and of r × f.
-    fn sum(&self, (angle_rad, rel, angular_rad_s): (f64, Vector2<f64>, f64), scale: impl Fn(f64) -> f64) -> BeltWrench {
+    fn sum(
+        &self,
+        (angle_rad, rel, angular_rad_s): (f64, Vector2<f64>, f64),
+        scale: impl Fn(f64) -> f64,
+    ) -> BeltWrench {
         let rot = Rotation2::new(angle_rad);
         let (c, s) = (rot.matrix()[(0, 0)], rot.matrix()[(1, 0)]);
         let eps = self.regularization_m_s;

@@ -9,7 +9,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, bail};
 use fo_geom::{Mechanics, Rotation};
 use fo_plan::{Algorithm, Plan, Planner, Reading};
-use fo_sim::{CellConfig, CellPreset, TrialConfig, TrialsReport, run_trials};
+use fo_sim::{CellConfig, CellPreset, TrialConfig, TrialOutcome, TrialsReport, run_trials};
 use serde::Serialize;
 
 use crate::cli::SensorArg;
@@ -100,6 +100,12 @@ struct RunJson {
     trial: usize,
     initial_facing_deg: f64,
     outcome: &'static str,
+    /// For `sensing_anomaly`: what fo-sense reported.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    anomalies: Option<Vec<fo_sim::fo_sense::Anomaly>>,
+    /// For `reading_fits_no_branch`: the branch conditions the reading missed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    expected: Option<Vec<ConditionJson>>,
     true_final_state: Option<usize>,
     plan_final_states: Option<Vec<usize>>,
     pushes: Vec<PushJson>,
@@ -113,6 +119,15 @@ struct PushJson {
     direction_true: Option<Rotation>,
     reading: Option<ReadingJson>,
     branch: Option<usize>,
+    /// Whether a conveyor jerk happened in this push.
+    jerked: bool,
+}
+
+#[derive(Serialize)]
+struct ConditionJson {
+    direction: Option<Rotation>,
+    force_n: Option<[f64; 2]>,
+    width_mm: Option<[f64; 2]>,
 }
 
 #[derive(Serialize)]
@@ -219,6 +234,23 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                     trial: r.trial,
                     initial_facing_deg: r.initial_facing_deg,
                     outcome: r.outcome.as_str(),
+                    anomalies: match &r.outcome {
+                        TrialOutcome::SensingAnomaly { anomalies } => Some(anomalies.clone()),
+                        _ => None,
+                    },
+                    expected: match &r.outcome {
+                        TrialOutcome::ReadingFitsNoBranch { expected, .. } => Some(
+                            expected
+                                .iter()
+                                .map(|c| ConditionJson {
+                                    direction: c.direction,
+                                    force_n: c.force_n,
+                                    width_mm: c.width_mm,
+                                })
+                                .collect(),
+                        ),
+                        _ => None,
+                    },
                     true_final_state: r.true_final_state,
                     plan_final_states: r.plan_final_states.clone(),
                     pushes: r
@@ -231,6 +263,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                             direction_true: p.direction_true,
                             reading: p.reading.as_ref().map(ReadingJson::from),
                             branch: p.branch,
+                            jerked: p.jerked,
                         })
                         .collect(),
                 })
@@ -257,6 +290,35 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         let total: usize = fails.values().sum();
         let list: Vec<String> = fails.iter().map(|(c, n)| format!("{c} {n}")).collect();
         println!("  failures    {total}: {}", list.join(", "));
+    }
+    for r in report.runs.iter().filter(|r| r.outcome.cause().is_some()) {
+        let detail = match &r.outcome {
+            TrialOutcome::SensingAnomaly { anomalies } => {
+                let list: Vec<String> = anomalies.iter().map(ToString::to_string).collect();
+                format!(": {}", list.join("; "))
+            }
+            TrialOutcome::ReadingFitsNoBranch { reading, expected } => {
+                let list: Vec<String> = expected.iter().map(ToString::to_string).collect();
+                format!(": read {reading}, expected {}", list.join(" or "))
+            }
+            TrialOutcome::WrongFinalState => format!(
+                ": ended on state {}, the plan says {:?}",
+                r.true_final_state
+                    .map_or_else(|| "?".to_owned(), |s| s.to_string()),
+                r.plan_final_states.clone().unwrap_or_default()
+            ),
+            _ => String::new(),
+        };
+        let jerk = if r.pushes.iter().any(|p| p.jerked) {
+            " (conveyor jerk)"
+        } else {
+            ""
+        };
+        println!(
+            "    trial {:3}: {}{detail}{jerk}",
+            r.trial,
+            r.outcome.as_str()
+        );
     }
     println!(
         "  pushes      mean {mean:.2}, max {max} (plan length {})",
@@ -303,4 +365,50 @@ fn load_plan(
         );
     }
     Ok(plan)
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use crate::cli::{Cli, Command, SensorArg};
+
+    #[test]
+    fn parses_sim_flags() {
+        let cli = Cli::try_parse_from([
+            "fo",
+            "sim",
+            "p.toml",
+            "--sensor",
+            "force",
+            "--tolerance",
+            "0.3",
+            "--trials",
+            "5",
+            "--cell",
+            "paper",
+            "--no-replan",
+            "--json",
+        ])
+        .expect("parses");
+        let Command::Sim(args) = cli.command else {
+            panic!("expected sim")
+        };
+        assert_eq!(args.sensor, Some(SensorArg::Force));
+        assert_eq!((args.trials, args.seed), (5, 1));
+        assert_eq!(args.cell, "paper");
+        assert!(args.no_replan && args.json);
+    }
+
+    #[test]
+    fn a_plan_replaces_the_sensor_flags() {
+        assert!(Cli::try_parse_from(["fo", "sim", "p.toml"]).is_err());
+        assert!(Cli::try_parse_from(["fo", "sim", "p.toml", "--plan", "x.json"]).is_ok());
+        assert!(
+            Cli::try_parse_from([
+                "fo", "sim", "p.toml", "--plan", "x.json", "--sensor", "force"
+            ])
+            .is_err()
+        );
+    }
 }
