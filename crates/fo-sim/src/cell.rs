@@ -25,7 +25,7 @@ pub enum CellPreset {
     /// No noise, exact rotations and placement, nominal friction and pressure, no added mass.
     Ideal,
     /// The paper's testbed (§8.1–8.3): an ATI 15/50 (0.04 N counts), 2 kg added to the part,
-    /// μ varying ±10 % between pushes and ±10 % along the belt (0.30–0.44 around 0.37),
+    /// μ varying ±20 % along the belt (0.30–0.44 around 0.37, so from push to push too),
     /// support pressure ±20 % off the model, rotation error σ 1°, placement σ 2 mm, one pick in
     /// a hundred failing and one push in a hundred with a conveyor jerk.
     Paper,
@@ -121,8 +121,10 @@ impl CellConfig {
         match preset {
             CellPreset::Ideal => ideal,
             CellPreset::Paper => Self {
-                friction_push_spread: 0.1,
-                friction_belt_spread: 0.1,
+                // §8.2: μ ranged over 0.30–0.44 during one 50 s push, i.e. along the belt;
+                // pushes see different stretches of it.
+                friction_push_spread: 0.0,
+                friction_belt_spread: 0.2,
                 pressure_deviation: 0.2,
                 added_mass_kg: 2.0,
                 sensor: FtSensor::ati_15_50(),

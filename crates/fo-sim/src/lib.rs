@@ -1,7 +1,8 @@
-//! The physics check of **fo**: an independent rigid-body simulation of the push-align cell of
+//! The simulated cell of **fo**: an independent rigid-body simulation of the push-align cell of
 //! "Flexible Part Orienting Using Rotation Direction and Force Measurements" (§3 assumptions,
-//! §4.1 push function, §7 sensing and ideal forces), to tell whether the push model that the
-//! planner trusts holds for a part.
+//! §4.1 push function, §7 sensing and ideal forces, §8 trials), to tell whether the push model
+//! that the planner trusts holds for a part, and how often a plan orients it in an imperfect
+//! cell.
 //!
 //! - [`ConveyorSim`]: the conveyor world seen from above — the part (its convex hull as the
 //!   collider, the outline's mass and polar inertia about its centre of mass) rides a belt into
@@ -17,6 +18,10 @@
 //!   the force just before landing against the ideal force.
 //! - [`check`]: the same over many facing angles, with agreement rates and force-ratio
 //!   statistics.
+//! - [`cell`]: the cell's imperfections ([`CellConfig`], presets `ideal` and `paper`, TOML
+//!   cell files) and [`SimulatedCell`], the rapier cell behind [`fo_plan::Cell`].
+//! - [`trials`]: closed-loop trials of a plan from random orientations through
+//!   [`fo_plan::run_plan`], in parallel and seeded, every failure classified.
 //!
 //! ```
 //! use fo_geom::{Part, Rotation};

@@ -237,8 +237,8 @@ impl TrialsReport {
     }
 }
 
-/// The seed of trial `k`: one SplitMix64 step from the batch seed and the index, so every
-/// trial has its own stream whatever thread runs it.
+/// The seed of trial `k`: one SplitMix64 step from the batch seed (mixed with the part) and
+/// the index, so every trial has its own stream whatever thread runs it.
 fn trial_seed(seed: u64, k: usize) -> u64 {
     let mut r = Rng::new(seed ^ (k as u64).wrapping_mul(0xA24B_AED4_963E_E407));
     r.next_u64()
@@ -293,7 +293,10 @@ fn trial(
     config: &TrialConfig,
     k: usize,
 ) -> Result<TrialRun, SimError> {
-    let mut rng = Rng::new(trial_seed(config.seed, k));
+    // The part's content hash enters the seed: trials of different parts with one seed draw
+    // independent imperfections.
+    let part_bits = u64::from_str_radix(&mechanics.part().content_hash(), 16).unwrap_or(0);
+    let mut rng = Rng::new(trial_seed(config.seed ^ part_bits, k));
     let facing = TAU * rng.uniform();
     let reads = executor.plan().sensor.kind;
     let mut cell = SimulatedCell::new(mechanics, cell_config, reads, facing, rng.next_u64())?;
