@@ -58,7 +58,8 @@ fn pushes(c: &mut Criterion) {
 fn steps(c: &mut Criterion) {
     // One physics step of a part lying against the fence (contact active every step).
     let part = part("block-40x20");
-    let mut sim = ConveyorSim::new(&part, &SimConfig::default(), 0.0).expect("sim");
+    let mut sim =
+        ConveyorSim::new(&fo_geom::Mechanics::new(&part), &SimConfig::default(), 0.0).expect("sim");
     for _ in 0..2000 {
         sim.step().expect("step");
     }

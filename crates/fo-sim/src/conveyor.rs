@@ -5,7 +5,7 @@ use nalgebra::{Point2, Rotation2, Vector2};
 
 use crate::WrenchSample;
 use fo_geom::angle::{wrap_2pi, wrap_pi};
-use fo_geom::{Part, PushModel};
+use fo_geom::{Mechanics, Part};
 
 use crate::backend::{Backend, BackendSetup, FenceContact};
 use crate::config::SimConfig;
@@ -69,10 +69,15 @@ impl std::fmt::Debug for ConveyorSim {
 }
 
 impl ConveyorSim {
-    /// Places `part` at facing angle `facing_rad` (rad) upstream of the fence, its leading point
-    /// `start_gap_m` from the fence face, its centre of mass on the sensor's y = 0 line, moving
-    /// with the belt.
-    pub fn new(part: &Part, config: &SimConfig, facing_rad: f64) -> Result<Self, SimError> {
+    /// Places the part of `mechanics` at facing angle `facing_rad` (rad) upstream of the
+    /// fence, its leading point `start_gap_m` from the fence face, its centre of mass at world
+    /// y = `start_y_m`, moving with the belt.
+    pub fn new(
+        mechanics: &Mechanics,
+        config: &SimConfig,
+        facing_rad: f64,
+    ) -> Result<Self, SimError> {
+        let part = mechanics.part();
         config.validate()?;
         if !facing_rad.is_finite() {
             return Err(SimError::NonFiniteFacing(facing_rad));
@@ -118,7 +123,7 @@ impl ConveyorSim {
         let c = part.center_of_mass();
         let hull_about_com: Vec<Point2<f64>> =
             part.hull().iter().map(|v| Point2::from(v - c)).collect();
-        let radius = PushModel::new(part).radius(facing_rad);
+        let radius = mechanics.push_model().radius(facing_rad);
         let angle = wrap_pi(-facing_rad);
         let position = Point2::new(
             config.fence_world_x_m - radius - config.start_gap_m,

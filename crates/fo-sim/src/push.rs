@@ -183,7 +183,7 @@ impl Pusher {
         let started = Instant::now();
         let mut config = self.config.clone();
         config.noise_seed = seed;
-        let mut sim = ConveyorSim::new(self.part(), &config, facing_rad)?;
+        let mut sim = ConveyorSim::new(&self.mechanics, &config, facing_rad)?;
         let dt = config.time_step_s;
         let settle_steps = (config.settle_time_s / dt).ceil().max(1.0) as usize;
         let max_steps = (config.max_time_s / dt).ceil() as u64;

@@ -22,7 +22,11 @@ fn non_finite_facing_angle_is_refused() {
         assert!(err.to_string().contains("not finite"), "{err}");
     }
     assert!(matches!(
-        ConveyorSim::new(&block(), &SimConfig::default(), f64::NAN),
+        ConveyorSim::new(
+            &fo_geom::Mechanics::new(&block()),
+            &SimConfig::default(),
+            f64::NAN
+        ),
         Err(SimError::NonFiniteFacing(_))
     ));
 }

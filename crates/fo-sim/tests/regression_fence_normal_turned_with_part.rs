@@ -20,7 +20,8 @@ fn fence_force_is_normal_and_smooth_while_the_part_turns() {
     ))
     .expect("part");
     let config = SimConfig::default().sensor(FtSensor::ideal());
-    let mut sim = ConveyorSim::new(&part, &config, 20f64.to_radians()).expect("sim");
+    let mut sim = ConveyorSim::new(&fo_geom::Mechanics::new(&part), &config, 20f64.to_radians())
+        .expect("sim");
     let mut single = Vec::new();
     for _ in 0..3000 {
         sim.step().expect("step");
