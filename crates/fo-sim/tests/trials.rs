@@ -74,19 +74,29 @@ fn ideal_cell_orients_every_part_with_every_sensor() {
     }
 }
 
+/// The paper's cell injects faults on purpose: one pick in a hundred fails and one push in a
+/// hundred has a conveyor jerk, so with about 2.6 pushes per trial some 3 % of trials fail
+/// whatever the plan (σ ≈ 1.2 % over 200 trials). What must hold: every trial that met no
+/// injected fault orients the part, and at least 90 % of all trials do.
 #[test]
-fn paper_cell_direction_plans_orient_at_least_95_percent() {
+fn paper_cell_direction_plans_fail_only_on_injected_faults() {
     let parts = library();
     let mut ok = 0;
     let mut total = 0;
     for name in ["l-bracket", "t-bar", "triangle-right-30x40", "trapezoid"] {
         let part = parts.iter().find(|p| p.name() == name).expect("part");
         let (report, _) = trials(part, SensorKind::Direction, CellPreset::Paper, 50, 11);
-        ok += report.successes() + report.recovered();
+        for run in &report.runs {
+            let oriented = matches!(run.outcome, TrialOutcome::Success | TrialOutcome::Recovered);
+            let fault =
+                run.outcome == TrialOutcome::PickFailed || run.pushes.iter().any(|p| p.jerked);
+            assert!(oriented || fault, "{name} trial {}: {run:?}", run.trial);
+            ok += usize::from(oriented);
+        }
         total += report.runs.len();
     }
     assert_eq!(total, 200);
-    assert!(ok * 100 >= 95 * total, "{ok} of {total}");
+    assert!(ok * 100 >= 90 * total, "{ok} of {total}");
 }
 
 #[test]
