@@ -8,6 +8,7 @@ use clap::Parser;
 mod cli;
 mod commands;
 mod load;
+mod out;
 
 /// Parses the command line, runs the subcommand and turns its result into the exit code.
 #[must_use]

@@ -211,7 +211,25 @@ impl FtSensor {
             }
         };
         finite("sensor.fence_sensor_x_m", self.fence_sensor_x_m)?;
+        if self.fence_sensor_x_m.abs() > MAX_FENCE_OFFSET_M {
+            return Err(SenseError::config(
+                "sensor.fence_sensor_x_m",
+                format!(
+                    "{} m is more than {MAX_FENCE_OFFSET_M} m from the sensor",
+                    self.fence_sensor_x_m
+                ),
+            ));
+        }
         positive("sensor.sample_rate_hz", self.sample_rate_hz)?;
+        if !(MIN_RATE_HZ..=MAX_RATE_HZ).contains(&self.sample_rate_hz) {
+            return Err(SenseError::config(
+                "sensor.sample_rate_hz",
+                format!(
+                    "{} Hz is outside [{MIN_RATE_HZ}, {MAX_RATE_HZ}] Hz",
+                    self.sample_rate_hz
+                ),
+            ));
+        }
         if let Some(q) = self.force_resolution_n {
             positive("sensor.force_resolution_n", q)?;
         }
@@ -227,9 +245,22 @@ impl FtSensor {
             finite("sensor.torque_bias_nm", *v)?;
         }
         positive("sensor.filter_s", self.filter_s)?;
+        if self.filter_s > 1.0 {
+            return Err(SenseError::config(
+                "sensor.filter_s",
+                format!("{} s is longer than 1 s", self.filter_s),
+            ));
+        }
         Ok(())
     }
 }
+
+/// Farthest fence face from the sensor origin accepted (m), as part coordinates are.
+pub const MAX_FENCE_OFFSET_M: f64 = 10.0;
+/// Sample rates accepted (Hz): wrist sensors run at 100 Hz, the Net F/T at 7 kHz.
+pub const MIN_RATE_HZ: f64 = 1.0;
+/// See [`MIN_RATE_HZ`].
+pub const MAX_RATE_HZ: f64 = 100_000.0;
 
 fn with_step(sigma: f64, step: Option<f64>) -> f64 {
     let q = step.unwrap_or(0.0);

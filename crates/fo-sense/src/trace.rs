@@ -30,6 +30,19 @@ fn trace_err(line: usize, reason: impl Into<String>) -> SenseError {
 /// The comment prefix of the sensor description line.
 pub const SENSOR_PREFIX: &str = "# sensor:";
 
+/// The fields a sensor description line must give: all of [`FtSensor`]'s.
+const FIELDS: [&str; 9] = [
+    "fence_sensor_x_m",
+    "sample_rate_hz",
+    "force_resolution_n",
+    "torque_resolution_nm",
+    "force_noise_n",
+    "torque_noise_nm",
+    "force_bias_n",
+    "torque_bias_nm",
+    "filter_s",
+];
+
 /// A trace file's content: the samples, and the sensor that recorded them where the file says.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trace {
@@ -58,11 +71,24 @@ pub fn read_trace(reader: impl BufRead) -> Result<Trace, SenseError> {
             continue;
         }
         if let Some(json) = line.strip_prefix(SENSOR_PREFIX) {
-            let s: FtSensor = serde_json::from_str(json)
-                .map_err(|e| trace_err(line_no, format!("sensor description: {e}")))?;
-            s.validate()
-                .map_err(|e| trace_err(line_no, format!("sensor description: {e}")))?;
-            sensor = Some(s);
+            if let Some((first, _)) = sensor {
+                return Err(trace_err(
+                    line_no,
+                    format!("a second sensor description (the first is on line {first})"),
+                ));
+            }
+            let bad = |why: String| trace_err(line_no, format!("sensor description: {why}"));
+            let value: serde_json::Value =
+                serde_json::from_str(json).map_err(|e| bad(e.to_string()))?;
+            // Every field, so that a trace never silently takes a default fence or rate.
+            if let serde_json::Value::Object(map) = &value {
+                if let Some(missing) = FIELDS.iter().find(|f| !map.contains_key(**f)) {
+                    return Err(bad(format!("field `{missing}` is missing")));
+                }
+            }
+            let s: FtSensor = serde_json::from_value(value).map_err(|e| bad(e.to_string()))?;
+            s.validate().map_err(|e| bad(e.to_string()))?;
+            sensor = Some((line_no, s));
             continue;
         }
         if line.starts_with('#') {
@@ -145,7 +171,10 @@ pub fn read_trace(reader: impl BufRead) -> Result<Trace, SenseError> {
     if samples.is_empty() {
         return Err(trace_err(last_line, "no samples after the header"));
     }
-    Ok(Trace { sensor, samples })
+    Ok(Trace {
+        sensor: sensor.map(|(_, s)| s),
+        samples,
+    })
 }
 
 /// The sample rate of a trace (Hz): one over the median of the positive, finite time steps;
@@ -257,12 +286,30 @@ mod tests {
         let back = read_trace(out.as_slice()).unwrap();
         assert_eq!(back.sensor, Some(sensor));
         assert_eq!(back.samples, samples);
-        let bad = "# sensor: {\"sample_rate_hz\": -1}\nt_s,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm\n";
-        let err = read(bad).unwrap_err().to_string();
-        assert!(
-            err.contains("line 1") && err.contains("sensor.sample_rate_hz"),
-            "{err}"
-        );
+        let header = "t_s,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm\n0,1,0,0,0,0,0\n";
+        let mut first = Vec::new();
+        write_trace(&mut first, &[], Some(&FtSensor::default())).unwrap();
+        let first = String::from_utf8(first).unwrap();
+        let full = first.lines().next().unwrap().to_owned();
+        let negative = full.replace("\"sample_rate_hz\":1000.0", "\"sample_rate_hz\":-1.0");
+        let partial = "# sensor: {\"sample_rate_hz\": 200.0}";
+        for (text, want) in [
+            (
+                format!("{negative}\n{header}"),
+                "line 1: sensor description: config field `sensor.sample_rate_hz`",
+            ),
+            (
+                format!("{partial}\n{header}"),
+                "field `fence_sensor_x_m` is missing",
+            ),
+            (
+                format!("{full}\n{full}\n{header}"),
+                "line 2: a second sensor description",
+            ),
+        ] {
+            let err = read(&text).unwrap_err().to_string();
+            assert!(err.contains(want), "{err} lacks {want}");
+        }
     }
 
     #[test]

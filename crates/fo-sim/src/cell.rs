@@ -94,6 +94,11 @@ impl Default for CellConfig {
     }
 }
 
+/// Fastest belt simulated (m/s): pushes stay quasi-static well below it.
+const MAX_BELT_SPEED_M_S: f64 = 0.2;
+/// Longest sensor filter accepted in a cell (s).
+const MAX_FILTER_S: f64 = 0.05;
+
 /// Ringing of the sensor after a conveyor jerk: frequency (Hz) and decay time (s).
 const JERK_FREQUENCY_HZ: f64 = 25.0;
 const JERK_DECAY_S: f64 = 0.1;
@@ -184,7 +189,8 @@ impl CellConfig {
         Self::from_toml_str(&text, &origin)
     }
 
-    /// Checks every field; the error names the first bad one.
+    /// Checks every field against the range the simulation is meaningful in; the error names
+    /// the first bad one.
     pub fn validate(&self) -> Result<(), SimError> {
         let check = |field: &'static str, value: f64, ok: bool, why: &'static str| {
             if value.is_finite() && ok {
@@ -194,7 +200,12 @@ impl CellConfig {
             }
         };
         let v = self.belt_speed_m_s;
-        check("belt_speed_m_s", v, v > 0.0, "must be a positive speed")?;
+        check(
+            "belt_speed_m_s",
+            v,
+            v > 0.0 && v <= MAX_BELT_SPEED_M_S,
+            "must be a speed in (0, 0.2] m/s (quasi-static pushing)",
+        )?;
         for (field, v) in [
             ("friction_push_spread", self.friction_push_spread),
             ("friction_belt_spread", self.friction_belt_spread),
@@ -203,15 +214,45 @@ impl CellConfig {
             check(field, v, (0.0..1.0).contains(&v), "must be in [0, 1)")?;
         }
         let v = self.friction_wavelength_m;
-        check("friction_wavelength_m", v, v > 0.0, "must be positive")?;
-        for (field, v) in [
-            ("added_mass_kg", self.added_mass_kg),
-            ("rotation_sigma_deg", self.rotation_sigma_deg),
-            ("placement_sigma_mm", self.placement_sigma_mm),
-            ("jerk_force_n", self.jerk_force_n),
-            ("width_noise_mm", self.width_noise_mm),
+        check(
+            "friction_wavelength_m",
+            v,
+            (0.001..=1.0).contains(&v),
+            "must be between 0.001 and 1 m",
+        )?;
+        for (field, v, max, why) in [
+            (
+                "added_mass_kg",
+                self.added_mass_kg,
+                1000.0,
+                "must be between 0 and 1000 kg",
+            ),
+            (
+                "rotation_sigma_deg",
+                self.rotation_sigma_deg,
+                90.0,
+                "must be between 0 and 90°",
+            ),
+            (
+                "placement_sigma_mm",
+                self.placement_sigma_mm,
+                100.0,
+                "must be between 0 and 100 mm",
+            ),
+            (
+                "jerk_force_n",
+                self.jerk_force_n,
+                1000.0,
+                "must be between 0 and 1000 N",
+            ),
+            (
+                "width_noise_mm",
+                self.width_noise_mm,
+                10.0,
+                "must be between 0 and 10 mm",
+            ),
         ] {
-            check(field, v, v >= 0.0, "must be zero or positive")?;
+            check(field, v, (0.0..=max).contains(&v), why)?;
         }
         for (field, v) in [
             ("pick_failure_probability", self.pick_failure_probability),
@@ -226,7 +267,22 @@ impl CellConfig {
         }
         self.sensor
             .validate()
-            .map_err(|e| SimError::Sensor(e.into()))
+            .map_err(|e| SimError::Sensor(e.into()))?;
+        let rate = self.sensor.sample_rate_hz;
+        let physics_hz = 1.0 / SimConfig::default().time_step_s;
+        check(
+            "sensor.sample_rate_hz",
+            rate,
+            rate <= physics_hz + 1e-9,
+            "must not exceed the simulation's 1000 Hz physics rate",
+        )?;
+        let filter = self.sensor.filter_s;
+        check(
+            "sensor.filter_s",
+            filter,
+            filter <= MAX_FILTER_S,
+            "must be at most 0.05 s (a longer filter smears the landing step away)",
+        )
     }
 
     /// The part as the cell carries it: with the added mass (same outline, centre of mass and
@@ -383,7 +439,10 @@ impl SimulatedCell {
         let pusher = Pusher::new(&self.mechanics, &config).map_err(CellFailure::Sim)?;
         let report = match pusher.push(truth.facing_rad) {
             Ok(r) => r,
-            Err(SimError::DidNotSettle { .. }) => return Err(CellFailure::DidNotSettle),
+            Err(SimError::DidNotSettle { limit_s }) => {
+                truth.sim_time_s = limit_s;
+                return Err(CellFailure::DidNotSettle);
+            }
             Err(e) => return Err(CellFailure::Sim(e)),
         };
         truth.true_state = Some(report.final_state);

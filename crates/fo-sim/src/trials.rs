@@ -20,10 +20,13 @@ use crate::cell::{CellConfig, CellFailure, SimulatedCell};
 use crate::error::SimError;
 use crate::rng::Rng;
 
+/// Most trials of one batch: every trial's record is kept for the report.
+pub const MAX_TRIALS: usize = 1_000_000;
+
 /// Settings of a batch of trials.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrialConfig {
-    /// Number of trials, at least 1. Default 20 (as the paper).
+    /// Number of trials, 1 to [`MAX_TRIALS`]. Default 20 (as the paper).
     pub trials: usize,
     /// Seed of all the randomness (orientations, the cell's imperfections, sensor noise).
     /// Default 1.
@@ -256,11 +259,11 @@ pub fn run_trials(
     config: &TrialConfig,
     progress: &(dyn Fn() + Sync),
 ) -> Result<TrialsReport, SimError> {
-    if config.trials == 0 {
+    if config.trials == 0 || config.trials > MAX_TRIALS {
         return Err(SimError::InvalidConfig {
             field: "trials",
-            value: 0.0,
-            why: "must be at least 1",
+            value: config.trials as f64,
+            why: "must be between 1 and 1 000 000",
         });
     }
     cell.validate()?;

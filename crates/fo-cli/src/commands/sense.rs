@@ -136,11 +136,18 @@ fn print_text(args: &Args, count: usize, sensor: &FtSensor, obs: &Observation) {
 
 /// Runs `fo sense`.
 pub fn run(args: &Args) -> Result<ExitCode> {
+    use fo_sense::sensor::{MAX_FENCE_OFFSET_M, MAX_RATE_HZ, MIN_RATE_HZ};
     if let Some(x) = args.fence_x_mm {
         finite("fence-x-mm", x)?;
+        if x.abs() > MAX_FENCE_OFFSET_M * 1e3 {
+            bail!("--fence-x-mm {x}: the fence must be within 10 m of the sensor");
+        }
     }
     if let Some(rate) = args.rate_hz {
         positive("rate-hz", rate)?;
+        if !(MIN_RATE_HZ..=MAX_RATE_HZ).contains(&rate) {
+            bail!("--rate-hz {rate}: must be between {MIN_RATE_HZ} and {MAX_RATE_HZ} Hz");
+        }
     }
     if let Some(v) = args.force_noise_n {
         non_negative("force-noise-n", v)?;
@@ -180,6 +187,10 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     if let Some(v) = args.torque_noise_nm {
         sensor.torque_noise_nm = v;
     }
+    // A rate estimated from the timestamps is checked as a flag would be.
+    sensor
+        .validate()
+        .with_context(|| format!("{}: the sensor", name()))?;
     let config = SenseConfig::for_sensor(sensor);
     let obs = observe(&samples, &config)?;
     if args.json {

@@ -2,6 +2,7 @@
 //! run N trials from random orientations, report successes, recoveries and failures by cause.
 
 use std::collections::BTreeMap;
+use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -157,8 +158,12 @@ fn failures(report: &TrialsReport) -> BTreeMap<&'static str, usize> {
 
 /// Runs `fo sim`.
 pub fn run(args: &Args) -> Result<ExitCode> {
-    if args.trials == 0 {
-        bail!("--trials 0: must be at least 1");
+    if args.trials == 0 || args.trials > fo_sim::trials::MAX_TRIALS {
+        bail!(
+            "--trials {}: must be between 1 and {}",
+            args.trials,
+            fo_sim::trials::MAX_TRIALS
+        );
     }
     let (cell_name, cell) = cell_of(&args.cell)?;
     let part = load::part(&args.part)?;
@@ -269,10 +274,12 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                 })
                 .collect(),
         };
-        println!("{}", serde_json::to_string_pretty(&json)?);
+        crate::out::stdout(&format!("{}\n", serde_json::to_string_pretty(&json)?))?;
         return Ok(ExitCode::SUCCESS);
     }
-    println!(
+    let mut text = String::new();
+    writeln!(
+        text,
         "{}: {} trials of the {} plan ({} pushes worst case) in the {} cell, seed {}",
         part.name(),
         args.trials,
@@ -280,16 +287,16 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         plan.length,
         cell_name,
         args.seed
-    );
-    println!("  successes   {}", report.successes());
-    println!("  recovered   {}", report.recovered());
+    )?;
+    writeln!(text, "  successes   {}", report.successes())?;
+    writeln!(text, "  recovered   {}", report.recovered())?;
     let fails = failures(&report);
     if fails.is_empty() {
-        println!("  failures    none");
+        writeln!(text, "  failures    none")?;
     } else {
         let total: usize = fails.values().sum();
         let list: Vec<String> = fails.iter().map(|(c, n)| format!("{c} {n}")).collect();
-        println!("  failures    {total}: {}", list.join(", "));
+        writeln!(text, "  failures    {total}: {}", list.join(", "))?;
     }
     for r in report.runs.iter().filter(|r| r.outcome.cause().is_some()) {
         let detail = match &r.outcome {
@@ -314,21 +321,25 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         } else {
             ""
         };
-        println!(
+        writeln!(
+            text,
             "    trial {:3}: {}{detail}{jerk}",
             r.trial,
             r.outcome.as_str()
-        );
+        )?;
     }
-    println!(
+    writeln!(
+        text,
         "  pushes      mean {mean:.2}, max {max} (plan length {})",
         plan.length
-    );
-    println!(
+    )?;
+    writeln!(
+        text,
         "  time        {:.1} s simulated, {:.2} s wall",
         report.sim_time_s(),
         report.wall_time_s
-    );
+    )?;
+    crate::out::stdout(&text)?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -346,7 +357,28 @@ fn load_plan(
     let reads_force = plan.sensor.kind == fo_plan::SensorKind::Force;
     let matches = plan.part.hash == loaded.content_hash()
         || (!reads_force && plan.part.hash == part.content_hash());
-    if !matches {
+    if matches {
+        // The plan must orient the part in the push model, as fo plan made it: an edited file
+        // (a branch dropped, an interval turned round, a wrong child) is refused here.
+        let planned_for = if plan.part.hash == loaded.content_hash() {
+            loaded
+        } else {
+            part
+        };
+        let planner =
+            Planner::new(&Mechanics::new(planned_for), plan.sensor.model()?).with_context(name)?;
+        let report = fo_plan::verify(&plan, &planner, &fo_plan::VerifyConfig::default())
+            .with_context(name)?;
+        if let Some(first) = report.failures.first() {
+            bail!(
+                "{}: the plan does not orient {} in the push model ({} of {} replays fail; first: {first})",
+                name(),
+                part.name(),
+                report.failures.len(),
+                report.runs
+            );
+        }
+    } else {
         let mass = if cell.added_mass_kg > 0.0 && plan.part.name == part.name() {
             format!(
                 " (a force plan must be made for the part with the cell's {} kg added)",
