@@ -81,10 +81,10 @@ pub fn read_trace(reader: impl BufRead) -> Result<Trace, SenseError> {
             let value: serde_json::Value =
                 serde_json::from_str(json).map_err(|e| bad(e.to_string()))?;
             // Every field, so that a trace never silently takes a default fence or rate.
-            if let serde_json::Value::Object(map) = &value {
-                if let Some(missing) = FIELDS.iter().find(|f| !map.contains_key(**f)) {
-                    return Err(bad(format!("field `{missing}` is missing")));
-                }
+            if let serde_json::Value::Object(map) = &value
+                && let Some(missing) = FIELDS.iter().find(|f| !map.contains_key(**f))
+            {
+                return Err(bad(format!("field `{missing}` is missing")));
             }
             let s: FtSensor = serde_json::from_value(value).map_err(|e| bad(e.to_string()))?;
             s.validate().map_err(|e| bad(e.to_string()))?;
