@@ -238,3 +238,23 @@ fn plans_every_library_part_with_direction() {
         );
     }
 }
+
+#[test]
+fn a_closed_pipe_ends_the_output_quietly() {
+    // The reader goes away before fo has planned: its writes meet a closed pipe.
+    let disc = parts().join("rough-disc-30.toml");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fo"))
+        .args(["plan", disc.to_str().unwrap(), "--sensor", "none"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("fo starts");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("fo ends");
+    assert!(out.status.success(), "{out:?}");
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

@@ -8,7 +8,7 @@ use clap::Parser;
 mod cli;
 mod commands;
 mod load;
-mod out;
+pub mod out;
 
 /// Parses the command line, runs the subcommand and turns its result into the exit code.
 #[must_use]
@@ -38,7 +38,7 @@ pub fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match commands::run(cli.command) {
+    match commands::run(cli.command).and_then(|code| out::finish().map(|()| code)) {
         Ok(code) => code,
         Err(err) => {
             // One line: the error and its causes, joined by ": ".

@@ -1,15 +1,74 @@
-//! Writing a command's output: all at once through a locked stdout, a closed pipe ending the
-//! command quietly (`fo sim … | head`), any other write error reported.
+//! Writing a command's output (STYLE "a CLI is a Unix citizen"): through a locked stdout, a
+//! closed pipe (`fo plan … | head -1`) ending the output quietly, any other write error kept
+//! for `main` to report. Commands write with [`outln!`](crate::outln) and
+//! [`out!`](crate::out); `main` calls [`finish`].
 
+use std::fmt;
 use std::io::{ErrorKind, Write};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
 
-use anyhow::{Context, Result};
+use anyhow::{Result, bail};
 
-/// Writes `text` to standard output; a reader that has gone away is not an error.
-pub fn stdout(text: &str) -> Result<()> {
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-        Err(e) if e.kind() == ErrorKind::BrokenPipe => Ok(()),
-        other => other.context("writing to standard output"),
+/// Set once stdout has failed: later output is dropped.
+static STOPPED: AtomicBool = AtomicBool::new(false);
+/// The first write error that was not a closed pipe.
+static ERROR: Mutex<Option<String>> = Mutex::new(None);
+
+/// Writes formatted text to standard output (no newline added).
+pub fn write(args: fmt::Arguments<'_>) {
+    if STOPPED.load(Ordering::Relaxed) {
+        return;
     }
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_fmt(args) {
+        stop(&e);
+    }
+}
+
+fn stop(e: &std::io::Error) {
+    STOPPED.store(true, Ordering::Relaxed);
+    if e.kind() != ErrorKind::BrokenPipe
+        && let Ok(mut slot) = ERROR.lock()
+    {
+        slot.get_or_insert_with(|| e.to_string());
+    }
+}
+
+/// Writes `text` to standard output.
+pub fn stdout(text: &str) -> Result<()> {
+    write(format_args!("{text}"));
+    Ok(())
+}
+
+/// Flushes standard output; the error of any failed write (a closed pipe is none).
+pub fn finish() -> Result<()> {
+    if !STOPPED.load(Ordering::Relaxed)
+        && let Err(e) = std::io::stdout().lock().flush()
+    {
+        stop(&e);
+    }
+    match ERROR.lock().ok().and_then(|slot| slot.clone()) {
+        Some(e) => bail!("writing to standard output: {e}"),
+        None => Ok(()),
+    }
+}
+
+/// `println!` through [`write`].
+#[macro_export]
+macro_rules! outln {
+    () => {
+        $crate::out::write(format_args!("\n"))
+    };
+    ($($arg:tt)*) => {
+        $crate::out::write(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// `print!` through [`write`].
+#[macro_export]
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::out::write(format_args!($($arg)*))
+    };
 }

@@ -134,14 +134,14 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             force_ratio: stats,
             rows,
         };
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        crate::outln!("{}", serde_json::to_string_pretty(&out)?);
     } else {
-        println!(
+        crate::outln!(
             "{}: physics check, {} facing angles",
             part.name(),
             angles.len()
         );
-        println!("  facing°   model       simulated   sensed  force/ideal");
+        crate::outln!("  facing°   model       simulated   sensed  force/ideal");
         for r in &rows {
             let model = format!("{} {}", r.model_state, direction_str(r.model_direction));
             let sim = match (&r.error, r.final_state) {
@@ -153,21 +153,21 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                 .force_ratio
                 .map_or_else(|| "-".to_owned(), |q| format!("{q:.4}"));
             let mark = if r.agrees { "" } else { "  DISAGREES" };
-            println!(
+            crate::outln!(
                 "  {:>7.2}   {model:<10}  {sim:<10}  {:<6}  {ratio}{mark}",
                 r.facing_deg,
                 direction_str(r.direction_sensed)
             );
         }
-        println!(
+        crate::outln!(
             "  agreement: states {:.3}, directions {:.3}, sensed directions {:.3}",
             report.state_agreement(),
             report.direction_agreement(),
             report.sensed_agreement()
         );
-        println!("  force before step ÷ ideal, per state and direction:");
+        crate::outln!("  force before step ÷ ideal, per state and direction:");
         for s in &stats {
-            println!(
+            crate::outln!(
                 "    state {:>2} {:<3}  n = {:>2}  mean {:.4}  min {:.4}  max {:.4}",
                 s.state,
                 s.direction.as_str(),

@@ -45,10 +45,10 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         .iter()
         .map(|&k| sensor_params(k, args.tolerance, args.delta_mm))
         .collect::<Result<Vec<_>>>()?;
-    println!(
+    crate::outln!(
         "| part | n | p | m | none | direction | force | diameter | greedy none | greedy direction | greedy force | greedy diameter | optimal ms | greedy ms |"
     );
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    crate::outln!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for path in &args.parts {
         let part = load::part(path)?;
         let where_ = || path.display().to_string();
@@ -103,7 +103,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                 }
             }
         }
-        println!(
+        crate::outln!(
             "| {} | {} | {} | {m} | {} | {} | {optimal_ms:.1} | {greedy_ms:.1} |",
             part.name(),
             mechanics.push_model().n(),

@@ -138,8 +138,8 @@ fn summarise(part: &Part, facing_deg: Option<f64>) -> Result<Summary> {
 }
 
 fn print_text(s: &Summary) {
-    println!("part {}", s.name);
-    println!(
+    crate::outln!("part {}", s.name);
+    crate::outln!(
         "  area {:.1} mm², centre of mass ({:.3}, {:.3}) mm, mass {} kg, friction {}, μmg {:.4} N",
         s.area_mm2,
         s.center_of_mass_mm[0],
@@ -148,32 +148,44 @@ fn print_text(s: &Summary) {
         s.friction,
         s.sliding_friction_n
     );
-    println!(
+    crate::outln!(
         "  stable states n = {}, push-function periods p = {}",
-        s.n, s.period_count
+        s.n,
+        s.period_count
     );
     if s.unstable_edges.is_empty() {
-        println!("  unstable edges: none");
+        crate::outln!("  unstable edges: none");
     } else {
-        println!("  unstable edges: {}", s.unstable_edges.len());
+        crate::outln!("  unstable edges: {}", s.unstable_edges.len());
         for e in &s.unstable_edges {
-            println!(
+            crate::outln!(
                 "    normal {:7.2}°  ({:.2}, {:.2}) – ({:.2}, {:.2}) mm",
-                e.normal_deg, e.edge_mm[0][0], e.edge_mm[0][1], e.edge_mm[1][0], e.edge_mm[1][1]
+                e.normal_deg,
+                e.edge_mm[0][0],
+                e.edge_mm[0][1],
+                e.edge_mm[1][0],
+                e.edge_mm[1][1]
             );
         }
     }
-    println!();
-    println!(
+    crate::outln!();
+    crate::outln!(
         "  {:>3} {:>8}  {:<34} {:>9}  {:>19}  {:>9}  {:>8}  {:>8}",
-        "id", "ψ (°)", "edge (mm)", "len (mm)", "basin (°)", "width (mm)", "f_cw (N)", "f_ccw (N)"
+        "id",
+        "ψ (°)",
+        "edge (mm)",
+        "len (mm)",
+        "basin (°)",
+        "width (mm)",
+        "f_cw (N)",
+        "f_ccw (N)"
     );
     for st in &s.stable_states {
         let edge = format!(
             "({:.2}, {:.2}) – ({:.2}, {:.2})",
             st.edge_mm[0][0], st.edge_mm[0][1], st.edge_mm[1][0], st.edge_mm[1][1]
         );
-        println!(
+        crate::outln!(
             "  {:>3} {:>8.3}  {:<34} {:>9.2}  [{:>8.3}, {:>8.3}]  {:>9.3}  {:>8.4}  {:>8.4}",
             st.id,
             st.psi_deg,
@@ -187,10 +199,12 @@ fn print_text(s: &Summary) {
         );
     }
     if let Some(p) = &s.push {
-        println!();
-        println!(
+        crate::outln!();
+        crate::outln!(
             "  push from facing {}°: lands on state {} turning {}",
-            p.facing_deg, p.final_state, p.direction
+            p.facing_deg,
+            p.final_state,
+            p.direction
         );
     }
 }
@@ -201,7 +215,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     let summary =
         summarise(&part, args.facing_deg).with_context(|| format!("{}", args.part.display()))?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        crate::outln!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         print_text(&summary);
     }

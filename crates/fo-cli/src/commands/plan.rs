@@ -108,11 +108,11 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         plan.length, plan.length_if_first_push_rotates
     );
     if args.json {
-        println!("{json}");
+        crate::outln!("{json}");
         eprintln!("{summary}");
     } else {
-        print!("{}", fo_plan::render::tree_text(&plan));
-        println!("{summary}");
+        crate::out!("{}", fo_plan::render::tree_text(&plan));
+        crate::outln!("{summary}");
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -115,7 +115,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             .with_context(|| format!("--trace {}", path.display()))?;
     }
     if args.json {
-        println!(
+        crate::outln!(
             "{}",
             serde_json::to_string_pretty(&json_of(part.name(), &report))?
         );
@@ -123,15 +123,15 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     }
     let r = &report;
     let mark = |ok: bool| if ok { "agrees" } else { "DISAGREES" };
-    println!("{}: push from facing {:.2}°", part.name(), args.facing_deg);
-    println!(
+    crate::outln!("{}: push from facing {:.2}°", part.name(), args.facing_deg);
+    crate::outln!(
         "  final state     {} (ψ = {:.2}°); model {}: {}",
         r.final_state,
         r.psi_rad.to_degrees(),
         r.expected.state,
         mark(r.state_agrees())
     );
-    println!(
+    crate::outln!(
         "  direction       true {}, sensed {}; model {}: {}",
         direction_str(r.direction_true),
         direction_str(r.direction_sensed),
@@ -141,25 +141,29 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     let ratio = r
         .force_ratio()
         .map_or_else(|| "-".to_owned(), |q| format!("{q:.4}"));
-    println!(
+    crate::outln!(
         "  before landing  {} (sensed {}), ideal {}: ratio {ratio}",
         opt_n(r.force_before_step_n),
         opt_n(r.observation.force_before_step_n),
         opt_n(r.ideal_force_n)
     );
-    println!(
+    crate::outln!(
         "  after landing   {:.4} N (μ·m·g = {:.4} N)",
-        r.force_after_n, r.sliding_friction_n
+        r.force_after_n,
+        r.sliding_friction_n
     );
-    println!(
+    crate::outln!(
         "  time            {:.3} s simulated ({} steps, {} patches), {:.3} s wall",
-        r.sim_time_s, r.steps, r.patch_count, r.wall_time_s
+        r.sim_time_s,
+        r.steps,
+        r.patch_count,
+        r.wall_time_s
     );
     for a in &r.observation.anomalies {
-        println!("  sensing anomaly: {a}");
+        crate::outln!("  sensing anomaly: {a}");
     }
     if let Some(path) = &args.trace {
-        println!("  wrote {} samples to {}", r.samples.len(), path.display());
+        crate::outln!("  wrote {} samples to {}", r.samples.len(), path.display());
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -95,7 +95,7 @@ fn newtons(v: Option<f64>) -> String {
 }
 
 fn print_text(args: &Args, count: usize, sensor: &FtSensor, obs: &Observation) {
-    println!(
+    crate::outln!(
         "push {}: {count} samples at {:.0} Hz, fence at x = {} mm",
         args.trace.display(),
         sensor.sample_rate_hz,
@@ -106,18 +106,18 @@ fn print_text(args: &Args, count: usize, sensor: &FtSensor, obs: &Observation) {
         None if obs.steps.is_empty() => "none (no step: the part met the fence flat)".to_owned(),
         None => "none (inconsistent steps)".to_owned(),
     };
-    println!("  direction                    {direction}");
-    println!(
+    crate::outln!("  direction                    {direction}");
+    crate::outln!(
         "  force before the final step  {}",
         newtons(obs.force_before_step_n)
     );
-    println!(
+    crate::outln!(
         "  steady force after           {}",
         newtons(obs.force_after_n)
     );
-    println!("  steps                        {}", obs.steps.len());
+    crate::outln!("  steps                        {}", obs.steps.len());
     for s in &obs.steps {
-        println!(
+        crate::outln!(
             "    t = {:8.4} s  jump {:+8.2} mm  {}",
             s.t_s,
             s.jump_m * 1e3,
@@ -125,11 +125,11 @@ fn print_text(args: &Args, count: usize, sensor: &FtSensor, obs: &Observation) {
         );
     }
     if obs.anomalies.is_empty() {
-        println!("  anomalies                    none");
+        crate::outln!("  anomalies                    none");
     } else {
-        println!("  anomalies                    {}", obs.anomalies.len());
+        crate::outln!("  anomalies                    {}", obs.anomalies.len());
         for a in &obs.anomalies {
-            println!("    {a}");
+            crate::outln!("    {a}");
         }
     }
 }
@@ -194,7 +194,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     let config = SenseConfig::for_sensor(sensor);
     let obs = observe(&samples, &config)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&to_json(&obs))?);
+        crate::outln!("{}", serde_json::to_string_pretty(&to_json(&obs))?);
     } else {
         print_text(args, samples.len(), &config.sensor, &obs);
     }

@@ -167,20 +167,24 @@ fn yes_no(ok: bool) -> &'static str {
 }
 
 fn print_text(r: &Report) {
-    println!(
+    crate::outln!(
         "sensor check for part {} (paper §7.1.4 rules of thumb)",
         r.part
     );
-    println!(
+    crate::outln!(
         "  resolution {} N, {} N·m; fence at x = {} mm; centre of mass {} mm off the sensor axis",
-        r.resolution_n, r.torque_resolution_nm, r.fence_x_mm, r.offset_y_mm
+        r.resolution_n,
+        r.torque_resolution_nm,
+        r.fence_x_mm,
+        r.offset_y_mm
     );
-    println!(
+    crate::outln!(
         "  rule 1: edge ≥ {}× contact uncertainty δy (eq. 6 at the ideal force); rule 2: force ≥ {}× resolution",
-        r.edge_factor, r.force_factor
+        r.edge_factor,
+        r.force_factor
     );
-    println!();
-    println!(
+    crate::outln!();
+    crate::outln!(
         "  {:>5} {:>8} {:>9} {:>17} {:>17} {:>8} {:>8} {:>6} {:>8} {:>6}",
         "state",
         "ψ (°)",
@@ -194,7 +198,7 @@ fn print_text(r: &Report) {
         "rule 2"
     );
     for e in &r.edges {
-        println!(
+        crate::outln!(
             "  {:>5} {:>8.2} {:>9.2} {:>8.2}/{:<8.2} {:>8.3}/{:<8.3} {:>8.3} {:>8.1} {:>6} {:>8.1} {:>6}",
             e.state,
             e.psi_deg,
@@ -213,15 +217,15 @@ fn print_text(r: &Report) {
     let n = r.edges.len();
     let edge_ok = r.edges.iter().filter(|e| e.edge_ok).count();
     let force_ok = r.edges.iter().filter(|e| e.force_ok).count();
-    println!();
-    println!("  rule 1 holds for {edge_ok} of {n} stable edges, rule 2 for {force_ok} of {n}");
+    crate::outln!();
+    crate::outln!("  rule 1 holds for {edge_ok} of {n} stable edges, rule 2 for {force_ok} of {n}");
 }
 
 /// Runs `fo sensor-check`.
 pub fn run(args: &Args) -> Result<ExitCode> {
     let r = report(args)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&r)?);
+        crate::outln!("{}", serde_json::to_string_pretty(&r)?);
     } else {
         print_text(&r);
     }
