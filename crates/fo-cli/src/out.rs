@@ -1,7 +1,7 @@
 //! Writing a command's output (STYLE "a CLI is a Unix citizen"): through a locked stdout, a
 //! closed pipe (`fo plan … | head -1`) ending the output quietly, any other write error kept
-//! for `main` to report. Commands write with [`outln!`](crate::outln) and
-//! [`out!`](crate::out); `main` calls [`finish`].
+//! for `main` to report. Commands write with [`outln!`](macro@crate::outln) and
+//! [`out!`](macro@crate::out); `main` calls [`finish`].
 
 use std::fmt;
 use std::io::{ErrorKind, Write};
@@ -54,7 +54,7 @@ pub fn finish() -> Result<()> {
     }
 }
 
-/// `println!` through [`write`].
+/// `println!` through [`write`](fn@crate::out::write).
 #[macro_export]
 macro_rules! outln {
     () => {
@@ -65,7 +65,7 @@ macro_rules! outln {
     };
 }
 
-/// `print!` through [`write`].
+/// `print!` through [`write`](fn@crate::out::write).
 #[macro_export]
 macro_rules! out {
     ($($arg:tt)*) => {
