@@ -1,15 +1,16 @@
 //! The whole chain through the `fo` facade: a part file, its mechanics, a plan for every sensor
-//! model and planner, and the plan run on a cell that answers as the model predicts, from every
-//! stable state and from unknown orientations spread over the circle. Every run must end done,
-//! without a reading that fits no branch, with the part really in the goal.
+//! model and planner, and the plan run on `fo::plan::ModelCell`, which answers as the model
+//! predicts, from every stable state and from unknown orientations spread over the circle.
+//! Every run must end done, without a reading that fits no branch, with the part really in the
+//! goal.
 
 use std::f64::consts::TAU;
 use std::path::PathBuf;
 
-use fo::geom::{GeomError, Mechanics, Part};
+use fo::geom::{Mechanics, Part};
 use fo::plan::{
-    Algorithm, Cell, Executor, Planner, PushCommand, Reading, RunConfig, RunOutcome, SensorKind,
-    SensorModel, run_plan,
+    Algorithm, Executor, ModelCell, Planner, RunConfig, RunOutcome, SensorKind, SensorModel,
+    run_plan,
 };
 
 /// Shipped parts with different shapes: a hammer with its centre of mass near the head, a
@@ -25,49 +26,6 @@ const PARTS: [&str; 5] = [
 
 /// Facing angles the unknown-orientation runs start from.
 const UNKNOWN_STARTS: usize = 72;
-
-/// A cell with every sensor: it holds the part's true facing angle, pushes by the push model
-/// and reads the direction, the ideal force just before the step and the width across the
-/// fence of the state it lands on.
-struct ModelCell<'a> {
-    mechanics: &'a Mechanics,
-    facing_rad: f64,
-    /// The state the last push landed on.
-    state: Option<usize>,
-    pushes: usize,
-}
-
-impl<'a> ModelCell<'a> {
-    fn new(mechanics: &'a Mechanics, facing_rad: f64) -> Self {
-        Self {
-            mechanics,
-            facing_rad,
-            state: None,
-            pushes: 0,
-        }
-    }
-}
-
-impl Cell for ModelCell<'_> {
-    type Failure = GeomError;
-
-    fn push(&mut self, command: &PushCommand) -> Result<Reading, GeomError> {
-        let model = self.mechanics.push_model();
-        let outcome = model.push(self.facing_rad - command.rotate_ccw_deg.to_radians())?;
-        self.facing_rad = model.state(outcome.state)?.psi_rad;
-        self.state = Some(outcome.state);
-        self.pushes += 1;
-        let force_n = match outcome.direction {
-            Some(d) => Some(self.mechanics.ideal_forces()?[outcome.state].for_direction(d)),
-            None => None,
-        };
-        Ok(Reading {
-            direction: outcome.direction,
-            force_n,
-            width_mm: Some(model.state_width(outcome.state)? * 1e3),
-        })
-    }
-}
 
 fn part(name: &str) -> Part {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -104,7 +62,7 @@ fn plans_for_every_sensor_orient_a_model_truthful_cell_from_every_start() {
                         algorithm.as_str(),
                         facing_rad.to_degrees()
                     );
-                    let mut cell = ModelCell::new(&mechanics, facing_rad);
+                    let mut cell = ModelCell::new(&planner, facing_rad);
                     let run = run_plan(
                         &mut executor.clone(),
                         &mut cell,
@@ -114,17 +72,17 @@ fn plans_for_every_sensor_orient_a_model_truthful_cell_from_every_start() {
                     let RunOutcome::Done { states, recovered } = &run.outcome else {
                         panic!("{case}: {:?}", run.outcome);
                     };
-                    let truth = cell.state.expect("at least one push");
+                    let truth = cell.state().expect("at least one push");
                     assert!(
                         states.contains(&truth),
                         "{case}: done in {states:?}, part in state {truth}"
                     );
                     assert!(!recovered, "{case}");
-                    assert_eq!(run.pushes.len(), cell.pushes, "{case}");
+                    let pushes = cell.history().len();
+                    assert_eq!(run.pushes.len(), pushes, "{case}");
                     assert!(
-                        cell.pushes <= length,
-                        "{case}: {} pushes, plan length {length}",
-                        cell.pushes
+                        pushes <= length,
+                        "{case}: {pushes} pushes, plan length {length}"
                     );
                 }
             }

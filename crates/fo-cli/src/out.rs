@@ -35,12 +35,6 @@ fn stop(e: &std::io::Error) {
     }
 }
 
-/// Writes `text` to standard output.
-pub fn stdout(text: &str) -> Result<()> {
-    write(format_args!("{text}"));
-    Ok(())
-}
-
 /// Flushes standard output; the error of any failed write (a closed pipe is none).
 pub fn finish() -> Result<()> {
     if !STOPPED.load(Ordering::Relaxed)

@@ -42,10 +42,14 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+use fo_geom::angle::wrap_2pi;
+use fo_geom::{GeomError, Rotation};
+
 use crate::build::Algorithm;
 use crate::error::PlanError;
 use crate::executor::{BranchCondition, ExecError, Executor, PushCommand, Reading, Step};
 use crate::planner::Planner;
+use crate::sensor::SensorModel;
 
 /// A push-align cell: a manipulator that turns the part and a belt and fence that push it.
 pub trait Cell {
@@ -219,16 +223,98 @@ pub fn run_plan<C: Cell>(
     Run { pushes, outcome }
 }
 
+/// A cell that behaves exactly as the push model says (paper §4.1, §7.2): it holds the part's
+/// true orientation, pushes it with the push function and reads what the planner's sensor
+/// model predicts (direction, ideal force, width). A dry run of a plan, and the reference a
+/// real cell's readings are compared with.
+#[derive(Debug, Clone)]
+pub struct ModelCell<'a> {
+    planner: &'a Planner,
+    /// The part's true facing angle now (rad).
+    facing_rad: f64,
+    /// The state after each push.
+    history: Vec<usize>,
+}
+
+impl<'a> ModelCell<'a> {
+    /// The part of `planner` at facing angle `facing_rad` (rad), orientation unknown to the
+    /// plan.
+    #[must_use]
+    pub fn new(planner: &'a Planner, facing_rad: f64) -> Self {
+        Self {
+            planner,
+            facing_rad,
+            history: Vec::new(),
+        }
+    }
+
+    /// The state the part lies on after the last push (`None` before the first).
+    #[must_use]
+    pub fn state(&self) -> Option<usize> {
+        self.history.last().copied()
+    }
+
+    /// The state after each push, in order.
+    #[must_use]
+    pub fn history(&self) -> &[usize] {
+        &self.history
+    }
+}
+
+impl Cell for ModelCell<'_> {
+    type Failure = GeomError;
+
+    fn push(&mut self, command: &PushCommand) -> Result<Reading, GeomError> {
+        let model = self.planner.push_model();
+        // DESIGN.md: an action θ turns the part CCW, so the push starts at φ − θ.
+        let out = model.push(wrap_2pi(
+            self.facing_rad - command.rotate_ccw_deg.to_radians(),
+        ))?;
+        self.facing_rad = model.state(out.state)?.psi_rad;
+        self.history.push(out.state);
+        Ok(self.planner.predicted_reading(out.state, out.direction))
+    }
+}
+
+impl Planner {
+    /// The reading the model predicts for a push that lands on `state` via `direction`: what
+    /// this planner's sensor reads of it — the direction where sensed, the ideal force just
+    /// before the step (for `force`, when the part turned, paper §7.2) and the width across
+    /// the fence (for `diameter`, mm).
+    #[must_use]
+    pub fn predicted_reading(&self, state: usize, direction: Option<Rotation>) -> Reading {
+        match self.sensor() {
+            SensorModel::None => Reading::no_step(),
+            SensorModel::Direction => Reading {
+                direction,
+                ..Reading::default()
+            },
+            SensorModel::Force { .. } => Reading {
+                direction,
+                force_n: direction.and_then(|d| {
+                    self.ideal_forces()
+                        .and_then(|f| f.get(state))
+                        .map(|f| f.for_direction(d))
+                }),
+                width_mm: None,
+            },
+            SensorModel::Diameter { .. } => Reading {
+                direction,
+                force_n: None,
+                width_mm: self.push_model().state_width(state).ok().map(|w| w * 1e3),
+            },
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use std::fmt;
 
-    use fo_geom::angle::wrap_2pi;
-    use fo_geom::{GeomError, Part, Rotation};
+    use fo_geom::Part;
 
     use super::*;
-    use crate::sensor::{SensorKind, SensorModel};
-    use crate::verify::predicted_reading;
+    use crate::sensor::SensorKind;
 
     const L_BRACKET: &str = r#"
         name = "l-bracket"
@@ -249,49 +335,32 @@ mod tests {
         Part::from_toml_str(toml, "part.toml").unwrap()
     }
 
-    /// A truthful simulator of the push model: it holds the part's true facing angle (before
-    /// the first push) or state, pushes with `PushModel::push(ψ_true − θ)` and answers the
-    /// reading the model predicts for that outcome (direction, ideal force, width), except
-    /// that push number `corrupt` (0-based) answers `bad` instead.
-    struct ModelCell<'a> {
-        planner: &'a Planner,
-        facing_rad: f64,
-        state: Option<usize>,
-        /// The true state after each push.
-        history: Vec<usize>,
-        pushes: usize,
+    /// The model cell, except that push number `corrupt` (0-based) answers `bad`.
+    struct Corrupting<'a> {
+        cell: ModelCell<'a>,
         corrupt: Option<(usize, Reading)>,
     }
 
-    impl<'a> ModelCell<'a> {
+    impl<'a> Corrupting<'a> {
         fn new(planner: &'a Planner, facing_rad: f64) -> Self {
             Self {
-                planner,
-                facing_rad,
-                state: None,
-                history: Vec::new(),
-                pushes: 0,
+                cell: ModelCell::new(planner, facing_rad),
                 corrupt: None,
             }
         }
+
+        fn pushes(&self) -> usize {
+            self.cell.history().len()
+        }
     }
 
-    impl Cell for ModelCell<'_> {
+    impl Cell for Corrupting<'_> {
         type Failure = GeomError;
         fn push(&mut self, command: &PushCommand) -> Result<Reading, GeomError> {
-            let model = self.planner.push_model();
-            let phi = match self.state {
-                Some(s) => wrap_2pi(model.state(s)?.psi_rad - command.rotate_ccw_deg.to_radians()),
-                None => wrap_2pi(self.facing_rad - command.rotate_ccw_deg.to_radians()),
-            };
-            let out = model.push(phi)?;
-            self.state = Some(out.state);
-            self.history.push(out.state);
-            let k = self.pushes;
-            self.pushes += 1;
+            let reading = self.cell.push(command)?;
             Ok(match self.corrupt {
-                Some((at, bad)) if at == k => bad,
-                _ => predicted_reading(self.planner, out.state, out.direction),
+                Some((at, bad)) if at + 1 == self.pushes() => bad,
+                _ => reading,
             })
         }
     }
@@ -325,7 +394,7 @@ mod tests {
         }
     }
 
-    fn assert_done_in_true_state(run: &Run<GeomError>, cell: &ModelCell<'_>, recovered: bool) {
+    fn assert_done_in_true_state(run: &Run<GeomError>, cell: &Corrupting<'_>, recovered: bool) {
         let RunOutcome::Done {
             states,
             recovered: r,
@@ -333,7 +402,7 @@ mod tests {
         else {
             panic!("{:?}", run.outcome)
         };
-        let truth = cell.state.unwrap();
+        let truth = cell.cell.state().unwrap();
         assert!(
             states.contains(&truth),
             "done in {states:?}, part in {truth}"
@@ -355,10 +424,10 @@ mod tests {
                     let plan = planner.plan(algorithm).unwrap();
                     for phi in starts(&planner) {
                         let mut exec = Executor::new(plan.clone()).unwrap();
-                        let mut cell = ModelCell::new(&planner, phi);
+                        let mut cell = Corrupting::new(&planner, phi);
                         let run = run_plan(&mut exec, &mut cell, None, &RunConfig::default());
                         assert_done_in_true_state(&run, &cell, false);
-                        assert_eq!(run.pushes.len(), cell.pushes);
+                        assert_eq!(run.pushes.len(), cell.pushes());
                         assert!(run.pushes.len() <= plan.length);
                         assert!(
                             run.pushes
@@ -396,23 +465,23 @@ mod tests {
                 let mut recovered = 0;
                 for phi in starts(&planner) {
                     let mut exec = Executor::new(plan.clone()).unwrap();
-                    let mut cell = ModelCell::new(&planner, phi);
+                    let mut cell = Corrupting::new(&planner, phi);
                     cell.corrupt = Some((at, bad));
                     let run = run_plan(&mut exec, &mut cell, Some(&planner), &RunConfig::default());
-                    if cell.pushes <= at {
+                    if cell.pushes() <= at {
                         // Done before the corrupted push.
                         assert_done_in_true_state(&run, &cell, false);
                         continue;
                     }
                     assert_done_in_true_state(&run, &cell, true);
-                    assert_eq!(run.pushes.len(), cell.pushes);
+                    assert_eq!(run.pushes.len(), cell.pushes());
                     let lost = &run.pushes[at];
                     assert_eq!(
                         (lost.reading, lost.branch, lost.replanned),
                         (Some(bad), None, true)
                     );
                     // The states still possible hold the state the part really landed on.
-                    assert!(lost.states_after.contains(&cell.history[at]));
+                    assert!(lost.states_after.contains(&cell.cell.history()[at]));
                     assert_eq!(run.pushes.iter().filter(|p| p.replanned).count(), 1);
                     assert_eq!(exec.recoveries(), 1);
                     recovered += 1;
@@ -433,7 +502,7 @@ mod tests {
         let plan = planner.plan(Algorithm::Optimal).unwrap();
         let bad = Reading::direction(Rotation::Ccw).with_force_n(1e6);
         let mut exec = Executor::new(plan.clone()).unwrap();
-        let mut cell = ModelCell::new(&planner, 1.0);
+        let mut cell = Corrupting::new(&planner, 1.0);
         cell.corrupt = Some((0, bad));
         let run = run_plan(&mut exec, &mut cell, None, &RunConfig::default());
         let RunOutcome::ReadingFitsNoBranch { reading, expected } = &run.outcome else {
@@ -499,14 +568,14 @@ mod tests {
         let phi = starts(&planner)
             .into_iter()
             .find(|&phi| {
-                let mut cell = ModelCell::new(&planner, phi);
+                let mut cell = Corrupting::new(&planner, phi);
                 run_plan(&mut fresh.clone(), &mut cell, None, &RunConfig::default())
                     .pushes
                     .len()
                     > 1
             })
             .unwrap();
-        let mut cell = ModelCell::new(&planner, phi);
+        let mut cell = Corrupting::new(&planner, phi);
         let run = run_plan(&mut fresh.clone(), &mut cell, None, &config);
         assert_eq!(run.outcome, RunOutcome::TooManyPushes { pushes: 1 });
         assert_eq!(run.pushes.len(), 1);

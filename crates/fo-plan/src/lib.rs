@@ -58,7 +58,9 @@ pub mod set;
 pub mod verify;
 
 pub use build::Algorithm;
-pub use cell::{Cell, DEFAULT_MAX_PUSHES, PushRecord, Run, RunConfig, RunOutcome, run_plan};
+pub use cell::{
+    Cell, DEFAULT_MAX_PUSHES, ModelCell, PushRecord, Run, RunConfig, RunOutcome, run_plan,
+};
 pub use error::PlanError;
 pub use executor::{BranchCondition, ExecError, Executor, PushCommand, Reading, Step};
 pub use plan::{

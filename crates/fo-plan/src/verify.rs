@@ -4,13 +4,12 @@
 
 use std::f64::consts::TAU;
 
-use fo_geom::{Rotation, angle::wrap_2pi};
+use fo_geom::angle::wrap_2pi;
 
 use crate::error::PlanError;
-use crate::executor::{Executor, PushCommand, Reading, Step};
+use crate::executor::{Executor, PushCommand, Step};
 use crate::plan::Plan;
 use crate::planner::Planner;
-use crate::sensor::SensorModel;
 
 /// Initial orientations closer than this to a basin boundary are skipped (rad): there the push
 /// model has no defined outcome.
@@ -123,7 +122,7 @@ pub fn verify(
                     };
                     pushes += 1;
                     state = Some(out.state);
-                    let reading = predicted_reading(planner, out.state, out.direction);
+                    let reading = planner.predicted_reading(out.state, out.direction);
                     match exec.observe(&reading) {
                         Ok(next) => step = next,
                         Err(e) => break Err(format!("push {pushes}: {e}")),
@@ -141,38 +140,6 @@ pub fn verify(
         }
     }
     Ok(report)
-}
-
-/// The reading the model predicts for landing on `state` via `direction`: the direction (where
-/// sensed), the ideal force (for `force`, when the part turned) and the state's width.
-pub(crate) fn predicted_reading(
-    planner: &Planner,
-    state: usize,
-    direction: Option<Rotation>,
-) -> Reading {
-    let model = planner.push_model();
-    match planner.sensor() {
-        SensorModel::None => Reading::no_step(),
-        SensorModel::Direction => Reading {
-            direction,
-            ..Reading::default()
-        },
-        SensorModel::Force { .. } => Reading {
-            direction,
-            force_n: direction.and_then(|d| {
-                planner
-                    .ideal_forces()
-                    .and_then(|f| f.get(state))
-                    .map(|f| f.for_direction(d))
-            }),
-            width_mm: None,
-        },
-        SensorModel::Diameter { .. } => Reading {
-            direction,
-            force_n: None,
-            width_mm: model.state_width(state).ok().map(|w| w * 1e3),
-        },
-    }
 }
 
 fn near_boundary(planner: &Planner, phi: f64) -> bool {

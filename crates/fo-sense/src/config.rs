@@ -83,7 +83,7 @@ pub(crate) struct Derived {
     pub force_guard: usize,
 }
 
-fn finite(field: &'static str, v: f64) -> Result<(), SenseError> {
+pub(crate) fn finite(field: &'static str, v: f64) -> Result<(), SenseError> {
     if v.is_finite() {
         Ok(())
     } else {
@@ -94,7 +94,7 @@ fn finite(field: &'static str, v: f64) -> Result<(), SenseError> {
     }
 }
 
-fn non_negative(field: &'static str, v: f64) -> Result<(), SenseError> {
+pub(crate) fn non_negative(field: &'static str, v: f64) -> Result<(), SenseError> {
     finite(field, v)?;
     if v >= 0.0 {
         Ok(())
@@ -103,7 +103,7 @@ fn non_negative(field: &'static str, v: f64) -> Result<(), SenseError> {
     }
 }
 
-fn positive(field: &'static str, v: f64) -> Result<(), SenseError> {
+pub(crate) fn positive(field: &'static str, v: f64) -> Result<(), SenseError> {
     finite(field, v)?;
     if v > 0.0 {
         Ok(())

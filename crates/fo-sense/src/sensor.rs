@@ -6,6 +6,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::SenseError;
+use crate::config::{finite, non_negative, positive};
 use crate::sensitivity::SensorResolution;
 
 /// A 6-axis force/torque sensor carrying the fence. Every field has its unit in its name and a
@@ -184,32 +185,6 @@ impl FtSensor {
 
     /// Checks every field; the error names the first bad one (`sensor.<field>`).
     pub fn validate(&self) -> Result<(), SenseError> {
-        let finite = |field: &'static str, v: f64| {
-            if v.is_finite() {
-                Ok(())
-            } else {
-                Err(SenseError::config(
-                    field,
-                    format!("{v} is not a finite number"),
-                ))
-            }
-        };
-        let positive = |field: &'static str, v: f64| {
-            finite(field, v)?;
-            if v > 0.0 {
-                Ok(())
-            } else {
-                Err(SenseError::config(field, format!("{v} must be > 0")))
-            }
-        };
-        let non_negative = |field: &'static str, v: f64| {
-            finite(field, v)?;
-            if v >= 0.0 {
-                Ok(())
-            } else {
-                Err(SenseError::config(field, format!("{v} is negative")))
-            }
-        };
         finite("sensor.fence_sensor_x_m", self.fence_sensor_x_m)?;
         if self.fence_sensor_x_m.abs() > MAX_FENCE_OFFSET_M {
             return Err(SenseError::config(

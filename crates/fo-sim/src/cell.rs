@@ -369,10 +369,9 @@ pub struct PushTruth {
 /// The rapier cell: one part, pushed again and again as a plan says.
 #[derive(Debug)]
 pub struct SimulatedCell {
-    mechanics: Mechanics,
+    /// The part's pusher in the cell's nominal world; each push varies it.
+    pusher: Pusher,
     cell: CellConfig,
-    base: SimConfig,
-    sense: SenseConfig,
     reads: SensorKind,
     rng: Rng,
     facing_rad: f64,
@@ -395,15 +394,9 @@ impl SimulatedCell {
         let base = SimConfig::default()
             .belt_speed_m_s(cell.belt_speed_m_s)
             .sensor(cell.sensor.clone());
-        base.validate()?;
-        // Every push's pusher needs the ideal forces: computed once here, or already.
-        let mechanics = mechanics.clone();
-        mechanics.ideal_forces()?;
         Ok(Self {
-            mechanics,
+            pusher: Pusher::new(mechanics, &base)?,
             cell: cell.clone(),
-            sense: SenseConfig::for_sensor(cell.sensor.clone()),
-            base,
             reads,
             rng: Rng::new(seed),
             facing_rad: wrap_2pi(facing_rad),
@@ -425,7 +418,7 @@ impl SimulatedCell {
 
     fn simulate(&mut self, truth: &mut PushTruth) -> Result<Reading, CellFailure> {
         let c = &self.cell;
-        let mut config = self.base.clone();
+        let mut config = self.pusher.config().clone();
         config.noise_seed = self.rng.next_u64();
         config.start_y_m = c.placement_sigma_mm * 1e-3 * self.rng.normal();
         config.belt = BeltSurface {
@@ -436,8 +429,7 @@ impl SimulatedCell {
         };
         let jerk = self.rng.uniform() < c.jerk_probability;
         let jerk_at = self.rng.uniform();
-        let pusher = Pusher::new(&self.mechanics, &config).map_err(CellFailure::Sim)?;
-        let report = match pusher.push(truth.facing_rad) {
+        let report = match self.pusher.push_with(truth.facing_rad, &config) {
             Ok(r) => r,
             Err(SimError::DidNotSettle { limit_s }) => {
                 truth.sim_time_s = limit_s;
@@ -455,12 +447,12 @@ impl SimulatedCell {
         self.facing_rad = report.psi_rad;
         let observation = if jerk {
             truth.jerked = true;
-            let mut samples = report.samples.clone();
-            ring(&mut samples, jerk_at, c.jerk_force_n, &self.sense);
-            observe(&samples, &self.sense)
-                .map_err(|e| CellFailure::Sim(SimError::Sense(e.into())))?
+            let mut samples = report.samples;
+            let sense = self.pusher.sense_config();
+            ring(&mut samples, jerk_at, c.jerk_force_n, sense);
+            observe(&samples, sense).map_err(|e| CellFailure::Sim(SimError::Sense(e.into())))?
         } else {
-            report.observation.clone()
+            report.observation
         };
         truth.observation = Some(observation.clone());
         let untrusted = observation.anomalies.iter().any(|a| {
@@ -480,7 +472,7 @@ impl SimulatedCell {
         }
         let mut reading = Reading::from(&observation);
         if self.reads == SensorKind::Diameter {
-            let width_m = self.mechanics.push_model().width(self.facing_rad);
+            let width_m = self.pusher.model().width(self.facing_rad);
             reading = reading.with_width_mm(width_m * 1e3 + c.width_noise_mm * self.rng.normal());
         }
         Ok(reading)

@@ -176,14 +176,35 @@ impl Pusher {
 
     /// One push from facing angle `facing_rad` (rad) with sensor noise seed `seed`.
     pub fn push_seeded(&self, facing_rad: f64, seed: u64) -> Result<PushReport, SimError> {
+        let mut config = self.config.clone();
+        config.noise_seed = seed;
+        self.run(facing_rad, &config, &self.sense)
+    }
+
+    /// One push from facing angle `facing_rad` (rad) in the world `config` instead of the
+    /// pusher's own (another seed, belt surface, start or sensor: a cell varies them from push
+    /// to push); the conveyor world checks `config`.
+    pub fn push_with(&self, facing_rad: f64, config: &SimConfig) -> Result<PushReport, SimError> {
+        let sense = if config.sensor == self.config.sensor {
+            &self.sense
+        } else {
+            &SenseConfig::for_sensor(config.sensor.clone())
+        };
+        self.run(facing_rad, config, sense)
+    }
+
+    fn run(
+        &self,
+        facing_rad: f64,
+        config: &SimConfig,
+        sense: &SenseConfig,
+    ) -> Result<PushReport, SimError> {
         if !facing_rad.is_finite() {
             return Err(SimError::NonFiniteFacing(facing_rad));
         }
         let expected = self.model().push(facing_rad)?;
         let started = Instant::now();
-        let mut config = self.config.clone();
-        config.noise_seed = seed;
-        let mut sim = ConveyorSim::new(&self.mechanics, &config, facing_rad)?;
+        let mut sim = ConveyorSim::new(&self.mechanics, config, facing_rad)?;
         let dt = config.time_step_s;
         let settle_steps = (config.settle_time_s / dt).ceil().max(1.0) as usize;
         let max_steps = (config.max_time_s / dt).ceil() as u64;
@@ -275,7 +296,7 @@ impl Pusher {
         let tail = &force_x[n.saturating_sub(settle_steps / 2)..];
         let force_after_n = tail.iter().sum::<f64>() / tail.len().max(1) as f64;
 
-        let observation = observe(&samples, &self.sense).map_err(|e| SimError::Sense(e.into()))?;
+        let observation = observe(&samples, sense).map_err(|e| SimError::Sense(e.into()))?;
         let direction_sensed = observation.direction;
         let wall_time_s = started.elapsed().as_secs_f64();
         Ok(PushReport {

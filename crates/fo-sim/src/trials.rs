@@ -267,8 +267,7 @@ pub fn run_trials(
         });
     }
     cell.validate()?;
-    // The ideal forces once for all trials (each cell clones the mechanics).
-    let mechanics = &mechanics.clone();
+    // The ideal forces once, before the trials' cells each take a copy of the mechanics.
     mechanics.ideal_forces()?;
     let executor = Executor::new(plan.clone()).map_err(SimError::Plan)?;
     let algorithm = plan.planner;
@@ -335,13 +334,9 @@ fn trial(
         RunOutcome::CellFailed(CellFailure::DidNotSettle | CellFailure::Sim(_)) => {
             TrialOutcome::DidNotSettle
         }
-        RunOutcome::ReplanFailed(_) => TrialOutcome::ReplanFailed,
         RunOutcome::TooManyPushes { .. } => TrialOutcome::TooManyPushes,
-        // A lost executor without a planner: the reading that lost it fit no branch.
-        _ => TrialOutcome::ReadingFitsNoBranch {
-            reading: Reading::no_step(),
-            expected: Vec::new(),
-        },
+        // Re-planning failed, or (without a planner) the executor is lost: it cannot go on.
+        _ => TrialOutcome::ReplanFailed,
     };
     let pushes = run
         .pushes

@@ -2,7 +2,6 @@
 //! run N trials from random orientations, report successes, recoveries and failures by cause.
 
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -172,21 +171,22 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         .loaded_part(&part)
         .with_context(|| args.part.display().to_string())?;
     let mechanics = Mechanics::new(&loaded);
-    let plan = match &args.plan {
-        Some(path) => load_plan(path, &part, &loaded, &cell)?,
+    let (plan, planner) = match &args.plan {
+        Some(path) => load_plan(path, &part, &mechanics, &cell)?,
         None => {
             let sensor = sensor_model(
                 args.sensor.unwrap_or(SensorArg::Direction),
                 args.tolerance,
                 args.delta_mm,
             )?;
-            Planner::new(&mechanics, sensor)
-                .and_then(|p| p.plan(Algorithm::Optimal))
-                .with_context(|| args.part.display().to_string())?
+            let planner = Planner::new(&mechanics, sensor)
+                .with_context(|| args.part.display().to_string())?;
+            let plan = planner
+                .plan(Algorithm::Optimal)
+                .with_context(|| args.part.display().to_string())?;
+            (plan, planner)
         }
     };
-    let planner = Planner::new(&mechanics, plan.sensor.model()?)
-        .with_context(|| args.part.display().to_string())?;
     let config = TrialConfig {
         trials: args.trials,
         seed: args.seed,
@@ -274,12 +274,10 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                 })
                 .collect(),
         };
-        crate::out::stdout(&format!("{}\n", serde_json::to_string_pretty(&json)?))?;
+        crate::outln!("{}", serde_json::to_string_pretty(&json)?);
         return Ok(ExitCode::SUCCESS);
     }
-    let mut text = String::new();
-    writeln!(
-        text,
+    crate::outln!(
         "{}: {} trials of the {} plan ({} pushes worst case) in the {} cell, seed {}",
         part.name(),
         args.trials,
@@ -287,16 +285,16 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         plan.length,
         cell_name,
         args.seed
-    )?;
-    writeln!(text, "  successes   {}", report.successes())?;
-    writeln!(text, "  recovered   {}", report.recovered())?;
+    );
+    crate::outln!("  successes   {}", report.successes());
+    crate::outln!("  recovered   {}", report.recovered());
     let fails = failures(&report);
     if fails.is_empty() {
-        writeln!(text, "  failures    none")?;
+        crate::outln!("  failures    none");
     } else {
         let total: usize = fails.values().sum();
         let list: Vec<String> = fails.iter().map(|(c, n)| format!("{c} {n}")).collect();
-        writeln!(text, "  failures    {total}: {}", list.join(", "))?;
+        crate::outln!("  failures    {total}: {}", list.join(", "));
     }
     for r in report.runs.iter().filter(|r| r.outcome.cause().is_some()) {
         let detail = match &r.outcome {
@@ -321,53 +319,51 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         } else {
             ""
         };
-        writeln!(
-            text,
+        crate::outln!(
             "    trial {:3}: {}{detail}{jerk}",
             r.trial,
             r.outcome.as_str()
-        )?;
+        );
     }
-    writeln!(
-        text,
+    crate::outln!(
         "  pushes      mean {mean:.2}, max {max} (plan length {})",
         plan.length
-    )?;
-    writeln!(
-        text,
+    );
+    crate::outln!(
         "  time        {:.1} s simulated, {:.2} s wall",
         report.sim_time_s(),
         report.wall_time_s
-    )?;
-    crate::out::stdout(&text)?;
+    );
     Ok(ExitCode::SUCCESS)
 }
 
-/// Loads `--plan` and checks it was made for this part: the part as the cell carries it, or,
-/// for a plan that reads no force, the bare part (only force readings depend on the mass).
+/// Loads `--plan` and checks it was made for this part: the part as the cell carries it
+/// (`mechanics`), or, for a plan that reads no force, the bare part (only force readings depend
+/// on the mass). Returns the plan with the loaded part's planner for its sensor (to re-plan).
 fn load_plan(
     path: &Path,
     part: &fo_geom::Part,
-    loaded: &fo_geom::Part,
+    mechanics: &Mechanics,
     cell: &CellConfig,
-) -> Result<Plan> {
+) -> Result<(Plan, Planner)> {
     let name = || format!("--plan {}", path.display());
     let text = std::fs::read_to_string(path).with_context(name)?;
     let plan = Plan::from_json(&text).with_context(name)?;
+    let loaded = mechanics.part();
     let reads_force = plan.sensor.kind == fo_plan::SensorKind::Force;
-    let matches = plan.part.hash == loaded.content_hash()
-        || (!reads_force && plan.part.hash == part.content_hash());
-    if matches {
+    let for_loaded = plan.part.hash == loaded.content_hash();
+    if for_loaded || (!reads_force && plan.part.hash == part.content_hash()) {
+        let planner = Planner::new(mechanics, plan.sensor.model()?).with_context(name)?;
         // The plan must orient the part in the push model, as fo plan made it: an edited file
         // (a branch dropped, an interval turned round, a wrong child) is refused here.
-        let planned_for = if plan.part.hash == loaded.content_hash() {
-            loaded
+        let bare;
+        let replayed_by = if for_loaded {
+            &planner
         } else {
-            part
+            bare = Planner::new(&Mechanics::new(part), plan.sensor.model()?).with_context(name)?;
+            &bare
         };
-        let planner =
-            Planner::new(&Mechanics::new(planned_for), plan.sensor.model()?).with_context(name)?;
-        let report = fo_plan::verify(&plan, &planner, &fo_plan::VerifyConfig::default())
+        let report = fo_plan::verify(&plan, replayed_by, &fo_plan::VerifyConfig::default())
             .with_context(name)?;
         if let Some(first) = report.failures.first() {
             bail!(
@@ -378,6 +374,7 @@ fn load_plan(
                 report.runs
             );
         }
+        Ok((plan, planner))
     } else {
         let mass = if cell.added_mass_kg > 0.0 && plan.part.name == part.name() {
             format!(
@@ -396,7 +393,6 @@ fn load_plan(
             loaded.content_hash()
         );
     }
-    Ok(plan)
 }
 
 #[cfg(test)]
