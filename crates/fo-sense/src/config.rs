@@ -1,6 +1,7 @@
 //! Configuration of the push observer: fence geometry, sample rate, sensor noise model and
 //! detector thresholds, each with its unit and documented default.
 
+use crate::detector::MIN_WINDOW_SAMPLES;
 use crate::observer::CONTACT_NOISE_SIGMA;
 use crate::{FtSensor, SenseError};
 
@@ -12,6 +13,9 @@ pub struct SenseConfig {
     /// The sensor: fence placement in its frame, rate, resolution and noise. Default
     /// [`FtSensor::default`].
     pub sensor: FtSensor,
+    /// Whether the sensor's noise is known or only a guess that the stream's own noise
+    /// replaces. Default [`NoiseModel::Sensor`].
+    pub noise_model: NoiseModel,
     /// f_x at or above which the part is in contact and its contact location is computed (N),
     /// raised to five standard deviations of the sensor's force error
     /// ([`FtSensor::force_sigma_n`]) if that is more (0.1 N for the default sensor); contact
@@ -20,7 +24,9 @@ pub struct SenseConfig {
     pub contact_force_n: f64,
     /// Length of each of the two averaging windows of the step kernel (s): the paper's
     /// [−1, 0, 1] gradient taken between the mean contact location over this long after a
-    /// sample and the mean over this long before it. Default 0.004.
+    /// sample and the mean over this long before it; at least
+    /// [`MIN_WINDOW_SAMPLES`](crate::detector::MIN_WINDOW_SAMPLES) samples. A landing that takes
+    /// up to this long still crosses the threshold with most of its jump. Default 0.005.
     pub smoothing_s: f64,
     /// A step starts when the gradient exceeds this many standard deviations of its own noise,
     /// which follows from the contact-location noise of eq. 6. Default 6.
@@ -29,19 +35,30 @@ pub struct SenseConfig {
     pub min_jump_m: f64,
     /// The contact slips along the fence while the part turns (paper §7.1.3), a ramp that the
     /// gradient sees as (w + 1)·slope. The slope is estimated from two windows of this length
-    /// just before the gradient's own (s) and taken off. Default 0.01.
+    /// just before the gradient's before-window (s; at least
+    /// [`MIN_WINDOW_SAMPLES`](crate::detector::MIN_WINDOW_SAMPLES) samples) and taken off.
+    /// Default 0.03.
     pub slip_window_s: f64,
     /// Hysteresis: a step ends when the gradient falls below this fraction of the threshold it
     /// started at, changes sign, or has lasted two smoothing windows (a clean step's gradient
     /// lasts that long). Default 0.5.
     pub release_fraction: f64,
+    /// A step against the one before it, starting within this long after it and smaller, is a
+    /// rebound (s): the part rocked back onto its last vertex after the impact of landing (a
+    /// rigid impact at a fast belt). It does not change the direction, and the force before the
+    /// landing is the one read. Default 0.3.
+    pub rebound_s: f64,
+    /// A push with no step is trusted as flat only if the stream's noise let jumps of this size
+    /// be seen (m); else it carries [`Anomaly::LowConfidence`](crate::Anomaly::LowConfidence).
+    /// Default 0.003.
+    pub confident_jump_m: f64,
     /// After a step ends, no new step starts for this long (one landing, one step), and the
     /// steady force is averaged only from then on (s). Default 0.02.
     pub settle_s: f64,
     /// Length of the window the force before a step is averaged over (s). Default 0.01.
     pub force_window_s: f64,
-    /// Gap between the end of that window and the start of the step (s), so that the landing
-    /// transient is left out (paper §8.4). Default 0.002.
+    /// Gap between the end of that window and the sample where the landing began (s, at least
+    /// one sample), so that the landing transient is left out (paper §8.4). Default 0.002.
     pub force_guard_s: f64,
     /// A time step between samples longer than this is reported as a gap (s); never less than
     /// five sample periods. Default 0.01.
@@ -57,11 +74,14 @@ impl Default for SenseConfig {
     fn default() -> Self {
         Self {
             sensor: FtSensor::default(),
+            noise_model: NoiseModel::Sensor,
             contact_force_n: 0.005,
-            smoothing_s: 0.004,
+            smoothing_s: 0.005,
             threshold_sigma: 6.0,
             min_jump_m: 0.001,
-            slip_window_s: 0.01,
+            slip_window_s: 0.03,
+            rebound_s: 0.3,
+            confident_jump_m: 0.003,
             release_fraction: 0.5,
             settle_s: 0.02,
             force_window_s: 0.01,
@@ -71,6 +91,20 @@ impl Default for SenseConfig {
             max_anomalies: 16,
         }
     }
+}
+
+/// What the configured sensor noise means for the jump threshold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum NoiseModel {
+    /// The sensor's noise is known (a described sensor): the stream's own noise, once measured,
+    /// can only raise the threshold (vibration, contact chatter the sensor model lacks).
+    #[default]
+    Sensor,
+    /// The configured noise is a guess (a trace that does not describe its sensor): once the
+    /// stream's own noise is measured it sets the threshold, lower or higher.
+    Stream,
 }
 
 /// A validated configuration with its times in samples.
@@ -158,6 +192,8 @@ impl SenseConfig {
         positive("threshold_sigma", self.threshold_sigma)?;
         non_negative("min_jump_m", self.min_jump_m)?;
         positive("slip_window_s", self.slip_window_s)?;
+        non_negative("rebound_s", self.rebound_s)?;
+        positive("confident_jump_m", self.confident_jump_m)?;
         finite("release_fraction", self.release_fraction)?;
         if !(self.release_fraction > 0.0 && self.release_fraction <= 1.0) {
             return Err(SenseError::config(
@@ -174,11 +210,16 @@ impl SenseConfig {
         }
         let rate = self.sensor.sample_rate_hz;
         Ok(Derived {
-            smoothing: samples("smoothing_s", self.smoothing_s, rate, 1)?,
-            slip_window: samples("slip_window_s", self.slip_window_s, rate, 1)?,
-            settle: samples("settle_s", self.settle_s, rate, 0)?,
+            smoothing: samples("smoothing_s", self.smoothing_s, rate, MIN_WINDOW_SAMPLES)?,
+            slip_window: samples(
+                "slip_window_s",
+                self.slip_window_s,
+                rate,
+                MIN_WINDOW_SAMPLES,
+            )?,
+            settle: samples("settle_s", self.settle_s, rate, 1)?,
             force_window: samples("force_window_s", self.force_window_s, rate, 1)?,
-            force_guard: samples("force_guard_s", self.force_guard_s, rate, 0)?,
+            force_guard: samples("force_guard_s", self.force_guard_s, rate, 1)?,
         })
     }
 }
@@ -193,8 +234,8 @@ mod tests {
         assert_eq!(
             d,
             Derived {
-                smoothing: 4,
-                slip_window: 10,
+                smoothing: 5,
+                slip_window: 30,
                 settle: 20,
                 force_window: 10,
                 force_guard: 2
@@ -205,9 +246,10 @@ mod tests {
     #[test]
     fn smoothing_follows_the_sample_rate() {
         let c = SenseConfig::for_sensor(FtSensor::default().with_sample_rate_hz(7000.0));
-        assert_eq!(c.derive().unwrap().smoothing, 28);
+        assert_eq!(c.derive().unwrap().smoothing, 35);
+        // At 100 Hz 5 ms is half a sample: the window keeps its minimum count.
         let c = SenseConfig::for_sensor(FtSensor::default().with_sample_rate_hz(100.0));
-        assert_eq!(c.derive().unwrap().smoothing, 1);
+        assert_eq!(c.derive().unwrap().smoothing, MIN_WINDOW_SAMPLES);
     }
 
     #[test]

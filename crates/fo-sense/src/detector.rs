@@ -1,6 +1,7 @@
-//! Streaming step detector on the contact location (paper §7.1.2): the [−1, 0, 1] gradient
-//! kernel at the scale of the smoothing window, a threshold from the contact-location noise
-//! (eq. 6), and hysteresis so that one landing gives one step.
+//! Streaming step detector on the contact location (paper §7.1.2–7.1.3): the [−1, 0, 1]
+//! gradient kernel at the scale of a smoothing window given in time, the slow slip of the
+//! contact along the fence taken off, a threshold from the noise of the stream itself, and
+//! hysteresis so that one landing gives one step.
 //!
 //! For contact locations `y[i]` the detector computes, at the centre sample `c`,
 //!
@@ -8,18 +9,42 @@
 //! g[c] = mean(y[c+1 ..= c+w]) − mean(y[c−w ..= c−1]),
 //! ```
 //!
-//! which is the paper's kernel k̂ = [−1, 0, 1] applied to y smoothed by a w-sample box and
-//! dilated by w: a step of height J gives a peak g = J, whatever w is, while the noise of g
-//! falls as √(2/w). The contact slips along the fence while the part turns (§7.1.3): a ramp of
-//! slope b adds (w + 1)·b to g, so b is estimated from the samples just before (since the last
-//! step) and taken off where it points the same way as g. The variance of g follows from the per-sample variances of eq. 6 and
-//! the weight each sample has in g, so a weak push (small f_x, large δy) raises the threshold
-//! by itself.
-//! All sums are running prefix sums in a fixed ring buffer: O(1) work and no allocation per
-//! sample.
+//! the paper's kernel k̂ = [−1, 0, 1] applied to y smoothed by a w-sample box and dilated by w:
+//! a step of height J gives a peak g = J whatever w is, and a landing that takes up to w
+//! samples still gives most of J. w is the smoothing time at the sample rate, at least
+//! [`MIN_WINDOW_SAMPLES`], so the detector sees the same landing at 100 Hz and at 10 kHz.
+//!
+//! The contact slips along the fence while the part turns (§7.1.3): a ramp of slope b per
+//! sample adds (w + 1)·b to g. b is estimated from two windows *before* g's own (so that a slow
+//! landing, spread over w samples, is not taken for slip) and taken off where it points the
+//! same way as g.
+//!
+//! The threshold is `threshold_sigma` standard deviations of g's noise, never less than
+//! `min_jump_m`. The noise is measured on the stream: the median absolute deviation of g over
+//! blocks of independent (decimated) samples, the largest of the last blocks (robust to the
+//! steps themselves and to slow drift), relative to the noise eq. 6 predicts from the
+//! configured sensor, so that
+//! a weak push (small f_x) still raises the threshold by itself. Until two blocks are in, the
+//! configured sensor's noise alone sets it.
+//!
+//! All sums are running prefix sums in a fixed ring buffer: O(1) work per sample (a bounded
+//! scan when a step ends) and no allocation.
 
-use crate::config::Derived;
+use crate::config::{Derived, NoiseModel};
 use crate::{Rotation, SenseConfig, SenseError};
+
+/// Fewest samples in a smoothing, slip or noise window, whatever the rate: the mean of fewer
+/// is too noisy to tell a step from a sample's noise.
+pub const MIN_WINDOW_SAMPLES: usize = 3;
+
+/// Decimated gradient values per noise block.
+const NOISE_BLOCK: usize = 16;
+/// Noise blocks kept; their median is the estimate.
+const NOISE_BLOCKS: usize = 5;
+/// Blocks needed before the stream's own noise is used.
+const NOISE_BLOCKS_NEEDED: usize = 2;
+/// Standard deviation of a normal distribution over its median absolute deviation.
+const MAD_TO_SIGMA: f64 = 1.482_602_218_505_602;
 
 /// One step found by the detector.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,12 +55,18 @@ pub struct DetectedStep {
     pub jump_m: f64,
     /// CW for a jump towards +y, CCW towards −y.
     pub direction: Rotation,
-    /// Mean f_x over the force window that ends the guard time before the step started
+    /// Mean f_x over the force window that ends the guard time before the landing began
     /// (paper §8.4: before the landing transient), or `None` when the contact began too
-    /// shortly before the step to have one sample there (N).
+    /// shortly before it to have one sample there (N).
     pub force_before_n: Option<f64>,
-    /// Time of the centre sample where the gradient first crossed the threshold (s).
+    /// Time the contact location began to move: the first sample a quarter of the jump away
+    /// from the level before it (s).
     pub onset_t_s: f64,
+    /// The jump threshold the step crossed (m): `min_jump_m` or the noise-limited one.
+    pub threshold_m: f64,
+    /// The contact-location uncertainty of one sample at the onset (m): eq. 6 for the
+    /// configured sensor, scaled by the stream's own noise once measured (for rule 1, §7.1.4).
+    pub location_sigma_m: f64,
 }
 
 /// The gradient with the slip's share taken off: a slip in the gradient's direction reduces it
@@ -65,10 +96,11 @@ pub struct EarlyJump {
     pub jump_m: f64,
 }
 
-/// Exclusive prefix sums at one run index, and that sample's time.
+/// One sample of the run and the exclusive prefix sums before it.
 #[derive(Debug, Clone, Copy, Default)]
 struct Slot {
     t_s: f64,
+    y_m: f64,
     sum_y: f64,
     sum_fx: f64,
     sum_var: f64,
@@ -79,29 +111,76 @@ struct Slot {
 struct Active {
     positive: bool,
     release_m: f64,
+    threshold_m: f64,
     /// Slip per sample estimated at the onset, held while the step lasts (m).
     slip_m: f64,
     /// Samples since the onset.
     age: usize,
     peak_m: f64,
-    peak_t_s: f64,
-    onset_t_s: f64,
-    force_before_n: Option<f64>,
+    peak_c: usize,
+    onset_c: usize,
+    /// Mean contact location of the before-window at the onset (m).
+    level_m: f64,
+    location_sigma_m: f64,
 }
 
-impl Active {
-    fn step(&self) -> DetectedStep {
-        DetectedStep {
-            t_s: self.peak_t_s,
-            jump_m: self.peak_m,
-            direction: if self.positive {
-                Rotation::Cw
-            } else {
-                Rotation::Ccw
-            },
-            force_before_n: self.force_before_n,
-            onset_t_s: self.onset_t_s,
+/// The stream's own noise: robust spread of the decimated gradient, per block.
+#[derive(Debug, Clone)]
+struct NoiseEstimate {
+    block: [f64; NOISE_BLOCK],
+    filled: usize,
+    spreads: [f64; NOISE_BLOCKS],
+    blocks: usize,
+}
+
+impl NoiseEstimate {
+    fn new() -> Self {
+        Self {
+            block: [0.0; NOISE_BLOCK],
+            filled: 0,
+            spreads: [0.0; NOISE_BLOCKS],
+            blocks: 0,
         }
+    }
+
+    /// Median of `v` (reordered; the mean of the two middle values for an even count).
+    fn median(v: &mut [f64]) -> f64 {
+        let odd = v.len() % 2 == 1;
+        let (below, m, _) = v.select_nth_unstable_by(v.len() / 2, f64::total_cmp);
+        if odd {
+            return *m;
+        }
+        let lower = below.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        0.5 * (lower + *m)
+    }
+
+    fn add(&mut self, value: f64) {
+        self.block[self.filled] = value;
+        self.filled += 1;
+        if self.filled < NOISE_BLOCK {
+            return;
+        }
+        self.filled = 0;
+        let mut v = self.block;
+        let centre = Self::median(&mut v);
+        for x in &mut v {
+            *x = (*x - centre).abs();
+        }
+        let spread = MAD_TO_SIGMA * Self::median(&mut v);
+        self.spreads[self.blocks % NOISE_BLOCKS] = spread;
+        self.blocks += 1;
+    }
+
+    /// The largest spread of the blocks kept, once enough are in. One block's median absolute
+    /// deviation of 16 values is within about ±30 % of σ; the largest of the last five errs
+    /// on the safe side (a higher threshold), while a stream far quieter than the configured
+    /// sensor still lowers the threshold by as much as it is quieter.
+    fn spread(&self) -> Option<f64> {
+        if self.blocks < NOISE_BLOCKS_NEEDED {
+            return None;
+        }
+        let k = self.blocks.min(NOISE_BLOCKS);
+        Some(self.spreads[..k].iter().copied().fold(0.0, f64::max))
     }
 }
 
@@ -116,7 +195,8 @@ pub struct StepDetector {
     guard: usize,
     force_window: usize,
     settle: usize,
-    threshold_sigma2: f64,
+    decimate: usize,
+    threshold_sigma: f64,
     min_jump_m: f64,
     release_fraction: f64,
     ring: Vec<Slot>,
@@ -127,28 +207,38 @@ pub struct StepDetector {
     sum_var: f64,
     /// Samples left during which no new step may start.
     holdoff: usize,
-    /// First run index the slip estimate may use (after the last step).
+    /// First run index the slip estimate and force windows may use (after the last step).
     barrier: usize,
     active: Option<Active>,
     early_jump: Option<EarlyJump>,
+    noise: NoiseEstimate,
+    /// Whether the configured sensor predicts any noise (else the noise blocks hold absolute
+    /// spreads, not ratios to the prediction).
+    model_noise: bool,
+    noise_model: NoiseModel,
+    /// The noise-limited threshold at the latest sample with full windows (m).
+    noise_threshold_m: f64,
 }
 
 impl StepDetector {
     /// A detector for this configuration (its ring buffer is the only allocation).
     pub fn new(config: &SenseConfig) -> Result<Self, SenseError> {
         let d: Derived = config.derive()?;
-        let len = (2 * d.smoothing + 1)
-            .max(d.smoothing + d.force_guard + d.force_window)
-            .max(d.smoothing + 2 * d.slip_window + 1)
-            .max(3 * d.smoothing + 2 * d.slip_window + 1)
-            + 1;
+        let (w, h) = (d.smoothing, d.slip_window);
+        let len = (4 * w + d.settle + d.force_guard + d.force_window)
+            .max(2 * w + 2 * h + 1)
+            .max(3 * w + 2 * h + 1)
+            + 2;
         Ok(Self {
-            w: d.smoothing,
-            h: d.slip_window,
+            w,
+            h,
             guard: d.force_guard,
             force_window: d.force_window,
             settle: d.settle,
-            threshold_sigma2: config.threshold_sigma * config.threshold_sigma,
+            // One gradient value per 2w + 1 samples: their windows do not overlap, so the
+            // values of a block are independent draws of the noise.
+            decimate: 2 * w + 1,
+            threshold_sigma: config.threshold_sigma,
             min_jump_m: config.min_jump_m,
             release_fraction: config.release_fraction,
             ring: vec![Slot::default(); len],
@@ -160,10 +250,15 @@ impl StepDetector {
             barrier: 0,
             active: None,
             early_jump: None,
+            noise: NoiseEstimate::new(),
+            model_noise: config.sensor.force_sigma_n() > 0.0
+                || config.sensor.torque_sigma_nm() > 0.0,
+            noise_threshold_m: 0.0,
+            noise_model: config.noise_model,
         })
     }
 
-    /// The smoothing half-window w (samples).
+    /// The smoothing window w (samples).
     #[must_use]
     pub fn smoothing_samples(&self) -> usize {
         self.w
@@ -172,24 +267,6 @@ impl StepDetector {
     #[inline]
     fn slot(&self, k: usize) -> &Slot {
         &self.ring[k % self.ring.len()]
-    }
-
-    /// Mean f_x over run indices `[a, b]` (both stored), from the prefix sums.
-    #[inline]
-    fn mean_fx(&self, a: usize, b: usize) -> f64 {
-        let hi = if b + 1 == self.n {
-            self.sum_fx
-        } else {
-            self.slot(b + 1).sum_fx
-        };
-        (hi - self.slot(a).sum_fx) / (b - a + 1) as f64
-    }
-
-    /// The force window for a step whose gradient crossed the threshold at centre `c0`.
-    fn force_before(&self, c0: usize) -> Option<f64> {
-        let b = c0.checked_sub(self.guard)?;
-        let a = (b + 1).saturating_sub(self.force_window);
-        Some(self.mean_fx(a, b))
     }
 
     /// Sum of one prefix-summed quantity over run indices `[a, b]` (inclusive, stored).
@@ -203,13 +280,59 @@ impl StepDetector {
         hi - field(self.slot(a))
     }
 
+    /// Mean f_x over run indices `[a, b]` (both stored).
+    #[inline]
+    fn mean_fx(&self, a: usize, b: usize) -> f64 {
+        self.window(a, b, self.sum_fx, |s| s.sum_fx) / (b - a + 1) as f64
+    }
+
+    /// The standard deviation of g that the configured sensor predicts (eq. 6 propagated
+    /// through the windows), and the noise-limited part of the threshold (m).
+    #[inline]
+    fn noise_threshold(&self, sigma_model_m: f64) -> f64 {
+        self.threshold_sigma
+            * self.noise_ratio().map_or(sigma_model_m, |r| {
+                if self.model_noise {
+                    r * sigma_model_m
+                } else {
+                    r
+                }
+            })
+    }
+
+    /// The stream's noise over the configured sensor's (or, for a noiseless sensor, the
+    /// absolute spread of g, m), once measured: with [`NoiseModel::Sensor`] never below 1.
+    #[inline]
+    fn noise_ratio(&self) -> Option<f64> {
+        let r = self.noise.spread()?;
+        Some(match self.noise_model {
+            NoiseModel::Sensor if self.model_noise => r.max(1.0),
+            _ => r,
+        })
+    }
+
+    /// The contact-location uncertainty of one sample (m): eq. 6's standard deviation for
+    /// `var_m2`, scaled by the stream's own noise once measured.
+    #[inline]
+    fn location_sigma_m(&self, var_m2: f64) -> f64 {
+        let model = var_m2.sqrt();
+        match self.noise_ratio() {
+            Some(r) if self.model_noise => r * model,
+            // Without a sensor noise the ratio is g's spread: about a sample's σ·√(2/w).
+            Some(spread) => spread * (0.5 * self.w as f64).sqrt(),
+            None => model,
+        }
+    }
+
     /// Takes one in-contact sample: time (s), contact location (m), f_x (N) and the variance
-    /// of the contact location (m², eq. 6). Returns a step when one has just ended.
+    /// of the contact location the sensor model predicts (m², eq. 6). Returns a step when one
+    /// has just ended.
     #[inline]
     pub fn push(&mut self, t_s: f64, y_m: f64, fx_n: f64, var_m2: f64) -> Option<DetectedStep> {
         let len = self.ring.len();
         self.ring[self.n % len] = Slot {
             t_s,
+            y_m,
             sum_y: self.sum_y,
             sum_fx: self.sum_fx,
             sum_var: self.sum_var,
@@ -233,54 +356,66 @@ impl StepDetector {
         // Centre c = newest − w; after-window [c+1, c+w], before-window [c−w, c−1].
         let c = self.n - 1 - w;
         let y = |s: &Slot| s.sum_y;
-        let v = |s: &Slot| s.sum_var;
         let (ty, tv) = (self.sum_y, self.sum_var);
         let inv_w = 1.0 / w as f64;
-        let g_raw = (self.window(c + 1, c + w, ty, y) - self.window(c - w, c - 1, ty, y)) * inv_w;
+        let before = self.window(c - w, c - 1, ty, y) * inv_w;
+        let g_raw = self.window(c + 1, c + w, ty, y) * inv_w - before;
         let lever = (w + 1) as f64;
         match self.active {
             None => {
-                // Slip: a ramp of slope b per sample adds (w + 1)·b to g. b is the difference of
-                // the means of two h-sample windows ending at c − 1, over h; only samples since
-                // the last step (and in this contact run) are used, and no step starts until
-                // there are 2w of them.
-                let avail = c.saturating_sub(self.barrier);
+                // Slip: a ramp of slope b per sample adds (w + 1)·b to g. b is the difference
+                // of the means of two h-sample windows ending just before the before-window,
+                // over h; only samples since the last step (and in this contact run) are used.
+                let Some(end) = (c - w).checked_sub(1) else {
+                    return None;
+                };
+                let avail = (end + 1).saturating_sub(self.barrier);
                 let h = self.h.min(avail / 2);
-                let var_after = self.window(c + 1, c + w, tv, v);
-                let var_before = self.window(c - w, c - 1, tv, v);
-                if h < w {
+                if h < self.h.min(MIN_WINDOW_SAMPLES) {
                     // No slip estimate yet (contact just began or a step just ended): wait.
                     return None;
                 }
-                let a2 = self.window(c - h, c - 1, ty, y);
-                let a1 = self.window(c - 2 * h, c - h - 1, ty, y);
+                let a2 = self.window(end + 1 - h, end, ty, y);
+                let a1 = self.window(end + 1 - 2 * h, end - h, ty, y);
                 let inv_h2 = 1.0 / (h * h) as f64;
                 let slip = (a2 - a1) * inv_h2;
                 let g = take_off_slip(g_raw, lever * slip);
                 // g = mean(after) − mean(before) − (w+1)·b: the weight of each sample's noise,
-                // by region, gives the variance exactly.
+                // by region, gives the variance eq. 6 predicts.
+                let v = |s: &Slot| s.sum_var;
                 let k = lever * inv_h2;
-                let var_a2_only = if h > w {
-                    self.window(c - h, c - w - 1, tv, v)
-                } else {
-                    0.0
-                };
-                let var_a1 = self.window(c - 2 * h, c - h - 1, tv, v);
-                let var_g = var_after * inv_w * inv_w
-                    + var_before * (inv_w + k) * (inv_w + k)
-                    + (var_a2_only + var_a1) * k * k;
-                let bound2 = self.threshold_sigma2 * var_g;
-                if g.abs() > self.min_jump_m && g * g > bound2 {
-                    let threshold = bound2.sqrt().max(self.min_jump_m);
+                let var_g = (self.window(c + 1, c + w, tv, v) + self.window(c - w, c - 1, tv, v))
+                    * inv_w
+                    * inv_w
+                    + self.window(end + 1 - 2 * h, end, tv, v) * k * k;
+                let sigma_model = var_g.sqrt();
+                if self.n % self.decimate == 0 {
+                    // The signed gradient less the whole slip share, relative to the predicted
+                    // noise where there is a prediction.
+                    let residual = g_raw - lever * slip;
+                    if !self.model_noise {
+                        self.noise.add(residual);
+                    } else if sigma_model > 0.0 {
+                        self.noise.add(residual / sigma_model);
+                    }
+                }
+                let noise_threshold = self.noise_threshold(sigma_model);
+                if h == self.h {
+                    self.noise_threshold_m = noise_threshold;
+                }
+                let threshold = noise_threshold.max(self.min_jump_m);
+                if g.abs() > threshold {
                     self.active = Some(Active {
                         positive: g > 0.0,
                         release_m: self.release_fraction * threshold,
+                        threshold_m: threshold,
                         slip_m: slip,
                         age: 0,
                         peak_m: g,
-                        peak_t_s: self.slot(c).t_s,
-                        onset_t_s: self.slot(c).t_s,
-                        force_before_n: self.force_before(c),
+                        peak_c: c,
+                        onset_c: c,
+                        level_m: before,
+                        location_sigma_m: self.location_sigma_m(var_m2),
                     });
                 }
                 None
@@ -288,17 +423,20 @@ impl StepDetector {
             Some(ref mut a) => {
                 let g = take_off_slip(g_raw, lever * a.slip_m);
                 a.age += 1;
-                // A clean step's gradient lasts 2w samples; the slip held from the onset is
-                // not there after the step, so the age ends it too.
-                if (g > 0.0) == a.positive && g.abs() >= a.release_m && a.age <= 2 * w {
+                // A clean step's gradient lasts 2w samples, a landing spread over time longer;
+                // the slip held from the onset may not be there after the step, so the age
+                // (2w and the settle time) ends it too.
+                if (g > 0.0) == a.positive && g.abs() >= a.release_m && a.age <= 2 * w + self.settle
+                {
                     if g.abs() > a.peak_m.abs() {
                         a.peak_m = g;
-                        a.peak_t_s = self.ring[c % len].t_s;
+                        a.peak_c = c;
                     }
                     None
                 } else {
-                    let step = a.step();
+                    let a = *a;
                     self.active = None;
+                    let step = self.finish(&a);
                     self.holdoff = self.settle;
                     self.barrier = self.n;
                     Some(step)
@@ -307,7 +445,60 @@ impl StepDetector {
         }
     }
 
-    /// The first step can be found 2w samples into a contact run (the slip estimate needs
+    /// The step of an active record: where the landing began (the first sample a quarter of
+    /// the jump away from the level before, scanning from the onset's before-window) and the
+    /// force window that ends the guard before it.
+    fn finish(&self, a: &Active) -> DetectedStep {
+        let w = self.w;
+        // The jump: the level after the step (the after-window now) less the level before it
+        // (the before-window at the onset) less the slip between their centres, or the
+        // gradient's peak if that is larger (a step cut short by its age).
+        let newest = self.n - 1;
+        let after = self.window(newest + 1 - w, newest, self.sum_y, |s| s.sum_y) / w as f64;
+        let centres = (newest + 1 - a.onset_c) as f64;
+        let level_jump = take_off_slip(after - a.level_m, a.slip_m * centres);
+        let jump_m = if (level_jump > 0.0) == a.positive && level_jump.abs() > a.peak_m.abs() {
+            level_jump
+        } else {
+            a.peak_m
+        };
+        let from = (a.onset_c + 1).saturating_sub(w).max(self.barrier);
+        let quarter = 0.25 * jump_m.abs();
+        let sign = if a.positive { 1.0 } else { -1.0 };
+        let mut start = a.peak_c + 1;
+        for i in from..=a.peak_c + 1 {
+            if i < self.n && (self.slot(i).y_m - a.level_m) * sign >= quarter {
+                start = i;
+                break;
+            }
+        }
+        let start = start.min(self.n - 1);
+        let force_before_n = start
+            .checked_sub(self.guard + 1)
+            .filter(|&b| b >= self.barrier)
+            .map(|b| {
+                let lo = (b + 1)
+                    .saturating_sub(self.force_window)
+                    .max(self.barrier)
+                    .max((self.n).saturating_sub(self.ring.len() - 1));
+                self.mean_fx(lo.min(b), b)
+            });
+        DetectedStep {
+            t_s: self.slot(a.peak_c).t_s,
+            jump_m,
+            direction: if a.positive {
+                Rotation::Cw
+            } else {
+                Rotation::Ccw
+            },
+            force_before_n,
+            onset_t_s: self.slot(start).t_s,
+            threshold_m: a.threshold_m,
+            location_sigma_m: a.location_sigma_m,
+        }
+    }
+
+    /// The first step can be found 2w + 2h samples into a contact run (the slip estimate needs
     /// them); a jump before that is looked for here, once, as the difference between the means
     /// of samples 2w+1..=3w and 0..w−1, less the slip over 2w + 1 samples estimated from the
     /// 2h samples after them (the same slip rule as for steps).
@@ -332,7 +523,7 @@ impl StepDetector {
         // The slip estimate after the windows may hold the first real step, so the floor is
         // higher here: EARLY_JUMP_FLOOR times the step floor.
         if jump.abs() > EARLY_JUMP_FLOOR * self.min_jump_m
-            && jump * jump > self.threshold_sigma2 * var
+            && jump * jump > self.threshold_sigma * self.threshold_sigma * var
         {
             self.early_jump = Some(EarlyJump {
                 t_s: self.slot(w).t_s,
@@ -342,20 +533,20 @@ impl StepDetector {
     }
 
     /// A jump of the contact location too early in a contact run to be measured as a step
-    /// (within its first 2w samples), taken once: the part may have landed right as it met
-    /// the fence, so "no step" would be a guess.
+    /// (within its first 2w + 2h samples), taken once: the part may have landed right as it
+    /// met the fence, so "no step" would be a guess.
     pub fn take_early_jump(&mut self) -> Option<EarlyJump> {
         self.early_jump.take()
     }
 
     /// Contact was lost: ends the run (and a step in progress, which is returned).
     pub fn break_contact(&mut self) -> Option<DetectedStep> {
+        let step = self.active.take().map(|a| self.finish(&a));
         self.n = 0;
         self.barrier = 0;
         self.sum_y = 0.0;
         self.sum_fx = 0.0;
         self.sum_var = 0.0;
-        let step = self.active.take().map(|a| a.step());
         if step.is_some() {
             self.holdoff = self.settle;
         }
@@ -365,13 +556,21 @@ impl StepDetector {
     /// The step in progress, if the gradient is above its release level now.
     #[must_use]
     pub fn pending(&self) -> Option<DetectedStep> {
-        self.active.map(|a| a.step())
+        self.active.map(|a| self.finish(&a))
     }
 
     /// Whether a step is in progress or the settle time after one is running.
     #[must_use]
     pub fn is_busy(&self) -> bool {
         self.active.is_some() || self.holdoff > 0
+    }
+
+    /// The noise-limited jump threshold at the latest sample with full windows (m), from the
+    /// stream's own noise once that is known, else from the configured sensor's: jumps below it
+    /// (and below `min_jump_m`) cannot be seen now.
+    #[must_use]
+    pub fn noise_threshold_m(&self) -> f64 {
+        self.noise_threshold_m
     }
 }
 
@@ -398,15 +597,16 @@ mod tests {
         let s = steps[0];
         assert!((s.jump_m - 0.007).abs() < 1e-12);
         assert_eq!(s.direction, Rotation::Cw);
-        // The peak plateau of g is at centres 199 and 200.
+        // The peak plateau of g is at centres 199 and 200; the landing began at sample 200.
         assert!((s.t_s - 0.1995).abs() < 0.0006, "{}", s.t_s);
+        assert!((s.onset_t_s - 0.200).abs() < 1e-12, "{}", s.onset_t_s);
         // Only pre-step forces are averaged.
         assert!((s.force_before_n.unwrap() - 1.5).abs() < 1e-12);
     }
 
     #[test]
     fn steady_slip_is_not_a_step() {
-        // Slip of 1 mm per sample: the raw gradient is (w + 1) · 1 mm = 5 mm, far above the
+        // Slip of 1 mm per sample: the raw gradient is (w + 1) · 1 mm = 11 mm, far above the
         // floor, but the slip estimate takes it off.
         let config = SenseConfig::for_sensor(crate::FtSensor::ideal());
         let mut d = detector(&config);
@@ -421,10 +621,10 @@ mod tests {
 
     #[test]
     fn a_step_on_a_slip_is_measured_within_one_window_of_slip() {
-        // Slip ±0.2 mm per sample, then the contact jumps +8 mm and stays. Whichever way the
-        // slip goes, the step is found once, CW, within (w + 1)·0.2 mm = 1 mm of 8 mm.
+        // Slip ±0.1 mm per sample, then the contact jumps +8 mm and stays. Whichever way the
+        // slip goes, the step is found once, CW, within (w + 1)·0.1 mm = 1.1 mm of 8 mm.
         let config = SenseConfig::for_sensor(crate::FtSensor::ideal());
-        for slope in [2e-4, -2e-4] {
+        for slope in [1e-4, -1e-4] {
             let mut d = detector(&config);
             let mut steps = Vec::new();
             for i in 0..300 {
@@ -437,10 +637,72 @@ mod tests {
             }
             assert_eq!(steps.len(), 1, "{steps:?}");
             assert!(
-                (steps[0].jump_m - 0.008).abs() <= 0.001 + 1e-12,
+                (steps[0].jump_m - 0.008).abs() <= 0.0011 + 1e-12,
                 "{steps:?}"
             );
             assert_eq!(steps[0].direction, Rotation::Cw);
+        }
+    }
+
+    #[test]
+    fn a_slow_landing_is_not_taken_for_slip() {
+        // The contact drifts 1 mm/s, then moves +12 mm over 20 ms (a landing spread over
+        // twice the smoothing window), at 1 kHz and at 200 Hz.
+        for rate in [1000.0, 200.0] {
+            let config =
+                SenseConfig::for_sensor(crate::FtSensor::ideal().with_sample_rate_hz(rate));
+            let mut d = detector(&config);
+            let mut steps = Vec::new();
+            let n = (2.0 * rate) as usize;
+            for i in 0..n {
+                let t = i as f64 / rate;
+                let ramp = ((t - 1.0) / 0.02).clamp(0.0, 1.0);
+                let y = -0.006 - 0.001 * t + 0.012 * ramp;
+                steps.extend(d.push(t, y, 1.0, 0.0));
+            }
+            assert_eq!(steps.len(), 1, "{rate} Hz: {steps:?}");
+            assert_eq!(steps[0].direction, Rotation::Cw);
+            assert!(steps[0].jump_m > 0.004, "{rate} Hz: {steps:?}");
+            // The first sample a quarter of the way up: within a quarter of the 20 ms and one
+            // sample period of the start.
+            let late = 0.25 * 0.02 + 1.0 / rate + 1e-9;
+            assert!(
+                (steps[0].onset_t_s - 1.0).abs() <= late,
+                "{rate} Hz: {steps:?}"
+            );
+            // The whole jump, whatever the window: 12 mm less the 1 mm/s drift.
+            assert!(
+                (steps[0].jump_m - 0.012).abs() < 5e-4,
+                "{rate} Hz: {steps:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_noise_floor_comes_from_the_stream() {
+        // A sensor configured far noisier than the stream, its noise only a guess: the
+        // configured noise alone puts the threshold above the 5 mm jump; the stream's own
+        // noise does not. With the noise known, the configured noise stays the floor.
+        let sensor = crate::FtSensor::ideal().with_noise(0.05, 0.005);
+        let known = SenseConfig::for_sensor(sensor.clone());
+        let config = SenseConfig {
+            noise_model: NoiseModel::Stream,
+            ..known.clone()
+        };
+        let mut d = detector(&config);
+        let var = crate::contact::location_variance_m2(0.01, 0.2, -0.05, 0.05, 0.005);
+        assert!(6.0 * (2.0 * var / 10.0).sqrt() > 0.005);
+        let mut steps = Vec::new();
+        for i in 0..3000 {
+            let y = if i < 2500 { 0.01 } else { 0.005 };
+            steps.extend(d.push(i as f64 * 1e-3, y, 0.2, var));
+        }
+        assert_eq!(steps.len(), 1, "{steps:?}");
+        assert_eq!(steps[0].direction, Rotation::Ccw);
+        let mut d = detector(&known);
+        for i in 0..3000 {
+            let y = if i < 2500 { 0.01 } else { 0.005 };
+            assert!(d.push(i as f64 * 1e-3, y, 0.2, var).is_none());
         }
     }
 
@@ -476,12 +738,33 @@ mod tests {
         let config = SenseConfig::for_sensor(crate::FtSensor::ideal());
         let mut d = detector(&config);
         for i in 0..100 {
-            let y = if i < 98 { 0.0 } else { -0.01 };
+            let y = if i < 96 { 0.0 } else { -0.01 };
             assert!(d.push(i as f64 * 1e-3, y, 1.0, 0.0).is_none());
         }
         assert!(d.pending().is_some());
         let s = d.break_contact().unwrap();
         assert_eq!(s.direction, Rotation::Ccw);
         assert!(d.pending().is_none());
+    }
+
+    #[test]
+    fn noise_spread_is_the_standard_deviation_and_ignores_outliers() {
+        let mut e = NoiseEstimate::new();
+        // A deterministic normal-ish sequence (sum of uniforms) with σ = 1, one outlier per
+        // block.
+        let mut state = 12345u64;
+        let mut uniform = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for i in 0..NOISE_BLOCK * 200 {
+            let x: f64 = (0..12).map(|_| uniform()).sum::<f64>() - 6.0;
+            e.add(if i % NOISE_BLOCK == 3 { 1e3 } else { x });
+        }
+        // An upper envelope of σ = 1, untouched by the outliers.
+        let s = e.spread().unwrap();
+        assert!((0.9..2.0).contains(&s), "{s}");
     }
 }

@@ -57,7 +57,7 @@ pub mod sensitivity;
 pub mod sensor;
 pub mod trace;
 
-pub use config::SenseConfig;
+pub use config::{NoiseModel, SenseConfig};
 pub use contact::{WrenchAxis, contact_location_m};
 pub use detector::{DetectedStep, EarlyJump, StepDetector};
 pub use error::SenseError;

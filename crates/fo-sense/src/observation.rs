@@ -79,6 +79,29 @@ pub enum Anomaly {
     },
     /// The part never pressed on the fence with at least `contact_force_n`.
     NoContact,
+    /// After landing, the contact stepped back the other way by less than the landing's jump
+    /// and within `rebound_s` (the part rocked back onto its last vertex, a rigid impact): the
+    /// direction and the force before are the landing's.
+    Rebound {
+        /// Time of the rebound step (s).
+        t_s: f64,
+        /// Its jump (m, signed).
+        jump_m: f64,
+    },
+    /// The reading is at the edge of what the stream can show (the paper's rule 1, §7.1.4: a
+    /// landing edge at least ten times the contact uncertainty). Either the final landing's
+    /// jump is under `threshold_m`, five contact-location uncertainties (eq. 6, scaled by the
+    /// stream's own noise), or (`jump_m` = `None`) no step was seen while the noise kept jumps
+    /// under `threshold_m` from being seen, more than `confident_jump_m`: "no step" would be a
+    /// guess.
+    LowConfidence {
+        /// Time of the landing, or of the last contact sample when no step was seen (s).
+        t_s: f64,
+        /// The landing's jump (m, signed), if there was one.
+        jump_m: Option<f64>,
+        /// The jump threshold (m).
+        threshold_m: f64,
+    },
     /// The push ended while a step was still in progress: the step is reported, the steady
     /// force after it is not.
     EndedDuringStep {
@@ -149,6 +172,30 @@ impl std::fmt::Display for Anomaly {
                 gap_s * 1e3
             ),
             Self::NoContact => f.write_str("no contact: the part never pressed on the fence"),
+            Self::Rebound { t_s, jump_m } => write!(
+                f,
+                "rebound of {:+.2} mm at {t_s:.4} s after landing (the part rocked back; direction from the landing)",
+                jump_m * 1e3
+            ),
+            Self::LowConfidence {
+                t_s,
+                jump_m: Some(j),
+                threshold_m,
+            } => write!(
+                f,
+                "low confidence: the landing at {t_s:.4} s jumped {:+.2} mm, under five contact uncertainties ({:.2} mm)",
+                j * 1e3,
+                threshold_m * 1e3
+            ),
+            Self::LowConfidence {
+                t_s,
+                jump_m: None,
+                threshold_m,
+            } => write!(
+                f,
+                "low confidence: no step seen up to {t_s:.4} s, but the noise hid jumps under {:.2} mm",
+                threshold_m * 1e3
+            ),
             Self::EndedDuringStep { t_s } => {
                 write!(f, "the push ended during the step at {t_s:.4} s")
             }

@@ -13,6 +13,11 @@ pub const WRENCH_LIMIT: f64 = 1e6;
 /// noise alone never makes one.
 pub const CONTACT_NOISE_SIGMA: f64 = 5.0;
 
+/// A landing whose jump is less than this many contact-location uncertainties is reported as
+/// [`Anomaly::LowConfidence`]: the paper's rule 1 (§7.1.4) asks an edge ten times the contact
+/// uncertainty, and the jump to the centre of pressure is about half the edge.
+pub const LOW_CONFIDENCE_FACTOR: f64 = 5.0;
+
 /// Running count of one kind of skipped sample.
 #[derive(Debug, Clone, Copy, Default)]
 struct Skipped {
@@ -84,6 +89,12 @@ pub struct PushObserver {
     cw_steps: usize,
     ccw_steps: usize,
     last_force_before_n: Option<f64>,
+    rebound_s: f64,
+    confident_jump_m: f64,
+    /// The latest landing step (not a rebound) and whether the part has rebounded from it.
+    landing: Option<(DetectedStep, bool)>,
+    /// Time of the latest step (s).
+    last_step_t_s: f64,
 
     /// Contact samples still to skip before the steady force is averaged.
     steady_wait: usize,
@@ -127,6 +138,10 @@ impl PushObserver {
             cw_steps: 0,
             ccw_steps: 0,
             last_force_before_n: None,
+            rebound_s: config.rebound_s,
+            confident_jump_m: config.confident_jump_m,
+            landing: None,
+            last_step_t_s: f64::NEG_INFINITY,
             steady_wait: 0,
             steady_sum_n: 0.0,
             steady_count: 0,
@@ -146,6 +161,24 @@ impl PushObserver {
         }
     }
 
+    /// Whether step `s` belongs to the landing before it: within `rebound_s` of the previous
+    /// step and smaller than the landing's jump, either against it (a rebound: the part rocked
+    /// back onto its last vertex) or, after a rebound, with it again (it fell back flat).
+    fn grouped_with_landing(&self, s: &DetectedStep) -> Option<bool> {
+        let (landing, rebounded) = self.landing?;
+        let close = s.t_s - self.last_step_t_s <= self.rebound_s;
+        let smaller = s.jump_m.abs() < landing.jump_m.abs();
+        if !(close && smaller) {
+            return None;
+        }
+        match (s.direction != landing.direction, rebounded) {
+            (true, false) => Some(true),
+            (false, true) => Some(false),
+            // A second step back is no rebound; a step on without one is the next landing.
+            _ => None,
+        }
+    }
+
     fn record(&mut self, s: DetectedStep) {
         if self.steps.len() == self.max_steps {
             // Bounded: only on a step, and max_steps is small.
@@ -157,11 +190,31 @@ impl PushObserver {
             jump_m: s.jump_m,
             direction: s.direction,
         });
-        match s.direction {
-            Rotation::Cw => self.cw_steps += 1,
-            Rotation::Ccw => self.ccw_steps += 1,
+        match self.grouped_with_landing(&s) {
+            Some(true) => {
+                self.event(Anomaly::Rebound {
+                    t_s: s.t_s,
+                    jump_m: s.jump_m,
+                });
+                if let Some((_, rebounded)) = &mut self.landing {
+                    *rebounded = true;
+                }
+            }
+            Some(false) => {
+                if let Some((_, rebounded)) = &mut self.landing {
+                    *rebounded = false;
+                }
+            }
+            None => {
+                match s.direction {
+                    Rotation::Cw => self.cw_steps += 1,
+                    Rotation::Ccw => self.ccw_steps += 1,
+                }
+                self.last_force_before_n = s.force_before_n;
+                self.landing = Some((s, false));
+            }
         }
-        self.last_force_before_n = s.force_before_n;
+        self.last_step_t_s = s.t_s;
         // The steady force is the one after the final step: start again once the detector's
         // settle time is over.
         self.steady_sum_n = 0.0;
@@ -273,28 +326,18 @@ impl PushObserver {
     /// The observation of the push so far; call it at the end of the push.
     #[must_use]
     pub fn observation(&self) -> Observation {
-        let pending = self.detector.pending();
-        let mut steps = self.steps.clone();
-        let (mut cw, mut ccw, mut dropped) = (self.cw_steps, self.ccw_steps, self.dropped_steps);
-        let mut force_before = self.last_force_before_n;
-        if let Some(p) = pending {
-            if steps.len() == self.max_steps {
-                steps.remove(0);
-                dropped += 1;
-            }
-            steps.push(Step {
-                t_s: p.t_s,
-                jump_m: p.jump_m,
-                direction: p.direction,
-            });
-            match p.direction {
-                Rotation::Cw => cw += 1,
-                Rotation::Ccw => ccw += 1,
-            }
-            force_before = p.force_before_n;
+        // A step still in progress counts as if it had ended now.
+        let mut this = std::borrow::Cow::Borrowed(self);
+        if let Some(p) = self.detector.pending() {
+            this.to_mut().record(p);
         }
+        let this = this.as_ref();
+        let steps = this.steps.clone();
+        let (cw, ccw, dropped) = (this.cw_steps, this.ccw_steps, this.dropped_steps);
+        let force_before = this.last_force_before_n;
+        let pending = self.detector.pending();
 
-        let mut anomalies = self.events.clone();
+        let mut anomalies = this.events.clone();
         if self.non_finite.count > 0 {
             anomalies.push(Anomaly::NonFiniteSamples {
                 count: self.non_finite.count,
@@ -328,12 +371,33 @@ impl PushObserver {
         {
             anomalies.push(Anomaly::NoForceBeforeStep { t_s: last.t_s });
         }
+        match this.landing {
+            Some((landing, _))
+                if landing.jump_m.abs() < LOW_CONFIDENCE_FACTOR * landing.location_sigma_m =>
+            {
+                anomalies.push(Anomaly::LowConfidence {
+                    t_s: landing.t_s,
+                    jump_m: Some(landing.jump_m),
+                    threshold_m: LOW_CONFIDENCE_FACTOR * landing.location_sigma_m,
+                });
+            }
+            None if self.had_contact
+                && self.detector.noise_threshold_m() > self.confident_jump_m =>
+            {
+                anomalies.push(Anomaly::LowConfidence {
+                    t_s: self.last_contact_t_s,
+                    jump_m: None,
+                    threshold_m: self.detector.noise_threshold_m(),
+                });
+            }
+            _ => {}
+        }
         if dropped > 0 {
             anomalies.push(Anomaly::TooManySteps { dropped });
         }
-        if self.dropped_events > 0 {
+        if this.dropped_events > 0 {
             anomalies.push(Anomaly::TooManyAnomalies {
-                dropped: self.dropped_events,
+                dropped: this.dropped_events,
             });
         }
 

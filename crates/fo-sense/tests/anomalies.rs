@@ -168,14 +168,14 @@ fn a_push_cut_off_during_the_step() {
 
 #[test]
 fn a_step_right_after_contact_has_no_force_before_it() {
-    // Contact begins with no pre-step history long enough for the force window: the force
-    // guard is 2 ms, so a step whose gradient starts within it has no window at all.
+    // Contact begins with no pre-step history long enough for the force window: with a
+    // force guard of 60 ms, a step 50 ms after contact has no window at all.
     let config = SenseConfig {
-        force_guard_s: 0.02,
+        force_guard_s: 0.06,
         ..config()
     };
     let s: Vec<_> = (0..200)
-        .map(|i| at(i as f64 * 1e-3, if i < 20 { -0.01 } else { 0.005 }, 2.0))
+        .map(|i| at(i as f64 * 1e-3, if i < 50 { -0.01 } else { 0.005 }, 2.0))
         .collect();
     let obs = observe(&s, &config).unwrap();
     assert_eq!(obs.direction, Some(Rotation::Cw), "{obs:?}");
@@ -322,8 +322,9 @@ fn absurd_magnitudes_are_skipped() {
 
 #[test]
 fn a_landing_right_at_contact_is_not_called_flat() {
-    // Contact is confirmed on its 4th sample (one smoothing window); the contact jumps 7
-    // samples later: too early for a step, and not a flat push.
+    // Contact is confirmed on its 5th sample (one smoothing window); the contact jumps 6
+    // samples later: too early for a step (the slip windows are not filled), and not a flat
+    // push.
     let s: Vec<_> = (0..300)
         .map(|i| at(i as f64 * 1e-3, if i < 10 { -0.008 } else { 0.002 }, 2.0))
         .collect();
@@ -349,7 +350,15 @@ fn fast_slip_at_contact_is_not_an_early_jump() {
         .map(|i| at(i as f64 * 1e-3, -0.02 + 3e-4 * i as f64, 2.0))
         .collect();
     let obs = observe(&s, &config()).unwrap();
-    assert!(obs.is_flat(), "{obs:?}");
+    assert!(obs.steps.is_empty(), "{obs:?}");
+    // 0.3 s is too short for the stream's own noise estimate; the default sensor's noise at
+    // 2 N hides jumps under about 4 mm, which is said, and nothing else is.
+    assert!(
+        obs.anomalies
+            .iter()
+            .all(|a| matches!(a, Anomaly::LowConfidence { jump_m: None, .. })),
+        "{obs:?}"
+    );
 }
 
 #[test]
@@ -383,5 +392,10 @@ fn a_slow_sensor_is_not_a_gap() {
         })
         .collect();
     let obs = observe(&s, &config).unwrap();
-    assert!(obs.anomalies.is_empty(), "{obs:?}");
+    assert!(
+        !obs.anomalies
+            .iter()
+            .any(|a| matches!(a, Anomaly::TimeGap { .. })),
+        "{obs:?}"
+    );
 }

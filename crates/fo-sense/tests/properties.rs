@@ -32,13 +32,33 @@ fn well_formed(obs: &Observation, config: &SenseConfig) -> Result<(), TestCaseEr
         .anomalies
         .iter()
         .any(|a| matches!(a, Anomaly::StepsInBothDirections { .. }));
+    let rebound_at = |t: f64| {
+        obs.anomalies
+            .iter()
+            .any(|a| matches!(a, Anomaly::Rebound { t_s, .. } if *t_s == t))
+    };
     match obs.direction {
         // No direction: no step, or steps both ways (some may have been dropped from the list).
         None => prop_assert!(obs.steps.is_empty() || both),
-        Some(d) => prop_assert!(!both && obs.steps.iter().all(|s| s.direction == d)),
+        // A step against the direction is a rebound after a landing, and says so.
+        Some(d) => {
+            prop_assert!(!both);
+            for s in &obs.steps {
+                let listed = !obs
+                    .anomalies
+                    .iter()
+                    .any(|a| matches!(a, Anomaly::TooManyAnomalies { .. }));
+                prop_assert!(
+                    s.direction == d || rebound_at(s.t_s) || !listed,
+                    "{:?}",
+                    obs
+                );
+            }
+        }
     }
     if cw > 0 && ccw > 0 {
-        prop_assert!(both, "steps both ways without the anomaly");
+        let all_rebounds = obs.direction.is_some();
+        prop_assert!(both || all_rebounds, "steps both ways without the anomaly");
     }
     for f in [obs.force_before_step_n, obs.force_after_n]
         .into_iter()

@@ -194,6 +194,7 @@ pub fn run_check(pusher: &Pusher, angles_rad: &[f64]) -> CheckReport {
             facing_rad,
             result: pusher.push(facing_rad).map(|mut r| {
                 r.samples = Vec::new();
+                r.true_wrench = Vec::new();
                 r
             }),
         })

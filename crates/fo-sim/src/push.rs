@@ -21,8 +21,9 @@ pub const FLAT_TOLERANCE_RAD: f64 = 0.5 * std::f64::consts::PI / 180.0;
 pub const STEADY_ANGULAR_RAD_S: f64 = 0.01;
 /// A net rotation smaller than this (rad, 0.2°) is "met the fence flat": no direction.
 pub const NO_ROTATION_RAD: f64 = 0.2 * std::f64::consts::PI / 180.0;
-/// The true force before landing is averaged over this long (s) …
-const BEFORE_WINDOW_S: f64 = 0.003;
+/// The true force before landing is averaged over this long (s; an even number of steps, as
+/// the solver can alternate between two contact forces from one step to the next) …
+const BEFORE_WINDOW_S: f64 = 0.01;
 /// … ending this long before the landing step (s), clear of the impact.
 const BEFORE_GUARD_S: f64 = 0.001;
 
@@ -63,6 +64,9 @@ pub struct PushReport {
     pub sliding_friction_n: f64,
     /// The sensor samples (sensor frame).
     pub samples: Vec<WrenchSample>,
+    /// The noise-free fence wrench of every physics step (sensor frame, time = the step's
+    /// end): what [`crate::sensor::resample`] turns into the stream of any other sensor.
+    pub true_wrench: Vec<WrenchSample>,
     /// Simulated time (s).
     pub sim_time_s: f64,
     /// Wall-clock time of the simulation and the observation (s).
@@ -217,6 +221,7 @@ impl Pusher {
         // Per step: true fence force (x) and the contact points (part frame, at most two kept:
         // a convex pair has one manifold of at most two points in 2-D).
         let mut force_x = Vec::new();
+        let mut true_wrench = Vec::new();
         let mut contact: Vec<[Option<Point2<f64>>; 2]> = Vec::new();
         let mut steady = 0usize;
         let mut settled_on = None;
@@ -224,6 +229,7 @@ impl Pusher {
             if let Some(s) = sim.step()? {
                 samples.push(s);
             }
+            true_wrench.push(sim.true_wrench());
             let f = sim.fence_force_n().x;
             force_x.push(f);
             let mut points = [None; 2];
@@ -315,6 +321,7 @@ impl Pusher {
             force_after_n,
             sliding_friction_n: weight,
             samples,
+            true_wrench,
             sim_time_s: sim.time_s(),
             wall_time_s,
             steps: sim.steps(),

@@ -93,7 +93,12 @@ impl SimulatedSensor {
         dt_s: f64,
         contacts: &[ContactForce],
     ) -> Option<WrenchSample> {
-        self.recent.push_back((dt_s, self.planar(contacts)));
+        let planar = self.planar(contacts);
+        self.feed_planar(t_end_s, dt_s, planar)
+    }
+
+    fn feed_planar(&mut self, t_end_s: f64, dt_s: f64, planar: Planar) -> Option<WrenchSample> {
+        self.recent.push_back((dt_s, planar));
         let mut span: f64 = self.recent.iter().map(|(d, _)| d).sum();
         // ok: indexing [0] only while more than one step is held.
         while self.recent.len() > 1 && span - self.recent[0].0 >= self.window_s - 1e-12 {
@@ -120,6 +125,22 @@ impl SimulatedSensor {
         };
         self.next_index += 1;
         Some(self.measure(due_s, mean))
+    }
+
+    /// Feeds a noise-free sensor-frame wrench held over the physics step that ends at
+    /// `t_end_s` and lasts `dt_s` (as [`SimulatedSensor::feed`] does for contact forces).
+    pub fn feed_wrench(
+        &mut self,
+        t_end_s: f64,
+        dt_s: f64,
+        wrench: &WrenchSample,
+    ) -> Option<WrenchSample> {
+        let planar = Planar {
+            fx: wrench.force_n.x,
+            fy: wrench.force_n.y,
+            mz: wrench.torque_nm.z,
+        };
+        self.feed_planar(t_end_s, dt_s, planar)
     }
 
     /// Bias, noise and quantisation of one true wrench.
@@ -157,6 +178,37 @@ impl SimulatedSensor {
             torque_nm,
         }
     }
+}
+
+/// The samples `sensor` takes of a recorded noise-free wrench stream (sensor frame): `stream[i]`
+/// is the mean wrench over physics step i, which ends at `stream[i].t_s` and lasts
+/// `time_step_s` (as [`crate::PushReport::true_wrench`] holds them). One physics run so gives
+/// the streams of sensors of any rate, noise, bias and resolution. Above the physics rate each
+/// step is held for its whole length (zero-order hold) and split into as many sub-steps as
+/// samples fall in it, so that no sample instant is skipped.
+#[must_use]
+pub fn resample(
+    stream: &[WrenchSample],
+    time_step_s: f64,
+    sensor: &FtSensor,
+    origin_m: Point2<f64>,
+    seed: u64,
+) -> Vec<WrenchSample> {
+    let mut s = SimulatedSensor::new(sensor, origin_m, seed);
+    let split = (time_step_s * sensor.sample_rate_hz).ceil().max(1.0);
+    // ok: split is finite and at least 1; a sensor's rate is bounded by FtSensor::validate.
+    let k = split.min(1e6) as usize;
+    let sub = time_step_s / k as f64;
+    let mut out = Vec::with_capacity(
+        (stream.len() as f64 * time_step_s * sensor.sample_rate_hz) as usize + 1,
+    );
+    for w in stream {
+        let start = w.t_s - time_step_s;
+        for j in 1..=k {
+            out.extend(s.feed_wrench(start + j as f64 * sub, sub, w));
+        }
+    }
+    out
 }
 
 #[cfg(test)]

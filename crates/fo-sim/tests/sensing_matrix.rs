@@ -1,0 +1,304 @@
+//! The step detector against simulated pushes at every sensor rate and belt speed it must
+//! handle (100 Hz – 7 kHz, 2 – 50 mm/s), noiseless and with the matched sensor's noise: the
+//! shipped parts and random convex parts with up to 12 stable states. One physics run per push
+//! and belt speed; each sensor's stream is taken from its noise-free wrench record
+//! ([`fo_sim::sensor::resample`]).
+//!
+//! Where the paper's rule 1 holds (§7.1.4: the landing edge is at least ten times the contact
+//! uncertainty), the sensed direction must be the true one and the force before the step within
+//! 2 % (plus the noise of its window) of the true force just before landing; elsewhere the
+//! observation must either be right or carry an anomaly.
+
+use std::f64::consts::TAU;
+use std::path::PathBuf;
+
+use fo_geom::{Mechanics, Part, PartSpec};
+use fo_sense::sensitivity::{EdgeLoad, SensorCheck};
+use fo_sense::{FtSensor, Observation, SenseConfig, observe};
+use fo_sim::check::DEFAULT_MARGIN_RAD;
+use fo_sim::push::matched_sensor;
+use fo_sim::sensor::resample;
+use fo_sim::{PushReport, Pusher, SimConfig, check_angles};
+use nalgebra::Point2;
+use rayon::prelude::*;
+
+const RATES_HZ: [f64; 5] = [100.0, 200.0, 500.0, 1000.0, 7000.0];
+const SPEEDS_M_S: [f64; 3] = [0.002, 0.015, 0.05];
+
+/// One simulated push: its report and the sensors it is read with.
+struct Generated {
+    part: String,
+    speed_m_s: f64,
+    report: PushReport,
+    mechanics: Mechanics,
+}
+
+fn part_files() -> Vec<PathBuf> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../parts");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("parts/ is readable")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml" || e == "json"))
+        .collect();
+    files.sort();
+    files
+}
+
+/// A small deterministic generator (SplitMix64).
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+/// A random convex part: 5–12 vertices on a jittered circle of radius 15–35 mm (radii ±35 %),
+/// its centre of mass moved off the centroid by up to 15 % of the radius; kept when it has at
+/// most 12 stable states and every stable edge is at least 4 mm long.
+fn random_part(seed: u64) -> Option<Part> {
+    let mut rng = Rng(seed);
+    let n = 5 + (rng.next() * 8.0) as usize;
+    let r0 = rng.range(0.015, 0.035);
+    let outline: Vec<Point2<f64>> = (0..n)
+        .map(|i| {
+            let a = (i as f64 + rng.range(-0.3, 0.3)) * TAU / n as f64;
+            let r = r0 * rng.range(0.65, 1.35);
+            Point2::new(r * a.cos(), r * a.sin())
+        })
+        .collect();
+    let base = Part::new(PartSpec {
+        name: format!("random-{seed}"),
+        outline_m: outline.clone(),
+        center_of_mass_m: None,
+        mass_kg: rng.range(0.05, 0.4),
+        friction: rng.range(0.25, 0.5),
+    })
+    .ok()?;
+    let c = base.centroid();
+    let com = Point2::new(
+        c.x + rng.range(-0.15, 0.15) * r0,
+        c.y + rng.range(-0.15, 0.15) * r0,
+    );
+    let mut spec = base.to_spec();
+    spec.outline_m = base.hull().to_vec();
+    spec.center_of_mass_m = Some(com);
+    let part = Part::new(spec).ok()?;
+    let m = Mechanics::new(&part);
+    let states = m.push_model().states();
+    (states.len() >= 2 && states.len() <= 12 && states.iter().all(|s| s.edge_length_m() >= 0.004))
+        .then_some(part)
+}
+
+fn random_parts(count: usize) -> Vec<Part> {
+    (1..)
+        .filter_map(random_part)
+        .take(count)
+        .collect::<Vec<_>>()
+}
+
+/// Pushes of `part` from `angles` facing angles at each belt speed.
+fn generate(part: &Part, angles: usize, speeds: &[f64]) -> Vec<Generated> {
+    let mechanics = Mechanics::new(part);
+    let phis = check_angles(mechanics.push_model(), angles, DEFAULT_MARGIN_RAD);
+    let jobs: Vec<(f64, f64)> = speeds
+        .iter()
+        .flat_map(|&v| phis.iter().map(move |&p| (v, p)))
+        .collect();
+    jobs.par_iter()
+        .filter_map(|&(speed, phi)| {
+            // A slow belt needs the time: the part rides up to its extent at that speed.
+            let config = SimConfig {
+                max_time_s: 120.0,
+                ..SimConfig::default()
+            }
+            .belt_speed_m_s(speed);
+            let pusher = Pusher::new(&mechanics, &config).ok()?;
+            let report = pusher.push(phi).ok()?;
+            Some(Generated {
+                part: part.name().to_owned(),
+                speed_m_s: speed,
+                report,
+                mechanics: mechanics.clone(),
+            })
+        })
+        .collect()
+}
+
+/// The sensor a case is read with: ideal (noiseless, unquantised) or the part's matched sensor.
+fn sensor(g: &Generated, rate_hz: f64, noisy: bool) -> FtSensor {
+    let placement = fo_sim::fine_sensor();
+    let s = if noisy {
+        matched_sensor(&g.mechanics, &placement).expect("matched sensor")
+    } else {
+        FtSensor::ideal().with_fence_sensor_x_m(placement.fence_sensor_x_m)
+    };
+    s.with_sample_rate_hz(rate_hz)
+}
+
+/// Whether rule 1 holds for the landing of this push: edge ≥ 10 × contact uncertainty at the
+/// ideal force.
+fn rule_one_holds(g: &Generated, sensor: &FtSensor) -> bool {
+    let r = &g.report;
+    let Some(d) = r.direction_true else {
+        return true;
+    };
+    let state = &g.mechanics.push_model().states()[r.final_state];
+    let force = g
+        .mechanics
+        .ideal_forces()
+        .ok()
+        .and_then(|f| f.get(r.final_state).map(|x| x.for_direction(d)))
+        .unwrap_or(0.0);
+    let check = SensorCheck {
+        sensor: sensor.clone(),
+        rules: Default::default(),
+    };
+    check
+        .edge(&EdgeLoad {
+            edge_length_m: state.edge_length_m(),
+            force_n: force,
+            contact_y_m: 0.5 * state.edge_length_m() + 0.01,
+        })
+        .map(|c| c.edge_ok)
+        .unwrap_or(false)
+}
+
+/// What went wrong in one reading, or `None`.
+fn verdict(g: &Generated, rate_hz: f64, noisy: bool) -> Option<String> {
+    let sensor = sensor(g, rate_hz, noisy);
+    let origin = Point2::new(-sensor.fence_sensor_x_m, 0.0);
+    let samples = resample(&g.report.true_wrench, 0.001, &sensor, origin, 17);
+    let config = SenseConfig::for_sensor(sensor.clone());
+    let obs: Observation = observe(&samples, &config).expect("observe");
+    let r = &g.report;
+    let want = r.direction_true;
+    let label = format!(
+        "{} {:.1}° {:.0} mm/s {} Hz {}: true {:?} → state {} (edge {:.1} mm)",
+        g.part,
+        r.facing_rad.to_degrees(),
+        g.speed_m_s * 1e3,
+        rate_hz,
+        if noisy { "noisy" } else { "clean" },
+        want,
+        r.final_state,
+        g.mechanics.push_model().states()[r.final_state].edge_length_m() * 1e3,
+    );
+    let required = rule_one_holds(g, &sensor);
+    if obs.direction != want {
+        if !required && !obs.anomalies.is_empty() {
+            return None;
+        }
+        return Some(format!(
+            "{label}: sensed {:?}, steps {:?}, anomalies {:?}",
+            obs.direction,
+            obs.steps
+                .iter()
+                .map(|s| (s.t_s, s.jump_m * 1e3))
+                .collect::<Vec<_>>(),
+            obs.anomalies
+        ));
+    }
+    if let (Some(_), Some(truth)) = (want, r.force_before_step_n) {
+        let Some(got) = obs.force_before_step_n else {
+            return Some(format!("{label}: no force before the step"));
+        };
+        let sigma = sensor.force_sigma_n();
+        let tol = 0.02 * truth + 4.0 * sigma;
+        if (got - truth).abs() > tol {
+            return Some(format!(
+                "{label}: force before {got:.4} N vs true {truth:.4} N (tolerance {tol:.4})"
+            ));
+        }
+    }
+    None
+}
+
+fn run_matrix(gens: &[Generated], rates: &[f64]) -> (usize, Vec<String>) {
+    let jobs: Vec<(usize, f64, bool)> = (0..gens.len())
+        .flat_map(|i| {
+            rates
+                .iter()
+                .flat_map(move |&r| [false, true].map(move |n| (i, r, n)))
+        })
+        .collect();
+    let failures: Vec<String> = jobs
+        .par_iter()
+        .filter_map(|&(i, r, n)| verdict(&gens[i], r, n))
+        .collect();
+    (jobs.len(), failures)
+}
+
+/// The whole matrix: every shipped part and 12 random parts, 3 belt speeds, 5 rates, clean and
+/// noisy. Minutes in release; run with `cargo test -p fo-sim --release --test sensing_matrix --
+/// --ignored`.
+#[test]
+#[ignore = "minutes: the full rate/speed matrix"]
+fn full_matrix() {
+    let mut parts: Vec<Part> = part_files()
+        .iter()
+        .map(|f| Part::from_path(f).expect("part"))
+        .collect();
+    parts.extend(random_parts(12));
+    let gens: Vec<Generated> = parts
+        .iter()
+        .flat_map(|p| generate(p, 16, &SPEEDS_M_S))
+        .collect();
+    let (total, failures) = run_matrix(&gens, &RATES_HZ);
+    for f in &failures {
+        eprintln!("{f}");
+    }
+    eprintln!("{} of {total} readings wrong", failures.len());
+    assert!(failures.is_empty());
+}
+
+#[test]
+#[ignore = "debug dump"]
+fn dump() {
+    let part_name = std::env::var("PART").unwrap_or("block-30x24".into());
+    let phi: f64 = std::env::var("PHI")
+        .unwrap_or("11.2".into())
+        .parse()
+        .unwrap();
+    let speed: f64 = std::env::var("SPEED")
+        .unwrap_or("0.002".into())
+        .parse()
+        .unwrap();
+    let part = Part::from_path(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../parts/{part_name}.toml")),
+    )
+    .unwrap();
+    let mechanics = Mechanics::new(&part);
+    let config = SimConfig {
+        max_time_s: 120.0,
+        ..SimConfig::default()
+    }
+    .belt_speed_m_s(speed);
+    let pusher = Pusher::new(&mechanics, &config).unwrap();
+    let r = pusher.push(phi.to_radians()).unwrap();
+    eprintln!(
+        "landing {:?} force before {:?} dir {:?}",
+        r.landing_time_s, r.force_before_step_n, r.direction_true
+    );
+    let xf = config.sensor.fence_sensor_x_m;
+    let mut last = -1.0;
+    for w in &r.true_wrench {
+        if w.force_n.x > 1e-3
+            && w.t_s - last
+                >= std::env::var("EVERY")
+                    .map(|s| s.parse().unwrap())
+                    .unwrap_or(0.005)
+        {
+            last = w.t_s;
+            let y = (xf * w.force_n.y - w.torque_nm.z) / w.force_n.x;
+            eprintln!("{:.3} {:.3} {:.4}", w.t_s, y * 1e3, w.force_n.x);
+        }
+    }
+}
