@@ -28,6 +28,11 @@ pub struct SenseConfig {
     /// [`MIN_WINDOW_SAMPLES`](crate::detector::MIN_WINDOW_SAMPLES) samples. A landing that takes
     /// up to this long still crosses the threshold with most of its jump. Default 0.005.
     pub smoothing_s: f64,
+    /// The smoothing window grows to this (s) as the time since contact began or since the
+    /// last step allows (a quarter of it), so that a landing spread over up to this long is
+    /// seen whole and at lower noise; at least `smoothing_s`. Default 0.005 (no growth: a
+    /// longer window can miss a landing that comes while it grows, right after contact).
+    pub long_smoothing_s: f64,
     /// A step starts when the gradient exceeds this many standard deviations of its own noise,
     /// which follows from the contact-location noise of eq. 6. Default 6.
     pub threshold_sigma: f64,
@@ -43,7 +48,8 @@ pub struct SenseConfig {
     /// started at, changes sign, or has lasted two smoothing windows (a clean step's gradient
     /// lasts that long). Default 0.5.
     pub release_fraction: f64,
-    /// A step against the one before it, starting within this long after it and smaller, is a
+    /// A step against the one before it, starting within this long after it and not much
+    /// larger than the landing ([`REBOUND_FACTOR`](crate::observer::REBOUND_FACTOR)), is a
     /// rebound (s): the part rocked back onto its last vertex after the impact of landing (a
     /// rigid impact at a fast belt). It does not change the direction, and the force before the
     /// landing is the one read. Default 0.3.
@@ -77,6 +83,7 @@ impl Default for SenseConfig {
             noise_model: NoiseModel::Sensor,
             contact_force_n: 0.005,
             smoothing_s: 0.005,
+            long_smoothing_s: 0.005,
             threshold_sigma: 6.0,
             min_jump_m: 0.001,
             slip_window_s: 0.03,
@@ -111,6 +118,7 @@ pub enum NoiseModel {
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Derived {
     pub smoothing: usize,
+    pub long_smoothing: usize,
     pub slip_window: usize,
     pub settle: usize,
     pub force_window: usize,
@@ -189,6 +197,7 @@ impl SenseConfig {
         self.sensor.validate()?;
         positive("contact_force_n", self.contact_force_n)?;
         positive("smoothing_s", self.smoothing_s)?;
+        positive("long_smoothing_s", self.long_smoothing_s)?;
         positive("threshold_sigma", self.threshold_sigma)?;
         non_negative("min_jump_m", self.min_jump_m)?;
         positive("slip_window_s", self.slip_window_s)?;
@@ -209,8 +218,10 @@ impl SenseConfig {
             return Err(SenseError::config("max_steps", "must be at least 1"));
         }
         let rate = self.sensor.sample_rate_hz;
+        let smoothing = samples("smoothing_s", self.smoothing_s, rate, MIN_WINDOW_SAMPLES)?;
         Ok(Derived {
-            smoothing: samples("smoothing_s", self.smoothing_s, rate, MIN_WINDOW_SAMPLES)?,
+            smoothing,
+            long_smoothing: samples("long_smoothing_s", self.long_smoothing_s, rate, smoothing)?,
             slip_window: samples(
                 "slip_window_s",
                 self.slip_window_s,
@@ -235,6 +246,7 @@ mod tests {
             d,
             Derived {
                 smoothing: 5,
+                long_smoothing: 5,
                 slip_window: 30,
                 settle: 20,
                 force_window: 10,

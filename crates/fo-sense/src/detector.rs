@@ -122,6 +122,8 @@ struct Active {
     /// Mean contact location of the before-window at the onset (m).
     level_m: f64,
     location_sigma_m: f64,
+    /// The smoothing window of the step (samples).
+    w: usize,
 }
 
 /// The stream's own noise: robust spread of the decimated gradient, per block.
@@ -190,6 +192,9 @@ impl NoiseEstimate {
 /// [`StepDetector::break_contact`] when contact is lost, so that no gradient spans the gap.
 #[derive(Debug, Clone)]
 pub struct StepDetector {
+    /// The smoothing window at its shortest (samples) …
+    w_lo: usize,
+    /// … and at its longest.
     w: usize,
     h: usize,
     guard: usize,
@@ -224,12 +229,13 @@ impl StepDetector {
     /// A detector for this configuration (its ring buffer is the only allocation).
     pub fn new(config: &SenseConfig) -> Result<Self, SenseError> {
         let d: Derived = config.derive()?;
-        let (w, h) = (d.smoothing, d.slip_window);
+        let (w, h) = (d.long_smoothing, d.slip_window);
         let len = (4 * w + d.settle + d.force_guard + d.force_window)
             .max(2 * w + 2 * h + 1)
             .max(3 * w + 2 * h + 1)
             + 2;
         Ok(Self {
+            w_lo: d.smoothing,
             w,
             h,
             guard: d.force_guard,
@@ -258,7 +264,7 @@ impl StepDetector {
         })
     }
 
-    /// The smoothing window w (samples).
+    /// The smoothing window w at its longest (samples).
     #[must_use]
     pub fn smoothing_samples(&self) -> usize {
         self.w
@@ -341,10 +347,17 @@ impl StepDetector {
         self.sum_fx += fx_n;
         self.sum_var += var_m2;
         self.n += 1;
-        let w = self.w;
-        if self.n == 3 * w + 2 * self.h + 1 && self.barrier == 0 {
+        if self.n == 3 * self.w_lo + 2 * self.h + 1 && self.barrier == 0 {
             self.check_contact_start();
         }
+        // The window grows with the samples since contact began or the last step ended, from
+        // its shortest (a landing soon after contact is still seen) to its longest (a landing
+        // spread over time is seen whole, at lower noise); a step keeps its onset's window.
+        let since = self.n - self.barrier;
+        let w = match self.active {
+            Some(a) => a.w,
+            None => (since / 4).clamp(self.w_lo, self.w),
+        };
         if self.holdoff > 0 {
             // Settling after a step (no step is in progress then): nothing can start.
             self.holdoff -= 1;
@@ -366,10 +379,18 @@ impl StepDetector {
                 // Slip: a ramp of slope b per sample adds (w + 1)·b to g. b is the difference
                 // of the means of two h-sample windows ending just before the before-window,
                 // over h; only samples since the last step (and in this contact run) are used.
+                // Once the window has grown past its shortest, the slip windows keep out of
+                // the first 3w samples of a contact (the early-jump check's: a jump there must
+                // not pass for slip against a later ramp).
+                let floor = if self.barrier == 0 && w > self.w_lo {
+                    3 * self.w_lo + 1
+                } else {
+                    self.barrier
+                };
                 let Some(end) = (c - w).checked_sub(1) else {
                     return None;
                 };
-                let avail = (end + 1).saturating_sub(self.barrier);
+                let avail = (end + 1).saturating_sub(floor);
                 let h = self.h.min(avail / 2);
                 if h < self.h.min(MIN_WINDOW_SAMPLES) {
                     // No slip estimate yet (contact just began or a step just ended): wait.
@@ -389,7 +410,7 @@ impl StepDetector {
                     * inv_w
                     + self.window(end + 1 - 2 * h, end, tv, v) * k * k;
                 let sigma_model = var_g.sqrt();
-                if self.n % self.decimate == 0 {
+                if w == self.w && self.n % self.decimate == 0 {
                     // The signed gradient less the whole slip share, relative to the predicted
                     // noise where there is a prediction.
                     let residual = g_raw - lever * slip;
@@ -400,7 +421,7 @@ impl StepDetector {
                     }
                 }
                 let noise_threshold = self.noise_threshold(sigma_model);
-                if h == self.h {
+                if h == self.h && w == self.w {
                     self.noise_threshold_m = noise_threshold;
                 }
                 let threshold = noise_threshold.max(self.min_jump_m);
@@ -416,6 +437,7 @@ impl StepDetector {
                         onset_c: c,
                         level_m: before,
                         location_sigma_m: self.location_sigma_m(var_m2),
+                        w,
                     });
                 }
                 None
@@ -449,7 +471,7 @@ impl StepDetector {
     /// the jump away from the level before, scanning from the onset's before-window) and the
     /// force window that ends the guard before it.
     fn finish(&self, a: &Active) -> DetectedStep {
-        let w = self.w;
+        let w = a.w;
         // The jump: the level after the step (the after-window now) less the level before it
         // (the before-window at the onset) less the slip between their centres, or the
         // gradient's peak if that is larger (a step cut short by its age).
@@ -503,7 +525,7 @@ impl StepDetector {
     /// of samples 2w+1..=3w and 0..w−1, less the slip over 2w + 1 samples estimated from the
     /// 2h samples after them (the same slip rule as for steps).
     fn check_contact_start(&mut self) {
-        let (w, h) = (self.w, self.h);
+        let (w, h) = (self.w_lo, self.h);
         let (y, v) = (|s: &Slot| s.sum_y, |s: &Slot| s.sum_var);
         let (ty, tv) = (self.sum_y, self.sum_var);
         let (inv_w, inv_h) = (1.0 / w as f64, 1.0 / h as f64);

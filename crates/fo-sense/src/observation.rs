@@ -79,8 +79,8 @@ pub enum Anomaly {
     },
     /// The part never pressed on the fence with at least `contact_force_n`.
     NoContact,
-    /// After landing, the contact stepped back the other way by less than the landing's jump
-    /// and within `rebound_s` (the part rocked back onto its last vertex, a rigid impact): the
+    /// After landing, the contact stepped back the other way, by not much more than the
+    /// landing's jump and within `rebound_s` (the part rocked back onto its last vertex, a rigid impact): the
     /// direction and the force before are the landing's.
     Rebound {
         /// Time of the rebound step (s).

@@ -18,6 +18,11 @@ pub const CONTACT_NOISE_SIGMA: f64 = 5.0;
 /// uncertainty, and the jump to the centre of pressure is about half the edge.
 pub const LOW_CONFIDENCE_FACTOR: f64 = 5.0;
 
+/// A rebound may step back up to this many times the landing's jump: after a rigid impact the
+/// part can rock all the way back onto its last vertex, and the two measurements differ by
+/// their noise and slip.
+pub const REBOUND_FACTOR: f64 = 1.25;
+
 /// Running count of one kind of skipped sample.
 #[derive(Debug, Clone, Copy, Default)]
 struct Skipped {
@@ -95,6 +100,8 @@ pub struct PushObserver {
     landing: Option<(DetectedStep, bool)>,
     /// Time of the latest step (s).
     last_step_t_s: f64,
+    /// The landing's jump: its step and those in its direction just before it (m).
+    landing_jump_m: f64,
 
     /// Contact samples still to skip before the steady force is averaged.
     steady_wait: usize,
@@ -142,6 +149,7 @@ impl PushObserver {
             confident_jump_m: config.confident_jump_m,
             landing: None,
             last_step_t_s: f64::NEG_INFINITY,
+            landing_jump_m: 0.0,
             steady_wait: 0,
             steady_sum_n: 0.0,
             steady_count: 0,
@@ -162,12 +170,13 @@ impl PushObserver {
     }
 
     /// Whether step `s` belongs to the landing before it: within `rebound_s` of the previous
-    /// step and smaller than the landing's jump, either against it (a rebound: the part rocked
-    /// back onto its last vertex) or, after a rebound, with it again (it fell back flat).
+    /// step and at most [`REBOUND_FACTOR`] times the landing's jump (the steps in its direction
+    /// in a row), either against it (a rebound: the part rocked back onto its last vertex) or,
+    /// after a rebound, with it again (it fell back flat).
     fn grouped_with_landing(&self, s: &DetectedStep) -> Option<bool> {
         let (landing, rebounded) = self.landing?;
         let close = s.t_s - self.last_step_t_s <= self.rebound_s;
-        let smaller = s.jump_m.abs() < landing.jump_m.abs();
+        let smaller = s.jump_m.abs() <= REBOUND_FACTOR * self.landing_jump_m.abs();
         if !(close && smaller) {
             return None;
         }
@@ -210,6 +219,18 @@ impl PushObserver {
                     Rotation::Cw => self.cw_steps += 1,
                     Rotation::Ccw => self.ccw_steps += 1,
                 }
+                // Steps on in the same direction in quick succession (unstable edges, then
+                // the stable one) add up to the landing a rebound is measured against.
+                let continues = self.landing.is_some_and(|(l, rebounded)| {
+                    !rebounded
+                        && l.direction == s.direction
+                        && s.t_s - self.last_step_t_s <= self.rebound_s
+                });
+                self.landing_jump_m = if continues {
+                    self.landing_jump_m + s.jump_m
+                } else {
+                    s.jump_m
+                };
                 self.last_force_before_n = s.force_before_n;
                 self.landing = Some((s, false));
             }

@@ -39,11 +39,36 @@ fn clean_push_has_no_anomaly() {
 }
 
 #[test]
+fn a_rebound_after_landing_keeps_the_landing_direction() {
+    // The part rocks back onto its last vertex 60 ms after the +15 mm landing (−12 mm), then
+    // falls flat again (+12 mm): one landing, CW, the force before it, and the rebound said.
+    let mut s = clean_push();
+    for x in s.iter_mut().skip(260).take(40) {
+        *x = at(x.t_s, -0.007, 3.0);
+    }
+    let obs = observe(&s, &config()).unwrap();
+    assert_eq!(obs.steps.len(), 3, "{obs:?}");
+    assert_eq!(obs.direction, Some(Rotation::Cw), "{obs:?}");
+    assert!(
+        (obs.force_before_step_n.unwrap() - 2.0).abs() < 1e-9,
+        "{obs:?}"
+    );
+    let rebounds: Vec<_> = obs
+        .anomalies
+        .iter()
+        .filter(|a| matches!(a, Anomaly::Rebound { .. }))
+        .collect();
+    assert_eq!(rebounds.len(), 1, "{obs:?}");
+    assert_eq!(obs.anomalies.len(), 1, "{obs:?}");
+}
+
+#[test]
 fn steps_in_both_directions_give_no_direction() {
     let mut s = clean_push();
-    // 150 ms after the landing the contact jumps back to −10 mm.
+    // 150 ms after the +15 mm landing the contact jumps back 25 mm, to −20 mm: more than a
+    // rebound onto the last vertex can step back.
     for x in s.iter_mut().skip(350) {
-        *x = at(x.t_s, -0.010, 3.0);
+        *x = at(x.t_s, -0.020, 3.0);
     }
     let obs = observe(&s, &config()).unwrap();
     assert_eq!(obs.steps.len(), 2, "{obs:?}");
@@ -154,7 +179,8 @@ fn no_contact_at_all() {
 
 #[test]
 fn a_push_cut_off_during_the_step() {
-    let s = &clean_push()[..202];
+    // 10 ms after the jump: the gradient is up, the step not over.
+    let s = &clean_push()[..210];
     let obs = observe(s, &config()).unwrap();
     assert_eq!(obs.direction, Some(Rotation::Cw));
     assert_eq!(obs.force_after_n, None);

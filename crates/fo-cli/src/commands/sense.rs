@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
-use fo_sense::{FtSensor, Observation, SenseConfig, observe, trace};
+use fo_sense::{FtSensor, NoiseModel, Observation, SenseConfig, observe, trace};
 use serde::Serialize;
 
 /// Flags of `fo sense`.
@@ -20,11 +20,11 @@ pub struct Args {
     #[arg(long, value_name = "HZ")]
     pub rate_hz: Option<f64>,
     /// Noise (standard deviation) of each force channel (N), for the jump threshold; default:
-    /// the trace's sensor, else 0.02.
+    /// the trace's sensor, else 0.02 until the stream's own noise is measured.
     #[arg(long, value_name = "N")]
     pub force_noise_n: Option<f64>,
     /// Noise (standard deviation) of the torque about z (N·m), for the jump threshold;
-    /// default: the trace's sensor, else 0.001.
+    /// default: the trace's sensor, else 0.001 until the stream's own noise is measured.
     #[arg(long, value_name = "NM")]
     pub torque_noise_nm: Option<f64>,
     /// Print JSON instead of text.
@@ -191,7 +191,17 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     sensor
         .validate()
         .with_context(|| format!("{}: the sensor", name()))?;
-    let config = SenseConfig::for_sensor(sensor);
+    // Without a sensor line or noise flags the noise is a guess: the stream's own noise,
+    // once measured, replaces it.
+    let guessed = !described && args.force_noise_n.is_none() && args.torque_noise_nm.is_none();
+    let config = SenseConfig {
+        noise_model: if guessed {
+            NoiseModel::Stream
+        } else {
+            NoiseModel::Sensor
+        },
+        ..SenseConfig::for_sensor(sensor)
+    };
     let obs = observe(&samples, &config)?;
     if args.json {
         crate::outln!("{}", serde_json::to_string_pretty(&to_json(&obs))?);
