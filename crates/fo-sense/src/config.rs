@@ -59,8 +59,14 @@ pub struct SenseConfig {
     /// Default 0.003.
     pub confident_jump_m: f64,
     /// After a step ends, no new step starts for this long (one landing, one step), and the
-    /// steady force is averaged only from then on (s). Default 0.02.
+    /// steady force is averaged only from then on (s). Short, so that a landing soon after an
+    /// unstable edge's step is a step of its own (its force before is the one read). Default
+    /// 0.005.
     pub settle_s: f64,
+    /// A landing may take this long (s): a step ends at the latest two smoothing windows and
+    /// this after its onset, and a first impact shorter than this that loses contact is a
+    /// bounce, not a loss of contact. Default 0.03.
+    pub landing_s: f64,
     /// Length of the window the force before a step is averaged over (s). Default 0.01.
     pub force_window_s: f64,
     /// Gap between the end of that window and the sample where the landing began (s, at least
@@ -90,7 +96,8 @@ impl Default for SenseConfig {
             rebound_s: 0.3,
             confident_jump_m: 0.003,
             release_fraction: 0.5,
-            settle_s: 0.02,
+            settle_s: 0.005,
+            landing_s: 0.03,
             force_window_s: 0.01,
             force_guard_s: 0.002,
             max_gap_s: 0.01,
@@ -121,6 +128,7 @@ pub(crate) struct Derived {
     pub long_smoothing: usize,
     pub slip_window: usize,
     pub settle: usize,
+    pub landing: usize,
     pub force_window: usize,
     pub force_guard: usize,
 }
@@ -211,6 +219,7 @@ impl SenseConfig {
             ));
         }
         non_negative("settle_s", self.settle_s)?;
+        non_negative("landing_s", self.landing_s)?;
         positive("force_window_s", self.force_window_s)?;
         non_negative("force_guard_s", self.force_guard_s)?;
         positive("max_gap_s", self.max_gap_s)?;
@@ -229,6 +238,7 @@ impl SenseConfig {
                 MIN_WINDOW_SAMPLES,
             )?,
             settle: samples("settle_s", self.settle_s, rate, 1)?,
+            landing: samples("landing_s", self.landing_s, rate, 1)?,
             force_window: samples("force_window_s", self.force_window_s, rate, 1)?,
             force_guard: samples("force_guard_s", self.force_guard_s, rate, 1)?,
         })
@@ -248,7 +258,8 @@ mod tests {
                 smoothing: 5,
                 long_smoothing: 5,
                 slip_window: 30,
-                settle: 20,
+                settle: 5,
+                landing: 30,
                 force_window: 10,
                 force_guard: 2
             }

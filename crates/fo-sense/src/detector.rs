@@ -200,6 +200,7 @@ pub struct StepDetector {
     guard: usize,
     force_window: usize,
     settle: usize,
+    landing: usize,
     decimate: usize,
     threshold_sigma: f64,
     min_jump_m: f64,
@@ -230,7 +231,7 @@ impl StepDetector {
     pub fn new(config: &SenseConfig) -> Result<Self, SenseError> {
         let d: Derived = config.derive()?;
         let (w, h) = (d.long_smoothing, d.slip_window);
-        let len = (4 * w + d.settle + d.force_guard + d.force_window)
+        let len = (4 * w + d.landing + d.force_guard + d.force_window)
             .max(2 * w + 2 * h + 1)
             .max(3 * w + 2 * h + 1)
             + 2;
@@ -241,6 +242,7 @@ impl StepDetector {
             guard: d.force_guard,
             force_window: d.force_window,
             settle: d.settle,
+            landing: d.landing,
             // One gradient value per 2w + 1 samples: their windows do not overlap, so the
             // values of a block are independent draws of the noise.
             decimate: 2 * w + 1,
@@ -447,8 +449,10 @@ impl StepDetector {
                 a.age += 1;
                 // A clean step's gradient lasts 2w samples, a landing spread over time longer;
                 // the slip held from the onset may not be there after the step, so the age
-                // (2w and the settle time) ends it too.
-                if (g > 0.0) == a.positive && g.abs() >= a.release_m && a.age <= 2 * w + self.settle
+                // (2w and the landing time) ends it too.
+                if (g > 0.0) == a.positive
+                    && g.abs() >= a.release_m
+                    && a.age <= 2 * w + self.landing
                 {
                     if g.abs() > a.peak_m.abs() {
                         a.peak_m = g;
@@ -460,7 +464,9 @@ impl StepDetector {
                     self.active = None;
                     let step = self.finish(&a);
                     self.holdoff = self.settle;
-                    self.barrier = self.n;
+                    // The next step's windows start after this one's peak: the level after a
+                    // jump is there from the sample after the peak on.
+                    self.barrier = self.barrier.max(a.peak_c + 1);
                     Some(step)
                 }
             }

@@ -38,8 +38,9 @@ pub enum Anomaly {
         duration_s: f64,
     },
     /// The contact location jumped within the first samples of a contact, too early to be
-    /// measured as a step (the detector needs 2w samples): the part may have landed as it met
-    /// the fence, so its absence from `steps` is no proof of a flat push.
+    /// measured as a step: the part landed as it met the fence. When no step came before it
+    /// is listed, it is the landing (its direction counts; the force before it cannot be
+    /// measured).
     JumpAtContactStart {
         /// Time (s).
         t_s: f64,

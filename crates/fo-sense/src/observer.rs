@@ -126,7 +126,7 @@ impl PushObserver {
             contact_on_n: config.contact_on_n(),
             contact_off_n: 0.5 * config.contact_on_n(),
             max_gap_s: config.max_gap_s.max(5.0 / config.sensor.sample_rate_hz),
-            settle: derived.settle,
+            settle: derived.landing,
             max_steps: config.max_steps,
             max_anomalies: config.max_anomalies,
             detector: StepDetector::new(config)?,
@@ -326,6 +326,21 @@ impl PushObserver {
                 t_s: e.t_s,
                 jump_m: e.jump_m,
             });
+            // The part landed as it met the fence: the jump still tells which way it turned
+            // (its force before cannot be measured), unless a step has been seen since.
+            if self.steps.is_empty()
+                && let Some(direction) = Rotation::from_jump(e.jump_m)
+            {
+                self.record(DetectedStep {
+                    t_s: e.t_s,
+                    jump_m: e.jump_m,
+                    direction,
+                    force_before_n: None,
+                    onset_t_s: e.t_s,
+                    threshold_m: 0.0,
+                    location_sigma_m: 0.0,
+                });
+            }
         }
         if self.detector.is_busy() {
             return;

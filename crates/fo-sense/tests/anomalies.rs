@@ -349,14 +349,22 @@ fn absurd_magnitudes_are_skipped() {
 #[test]
 fn a_landing_right_at_contact_is_not_called_flat() {
     // Contact is confirmed on its 5th sample (one smoothing window); the contact jumps 6
-    // samples later: too early for a step (the slip windows are not filled), and not a flat
-    // push.
+    // samples later: too early to measure as a step (the slip windows are not filled), and
+    // not a flat push. Its direction counts; the force before it is unknown, and said to be.
     let s: Vec<_> = (0..300)
         .map(|i| at(i as f64 * 1e-3, if i < 10 { -0.008 } else { 0.002 }, 2.0))
         .collect();
     let obs = observe(&s, &config()).unwrap();
-    assert!(obs.steps.is_empty(), "{obs:?}");
     assert!(!obs.is_flat());
+    assert_eq!(obs.direction, Some(Rotation::Cw), "{obs:?}");
+    assert_eq!(obs.steps.len(), 1, "{obs:?}");
+    assert_eq!(obs.force_before_step_n, None);
+    assert!(
+        obs.anomalies
+            .iter()
+            .any(|a| matches!(a, Anomaly::NoForceBeforeStep { .. })),
+        "{obs:?}"
+    );
     let early: Vec<_> = obs
         .anomalies
         .iter()

@@ -121,9 +121,9 @@ fn run_cases(rate_hz: f64, per_part: usize, ratios: (f64, f64), seed: u64) -> (V
     (cases, skipped)
 }
 
-/// Jumps closer than this are one landing for the detector (its settle time and windows);
+/// Jumps closer than this are one landing for the detector (its windows and settle time);
 /// jumps farther apart than [`MAX_GAP_S`] are two steps; in between, either.
-const MIN_GAP_S: f64 = 0.02;
+const MIN_GAP_S: f64 = 0.01;
 const MAX_GAP_S: f64 = 0.04;
 
 /// The truth's jumps grouped the way the observation has them: as finely as resolvable, or
@@ -358,8 +358,11 @@ fn unstable_edges_give_several_steps_in_one_direction() {
                 // The last step is the stable edge: its jump lands on the centre of mass foot.
                 let last = obs.final_step().unwrap();
                 let want = groups.last().unwrap().jump_m;
+                // Within 10 % and three standard deviations of a difference of two 5-sample
+                // means of the contact location.
+                let noise = 3.0 * truth.location_noise_for(&sensor) * (2.0f64 / 5.0).sqrt();
                 assert!(
-                    (last.jump_m - want).abs() < 0.1 * want.abs(),
+                    (last.jump_m - want).abs() < 0.1 * want.abs() + noise,
                     "{last:?} vs {want}"
                 );
             }

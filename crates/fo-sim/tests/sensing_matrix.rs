@@ -271,10 +271,13 @@ fn dump() {
         .unwrap_or("0.002".into())
         .parse()
         .unwrap();
-    let part = Part::from_path(
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../parts/{part_name}.toml")),
-    )
-    .unwrap();
+    let part = match part_name.strip_prefix("random-") {
+        Some(seed) => random_part(seed.parse().unwrap()).unwrap(),
+        None => Part::from_path(
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../parts/{part_name}.toml")),
+        )
+        .unwrap(),
+    };
     let mechanics = Mechanics::new(&part);
     let config = SimConfig {
         max_time_s: 120.0,
