@@ -12,6 +12,8 @@
 //! - [`sense`] (`fo-sense`): wrench samples from the F/T sensor to the observation of one push
 //!   (rotation direction, force just before the step), streaming with a
 //!   [`PushObserver`](sense::PushObserver); sensor selection.
+//! - [`netft`] (`fo-netft`): live input from an ATI Net F/T over its RDT protocol, split into
+//!   pushes as they happen; a stand-in device that replays a trace.
 //! - [`sim`] (`fo-sim`): the same cell simulated in rapier2d, with a simulated F/T sensor, for
 //!   checking the push model and rehearsing plans.
 //!
@@ -89,6 +91,8 @@
 
 #[doc(inline)]
 pub use fo_geom as geom;
+#[doc(inline)]
+pub use fo_netft as netft;
 #[doc(inline)]
 pub use fo_plan as plan;
 #[doc(inline)]

@@ -20,8 +20,11 @@ pub enum Command {
     /// Summarise a part: stable states, basins, ideal forces, symmetry.
     Part(commands::part::Args),
     // (more subcommands are registered here)
-    /// Observe one push from a force/torque trace: direction, steps, forces, anomalies.
+    /// Observe one push from a force/torque trace, or every push of a live Net F/T stream
+    /// (`--netft`): direction, steps, forces, anomalies.
     Sense(commands::sense::Args),
+    /// A stand-in ATI Net F/T on loopback replaying a trace over RDT, for `fo sense --netft`.
+    NetftSim(commands::netft_sim::Args),
     /// Check a force/torque sensor against a part with the paper's rules of thumb.
     SensorCheck(commands::sensor_check::Args),
     /// Simulate one push of a part from a facing angle and compare it with the push model.

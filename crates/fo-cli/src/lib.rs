@@ -7,6 +7,7 @@ use clap::Parser;
 
 mod cli;
 mod commands;
+mod interrupt;
 mod load;
 pub mod out;
 

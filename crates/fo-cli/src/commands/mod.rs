@@ -8,6 +8,7 @@ use crate::cli::Command;
 
 pub mod check;
 pub mod compare;
+pub mod netft_sim;
 pub mod part;
 pub mod plan;
 pub mod push;
@@ -24,6 +25,7 @@ pub fn run(command: Command) -> Result<ExitCode> {
         Command::Plan(args) => plan::run(&args),
         Command::Compare(args) => compare::run(&args),
         Command::Sense(args) => sense::run(&args),
+        Command::NetftSim(args) => netft_sim::run(&args),
         Command::SensorCheck(args) => sensor_check::run(&args),
         Command::Sim(args) => sim::run(&args),
     }

@@ -1,4 +1,5 @@
-//! `fo sense`: the observation of one push from a force/torque trace (CSV), as text or JSON.
+//! `fo sense`: the observation of one push from a force/torque trace (CSV), as text or JSON;
+//! or, with `--netft`, of every push in the live stream of an ATI Net F/T ([`live`]).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -7,16 +8,26 @@ use anyhow::{Context, Result, bail};
 use fo_sense::{FtSensor, Observation, SenseConfig, observe, trace};
 use serde::Serialize;
 
+mod live;
+
 /// Flags of `fo sense`.
 #[derive(Debug, clap::Args, PartialEq)]
+#[command(group(clap::ArgGroup::new("input").required(true).args(["trace", "netft"])))]
 pub struct Args {
     /// Trace file: CSV with header t_s,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm (sensor frame, one push).
-    pub trace: PathBuf,
+    /// Give it or --netft.
+    pub trace: Option<PathBuf>,
+    /// Read the live stream of an ATI Net F/T (RDT over UDP) at HOST[:PORT] (port 49152 by
+    /// default) instead of a trace: every push is printed as it ends. Stops at Ctrl-C (exit
+    /// status 130) or after --duration.
+    #[arg(long, value_name = "HOST[:PORT]")]
+    pub netft: Option<String>,
     /// Fence face x = X in the sensor frame (mm, signed); required unless the trace describes
-    /// its sensor (a `# sensor:` line, as `fo push --trace` writes).
+    /// its sensor (a `# sensor:` line, as `fo push --trace` writes); required with --netft.
     #[arg(long, value_name = "X", allow_hyphen_values = true)]
     pub fence_x_mm: Option<f64>,
-    /// Sample rate (Hz); default: the trace's sensor, else the trace's median time step.
+    /// Sample rate (Hz); default: the trace's sensor, else the trace's median time step; with
+    /// --netft the device's RDT output rate, default 7000 (the Net F/T's top rate).
     #[arg(long, value_name = "HZ")]
     pub rate_hz: Option<f64>,
     /// Noise (standard deviation) of each force channel (N), for the jump threshold; default:
@@ -27,14 +38,44 @@ pub struct Args {
     /// default: the trace's sensor, else 0.001.
     #[arg(long, value_name = "NM")]
     pub torque_noise_nm: Option<f64>,
-    /// Print JSON instead of text.
+    /// Print JSON instead of text (with --netft: one object per line, per push, then one for
+    /// the stream).
     #[arg(long)]
     pub json: bool,
+    /// With --netft: the device's counts per newton (its calibration; default 1000000).
+    #[arg(long, value_name = "COUNTS", conflicts_with = "trace")]
+    pub counts_per_force: Option<f64>,
+    /// With --netft: the device's counts per newton-metre (default 1000000).
+    #[arg(long, value_name = "COUNTS", conflicts_with = "trace")]
+    pub counts_per_torque: Option<f64>,
+    /// With --netft: set the device's software bias to its reading before streaming (tare the
+    /// fence while nothing touches it).
+    #[arg(long, conflicts_with = "trace")]
+    pub tare: bool,
+    /// With --netft: stop after this many seconds (default: at Ctrl-C).
+    #[arg(long, value_name = "S", conflicts_with = "trace")]
+    pub duration: Option<f64>,
+    /// With --netft: keep the raw stream in this trace file (CSV with a `# sensor:` line;
+    /// `fo netft-sim` replays it).
+    #[arg(long, value_name = "FILE.csv", conflicts_with = "trace")]
+    pub record: Option<PathBuf>,
+    /// With --netft: a device that sends no record for this long is an error (s; default 2).
+    #[arg(long, value_name = "S", conflicts_with = "trace")]
+    pub timeout_s: Option<f64>,
+    /// With --netft: a push ends when the part has let go of the fence for this long (s;
+    /// default 0.2).
+    #[arg(long, value_name = "S", conflicts_with = "trace")]
+    pub hold_s: Option<f64>,
+    /// With --netft: the rate the device's ft_sequence counts at (Hz; default --rate-hz). A
+    /// Net F/T counts its internal samples: give its internal rate when its RDT output rate
+    /// is lower.
+    #[arg(long, value_name = "HZ", conflicts_with = "trace")]
+    pub ft_sequence_hz: Option<f64>,
 }
 
 /// The JSON observation (field names are a stable interface).
 #[derive(Debug, Serialize)]
-struct ObservationJson<'a> {
+pub(crate) struct ObservationJson<'a> {
     direction: Option<&'static str>,
     force_before_step_n: Option<f64>,
     force_after_n: Option<f64>,
@@ -49,7 +90,7 @@ struct StepJson {
     direction: &'static str,
 }
 
-fn to_json(obs: &Observation) -> ObservationJson<'_> {
+pub(crate) fn to_json(obs: &Observation) -> ObservationJson<'_> {
     ObservationJson {
         direction: obs.direction.map(|d| d.as_str()),
         force_before_step_n: obs.force_before_step_n,
@@ -67,14 +108,14 @@ fn to_json(obs: &Observation) -> ObservationJson<'_> {
     }
 }
 
-fn finite(name: &str, value: f64) -> Result<()> {
+pub(crate) fn finite(name: &str, value: f64) -> Result<()> {
     if !value.is_finite() {
         bail!("--{name}: {value} is not a finite number");
     }
     Ok(())
 }
 
-fn non_negative(name: &str, value: f64) -> Result<()> {
+pub(crate) fn non_negative(name: &str, value: f64) -> Result<()> {
     finite(name, value)?;
     if value < 0.0 {
         bail!("--{name}: {value} is negative");
@@ -82,7 +123,7 @@ fn non_negative(name: &str, value: f64) -> Result<()> {
     Ok(())
 }
 
-fn positive(name: &str, value: f64) -> Result<()> {
+pub(crate) fn positive(name: &str, value: f64) -> Result<()> {
     finite(name, value)?;
     if value <= 0.0 {
         bail!("--{name}: {value} must be > 0");
@@ -94,13 +135,17 @@ fn newtons(v: Option<f64>) -> String {
     v.map_or_else(|| "—".to_owned(), |f| format!("{f:.4} N"))
 }
 
-fn print_text(args: &Args, count: usize, sensor: &FtSensor, obs: &Observation) {
+fn print_text(name: &str, count: usize, sensor: &FtSensor, obs: &Observation) {
     crate::outln!(
-        "push {}: {count} samples at {:.0} Hz, fence at x = {} mm",
-        args.trace.display(),
+        "push {name}: {count} samples at {:.0} Hz, fence at x = {} mm",
         sensor.sample_rate_hz,
         sensor.fence_sensor_x_m * 1e3
     );
+    print_observation(obs);
+}
+
+/// The observation's lines under a push's header line.
+pub(crate) fn print_observation(obs: &Observation) {
     let direction = match obs.direction {
         Some(d) => d.as_str().to_owned(),
         None if obs.steps.is_empty() => "none (no step: the part met the fence flat)".to_owned(),
@@ -134,8 +179,8 @@ fn print_text(args: &Args, count: usize, sensor: &FtSensor, obs: &Observation) {
     }
 }
 
-/// Runs `fo sense`.
-pub fn run(args: &Args) -> Result<ExitCode> {
+/// Checks the sensor flags shared by both modes.
+fn check_sensor_flags(args: &Args) -> Result<()> {
     use fo_sense::sensor::{MAX_FENCE_OFFSET_M, MAX_RATE_HZ, MIN_RATE_HZ};
     if let Some(x) = args.fence_x_mm {
         finite("fence-x-mm", x)?;
@@ -155,8 +200,17 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     if let Some(v) = args.torque_noise_nm {
         non_negative("torque-noise-nm", v)?;
     }
-    let name = || args.trace.display().to_string();
-    let recorded = trace::read_trace_path(&args.trace).with_context(name)?;
+    Ok(())
+}
+
+/// Runs `fo sense`.
+pub fn run(args: &Args) -> Result<ExitCode> {
+    check_sensor_flags(args)?;
+    let (Some(path), None) = (&args.trace, &args.netft) else {
+        return live::run(args);
+    };
+    let name = || path.display().to_string();
+    let recorded = trace::read_trace_path(path).with_context(name)?;
     let samples = recorded.samples;
     // The trace's own sensor description, overridden flag by flag.
     let described = recorded.sensor.is_some();
@@ -196,7 +250,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     if args.json {
         crate::outln!("{}", serde_json::to_string_pretty(&to_json(&obs))?);
     } else {
-        print_text(args, samples.len(), &config.sensor, &obs);
+        print_text(&name(), samples.len(), &config.sensor, &obs);
     }
     Ok(ExitCode::SUCCESS)
 }
