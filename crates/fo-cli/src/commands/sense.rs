@@ -141,13 +141,15 @@ fn print_text(name: &str, count: usize, sensor: &FtSensor, obs: &Observation) {
         sensor.sample_rate_hz,
         sensor.fence_sensor_x_m * 1e3
     );
-    print_observation(obs);
+    print_observation(obs, false);
 }
 
-/// The observation's lines under a push's header line.
-pub(crate) fn print_observation(obs: &Observation) {
+/// The observation's lines under a push's header line; `in_progress`: the push had not ended
+/// (a live stream stopped during it), so no step yet is no flat push.
+pub(crate) fn print_observation(obs: &Observation, in_progress: bool) {
     let direction = match obs.direction {
         Some(d) => d.as_str().to_owned(),
+        None if obs.steps.is_empty() && in_progress => "none yet (no step so far)".to_owned(),
         None if obs.steps.is_empty() => "none (no step: the part met the fence flat)".to_owned(),
         None => "none (inconsistent steps)".to_owned(),
     };

@@ -202,7 +202,7 @@ fn print_push(json: bool, p: &LivePush) -> Result<()> {
         push.end_t_s,
         push.samples
     );
-    print_observation(&push.observation);
+    print_observation(&push.observation, !push.complete);
     if p.packets.is_clean() {
         crate::outln!("  packets                      all in order");
     } else {
