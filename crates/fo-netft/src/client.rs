@@ -9,8 +9,14 @@ use fo_sense::WrenchSample;
 
 use crate::NetFtError;
 use crate::error::{at_most, positive};
-use crate::rdt::{Calibration, DEFAULT_PORT, RECORD_LEN, Record, Request};
+use crate::rdt::{Calibration, DEFAULT_PORT, Record, Request};
 use crate::sequence::{PacketCounts, SequenceTracker, Verdict};
+
+/// The Net F/T's top RDT output rate, which is also the rate its ft_sequence counts at (Hz).
+pub const NETFT_RATE_HZ: f64 = 7000.0;
+
+/// The longest packet read whole (bytes): an Ethernet frame's payload.
+const MAX_PACKET: usize = 1500;
 
 /// How the client talks to the device. Every field has a default ([`ClientConfig::default`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,7 +32,7 @@ pub struct ClientConfig {
     /// The rate at which the device's ft_sequence counts up (Hz): a sample's time is
     /// (ft_sequence − the first record's) / this rate. The Net F/T counts its internal
     /// samples; where its RDT output rate is its internal rate (or for the stand-in device)
-    /// this is the sample rate. Default 7000.
+    /// this is the sample rate. Default [`NETFT_RATE_HZ`], 7000.
     pub ft_sequence_rate_hz: f64,
 }
 
@@ -36,7 +42,7 @@ impl Default for ClientConfig {
             timeout_s: 2.0,
             poll_s: 0.05,
             calibration: Calibration::default(),
-            ft_sequence_rate_hz: 7000.0,
+            ft_sequence_rate_hz: NETFT_RATE_HZ,
         }
     }
 }
@@ -206,8 +212,9 @@ impl NetFtClient {
     /// the device has sent no well-formed record for `timeout_s`, when nothing listens at its
     /// address, or when the socket fails.
     pub fn next_sample(&mut self) -> Result<Option<WrenchSample>, NetFtError> {
-        // One byte more than a record, so that a longer packet is seen as such.
-        let mut buf = [0u8; RECORD_LEN + 1];
+        // Room for any packet a network delivers whole, so that a malformed one's length is
+        // reported as it was.
+        let mut buf = [0u8; MAX_PACKET];
         let received = self.socket.recv(&mut buf);
         let len = match received {
             Ok(len) => len,

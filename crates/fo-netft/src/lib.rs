@@ -73,7 +73,7 @@ pub mod rdt;
 pub mod segment;
 pub mod sequence;
 
-pub use client::{ClientConfig, NetFtClient, resolve};
+pub use client::{ClientConfig, NETFT_RATE_HZ, NetFtClient, resolve};
 pub use device::{DeviceStats, Faults, StandIn, StandInConfig, StandInThread};
 pub use error::NetFtError;
 pub use live::{LivePush, LiveSensor, Polled};

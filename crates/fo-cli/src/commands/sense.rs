@@ -284,4 +284,33 @@ mod tests {
         assert_eq!(args.force_noise_n, None);
         assert!(args.json);
     }
+
+    #[test]
+    fn parses_live_flags_and_refuses_both_inputs() {
+        let cli = Cli::try_parse_from([
+            "fo",
+            "sense",
+            "--netft",
+            "localhost:5000",
+            "--fence-x-mm",
+            "-50",
+            "--tare",
+            "--duration",
+            "2.5",
+            "--record",
+            "r.csv",
+        ])
+        .expect("parses");
+        let Command::Sense(args) = cli.command else {
+            panic!("expected the sense subcommand")
+        };
+        assert_eq!(args.trace, None);
+        assert_eq!(args.netft.as_deref(), Some("localhost:5000"));
+        assert!(args.tare);
+        assert_eq!(args.duration, Some(2.5));
+        assert_eq!(args.record, Some("r.csv".into()));
+        assert!(Cli::try_parse_from(["fo", "sense", "t.csv", "--netft", "h"]).is_err());
+        assert!(Cli::try_parse_from(["fo", "sense", "t.csv", "--record", "r.csv"]).is_err());
+        assert!(Cli::try_parse_from(["fo", "sense", "--json"]).is_err());
+    }
 }

@@ -19,9 +19,6 @@ use serde::Serialize;
 use super::{Args, ObservationJson, positive, print_observation, to_json};
 use crate::interrupt;
 
-/// The RDT output rate assumed without `--rate-hz` (Hz): the Net F/T's top rate.
-pub const DEFAULT_RATE_HZ: f64 = 7000.0;
-
 /// Why the stream ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -51,7 +48,7 @@ fn sensor_of(args: &Args) -> Result<FtSensor> {
     };
     let mut sensor = FtSensor::default()
         .with_fence_sensor_x_m(x_mm * 1e-3)
-        .with_sample_rate_hz(args.rate_hz.unwrap_or(DEFAULT_RATE_HZ));
+        .with_sample_rate_hz(args.rate_hz.unwrap_or(fo_netft::NETFT_RATE_HZ));
     if let Some(v) = args.force_noise_n {
         sensor.force_noise_n = v;
     }
