@@ -4,7 +4,7 @@
 //!
 //! The contact thresholds are fo-sense's own ([`SenseConfig::contact_on_n`], and half of it
 //! for the end of contact), so a push starts on the sample where the observer confirms
-//! contact: f_x at or above `contact_on_n` for `smoothing_s` worth of samples in a row.
+//! contact: f_x at or above `contact_on_n` for `SenseConfig::contact_confirm_samples` in a row.
 
 use std::collections::VecDeque;
 
@@ -137,9 +137,8 @@ impl Segmenter {
             MAX_PRE_ROLL_SAMPLES,
             "at most 1e6 samples",
         )?;
-        // As the observer confirms a contact: a smoothing window of samples (at least one).
-        // ok: both are finite, non-negative and bounded (fo-sense bounds the window too).
-        let confirm = ((config.sense.smoothing_s * rate).round() as usize).max(1);
+        // As the observer confirms a contact.
+        let confirm = config.sense.contact_confirm_samples()?;
         let capacity = pre_roll as usize + confirm;
         let on_n = config.sense.contact_on_n();
         Ok(Self {

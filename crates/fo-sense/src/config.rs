@@ -200,6 +200,14 @@ impl SenseConfig {
             .max(CONTACT_NOISE_SIGMA * self.sensor.force_sigma_n())
     }
 
+    /// Samples in a row at or above [`contact_on_n`](Self::contact_on_n) that confirm a
+    /// contact (one shortest smoothing window, at least
+    /// [`MIN_WINDOW_SAMPLES`](crate::detector::MIN_WINDOW_SAMPLES)): where a push starts for
+    /// the observer, so that a stream splitter can start it on the same sample.
+    pub fn contact_confirm_samples(&self) -> Result<usize, SenseError> {
+        Ok(self.derive()?.smoothing)
+    }
+
     /// Checks every field and converts the times to sample counts.
     pub(crate) fn derive(&self) -> Result<Derived, SenseError> {
         self.sensor.validate()?;

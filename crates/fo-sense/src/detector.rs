@@ -64,6 +64,12 @@ pub struct DetectedStep {
     pub onset_t_s: f64,
     /// The jump threshold the step crossed (m): `min_jump_m` or the noise-limited one.
     pub threshold_m: f64,
+    /// Whether the slip windows of its onset reached into the first 3w samples of the contact
+    /// run (the early-jump check's), so that what happened there may have shaped it.
+    pub near_contact_start: bool,
+    /// Sub-steps seen in its samples (1 for one clean step): more when an unstable edge's step
+    /// and the landing came closer together than the windows can tell apart.
+    pub parts: usize,
     /// The contact-location uncertainty of one sample at the onset (m): eq. 6 for the
     /// configured sensor, scaled by the stream's own noise once measured (for rule 1, §7.1.4).
     pub location_sigma_m: f64,
@@ -96,6 +102,19 @@ pub struct EarlyJump {
     pub jump_m: f64,
 }
 
+/// The contact location went one way and came back within the first samples of a contact
+/// run (see [`StepDetector::take_unsettled_start`]): a landing and a rebound too early and too
+/// fast to be told apart.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UnsettledStart {
+    /// Time of the w-th sample of the run (s).
+    pub t_s: f64,
+    /// Mean over samples w..=2w less the mean over the first w (m).
+    pub out_m: f64,
+    /// Mean over samples 2w+1..=3w less the mean over w..=2w (m), against `out_m`.
+    pub back_m: f64,
+}
+
 /// One sample of the run and the exclusive prefix sums before it.
 #[derive(Debug, Clone, Copy, Default)]
 struct Slot {
@@ -122,6 +141,7 @@ struct Active {
     /// Mean contact location of the before-window at the onset (m).
     level_m: f64,
     location_sigma_m: f64,
+    near_contact_start: bool,
     /// The smoothing window of the step (samples).
     w: usize,
 }
@@ -217,6 +237,7 @@ pub struct StepDetector {
     barrier: usize,
     active: Option<Active>,
     early_jump: Option<EarlyJump>,
+    unsettled: Option<UnsettledStart>,
     noise: NoiseEstimate,
     /// Whether the configured sensor predicts any noise (else the noise blocks hold absolute
     /// spreads, not ratios to the prediction).
@@ -258,6 +279,7 @@ impl StepDetector {
             barrier: 0,
             active: None,
             early_jump: None,
+            unsettled: None,
             noise: NoiseEstimate::new(),
             model_noise: config.sensor.force_sigma_n() > 0.0
                 || config.sensor.torque_sigma_nm() > 0.0,
@@ -439,6 +461,8 @@ impl StepDetector {
                         onset_c: c,
                         level_m: before,
                         location_sigma_m: self.location_sigma_m(var_m2),
+                        near_contact_start: self.barrier == 0
+                            && end + 1 - 2 * h < 3 * self.w_lo + 1,
                         w,
                     });
                 }
@@ -501,6 +525,39 @@ impl StepDetector {
             }
         }
         let start = start.min(self.n - 1);
+        // Sub-steps: runs of large single-sample moves the step's way, split by quiet samples
+        // (an unstable edge's step and the landing closer together than the windows). Only
+        // where the noise lets a quiet sample be told from a moving one: a tenth of the jump
+        // at least three standard deviations of a sample-to-sample difference.
+        let inc_sigma = std::f64::consts::SQRT_2 * a.location_sigma_m;
+        let big = (0.2 * jump_m.abs()).max(6.0 * inc_sigma);
+        let quiet = 0.1 * jump_m.abs();
+        let (mut parts, mut in_part) = (0usize, false);
+        let oldest = self.n.saturating_sub(self.ring.len() - 1).max(self.barrier);
+        let resolvable = quiet >= 3.0 * inc_sigma;
+        let scan = if resolvable {
+            start.max(oldest + 1)..=newest.min(a.peak_c + 1 + w)
+        } else {
+            1..=0
+        };
+        // A plateau between two parts lasts half a window at least (a landing transient's
+        // excursion is shorter).
+        let (plateau, mut still) = ((w / 2).max(1), 0usize);
+        for i in scan {
+            let inc = (self.slot(i).y_m - self.slot(i - 1).y_m) * sign;
+            if inc >= big {
+                parts += usize::from(!in_part);
+                in_part = true;
+                still = 0;
+            } else if inc.abs() < quiet {
+                still += 1;
+                if still >= plateau {
+                    in_part = false;
+                }
+            } else {
+                still = 0;
+            }
+        }
         let force_before_n = start
             .checked_sub(self.guard + 1)
             .filter(|&b| b >= self.barrier)
@@ -523,6 +580,8 @@ impl StepDetector {
             onset_t_s: self.slot(start).t_s,
             threshold_m: a.threshold_m,
             location_sigma_m: a.location_sigma_m,
+            near_contact_start: a.near_contact_start,
+            parts: parts.max(1),
         }
     }
 
@@ -548,6 +607,26 @@ impl StepDetector {
         let var =
             (self.window(0, w - 1, tv, v) + self.window(2 * w + 1, 3 * w, tv, v)) * inv_w * inv_w
                 + self.window(s1, s1 + 2 * h - 1, tv, v) * k * k;
+        // Out and back again: the means over the three windows not in order.
+        let middle = self.window(w, 2 * w, ty, y) / (w + 1) as f64;
+        let (out, back) = (middle - first, last - middle);
+        let var_mid = self.window(w, 2 * w, tv, v) / ((w + 1) * (w + 1)) as f64;
+        let var_first = self.window(0, w - 1, tv, v) * inv_w * inv_w;
+        let var_last = self.window(2 * w + 1, 3 * w, tv, v) * inv_w * inv_w;
+        let floor = EARLY_JUMP_FLOOR * self.min_jump_m;
+        let t2 = self.threshold_sigma * self.threshold_sigma;
+        if out * back < 0.0
+            && out.abs().min(back.abs()) > floor
+            && out * out > t2 * (var_first + var_mid)
+            && back * back > t2 * (var_mid + var_last)
+        {
+            self.unsettled = Some(UnsettledStart {
+                t_s: self.slot(w).t_s,
+                out_m: out,
+                back_m: back,
+            });
+            return;
+        }
         // The slip estimate after the windows may hold the first real step, so the floor is
         // higher here: EARLY_JUMP_FLOOR times the step floor.
         if jump.abs() > EARLY_JUMP_FLOOR * self.min_jump_m
@@ -565,6 +644,12 @@ impl StepDetector {
     /// met the fence, so "no step" would be a guess.
     pub fn take_early_jump(&mut self) -> Option<EarlyJump> {
         self.early_jump.take()
+    }
+
+    /// The contact location went out and came back within the first 3w samples of a contact
+    /// run, taken once: a landing and a rebound before any step could be measured.
+    pub fn take_unsettled_start(&mut self) -> Option<UnsettledStart> {
+        self.unsettled.take()
     }
 
     /// Contact was lost: ends the run (and a step in progress, which is returned).

@@ -47,6 +47,17 @@ pub enum Anomaly {
         /// Size of the jump (m, signed).
         jump_m: f64,
     },
+    /// Within the first samples of a contact the contact location went one way and came back
+    /// (a landing and a rebound faster than the detector's windows): when the landing step
+    /// seen later is measured against those samples, no direction is reported.
+    UnsettledContactStart {
+        /// Time (s).
+        t_s: f64,
+        /// The way out (m, signed).
+        out_m: f64,
+        /// The way back (m, signed, against `out_m`).
+        back_m: f64,
+    },
     /// Samples with a NaN or infinite time or wrench component; they were skipped.
     NonFiniteSamples {
         /// How many.
@@ -114,6 +125,16 @@ pub enum Anomaly {
         /// Time of the step (s).
         t_s: f64,
     },
+    /// The final step holds several sub-steps the same way, closer together than the
+    /// detector's windows (an unstable edge's step and the landing, paper §7.1.3, at a low
+    /// sample rate): the direction stands, but the force before the landing cannot be told
+    /// from the force before the first, so none is reported.
+    MergedSteps {
+        /// Time of the step (s).
+        t_s: f64,
+        /// Sub-steps seen.
+        parts: usize,
+    },
     /// More steps than `max_steps`: only the latest are listed.
     TooManySteps {
         /// Steps left out.
@@ -146,6 +167,12 @@ impl std::fmt::Display for Anomaly {
                 f,
                 "the contact jumped {:+.2} mm at {t_s:.4} s, right as contact began (too early to measure as a step)",
                 jump_m * 1e3
+            ),
+            Self::UnsettledContactStart { t_s, out_m, back_m } => write!(
+                f,
+                "the contact moved {:+.2} mm and back {:+.2} mm at {t_s:.4} s, right as contact began (a landing and a rebound too fast to tell apart)",
+                out_m * 1e3,
+                back_m * 1e3
             ),
             Self::NonFiniteSamples { count, first_index } => {
                 write!(
@@ -206,6 +233,10 @@ impl std::fmt::Display for Anomaly {
                     "the step at {t_s:.4} s came too soon after contact to measure the force before it"
                 )
             }
+            Self::MergedSteps { t_s, parts } => write!(
+                f,
+                "the step at {t_s:.4} s holds {parts} steps too close together to tell apart: no force before the landing"
+            ),
             Self::TooManySteps { dropped } => {
                 write!(f, "too many steps: the first {dropped} are not listed")
             }

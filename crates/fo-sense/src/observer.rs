@@ -82,6 +82,8 @@ pub struct PushObserver {
     streak_start_t_s: f64,
     /// Samples in a row that confirm a contact (the smoothing window).
     confirm: usize,
+    /// The samples of the streak so far (reserved up front).
+    streak: Vec<WrenchSample>,
     /// Samples in the current contact run.
     run_samples: usize,
     /// Whether a loss of contact now is one in the middle of the push: contact had lasted
@@ -102,6 +104,10 @@ pub struct PushObserver {
     last_step_t_s: f64,
     /// The landing's jump: its step and those in its direction just before it (m).
     landing_jump_m: f64,
+    /// The contact's way back since the landing: rebounds less falls back (m).
+    rebound_m: f64,
+    /// Whether the contact location went out and back right at contact start.
+    unsettled_start: bool,
 
     /// Contact samples still to skip before the steady force is averaged.
     steady_wait: usize,
@@ -137,6 +143,7 @@ impl PushObserver {
             on_streak: 0,
             streak_start_t_s: 0.0,
             confirm: derived.smoothing,
+            streak: Vec::with_capacity(derived.smoothing),
             run_samples: 0,
             loss_counts: false,
             last_contact_t_s: 0.0,
@@ -150,6 +157,8 @@ impl PushObserver {
             landing: None,
             last_step_t_s: f64::NEG_INFINITY,
             landing_jump_m: 0.0,
+            rebound_m: 0.0,
+            unsettled_start: false,
             steady_wait: 0,
             steady_sum_n: 0.0,
             steady_count: 0,
@@ -175,16 +184,17 @@ impl PushObserver {
     /// after a rebound, with it again (it fell back flat).
     fn grouped_with_landing(&self, s: &DetectedStep) -> Option<bool> {
         let (landing, rebounded) = self.landing?;
-        let close = s.t_s - self.last_step_t_s <= self.rebound_s;
-        let smaller = s.jump_m.abs() <= REBOUND_FACTOR * self.landing_jump_m.abs();
-        if !(close && smaller) {
+        if s.t_s - self.last_step_t_s > self.rebound_s {
             return None;
         }
-        match (s.direction != landing.direction, rebounded) {
-            (true, false) => Some(true),
-            (false, true) => Some(false),
-            // A second step back is no rebound; a step on without one is the next landing.
-            _ => None,
+        let limit = REBOUND_FACTOR * self.landing_jump_m.abs();
+        if s.direction != landing.direction {
+            // Back, in one step or several: in all no more than the landing came.
+            ((self.rebound_m + s.jump_m).abs() <= limit).then_some(true)
+        } else {
+            // On again after a rebound: the part falls back flat. A step on without one is
+            // the next landing.
+            (rebounded && s.jump_m.abs() <= limit).then_some(false)
         }
     }
 
@@ -205,11 +215,13 @@ impl PushObserver {
                     t_s: s.t_s,
                     jump_m: s.jump_m,
                 });
+                self.rebound_m += s.jump_m;
                 if let Some((_, rebounded)) = &mut self.landing {
                     *rebounded = true;
                 }
             }
             Some(false) => {
+                self.rebound_m += s.jump_m;
                 if let Some((_, rebounded)) = &mut self.landing {
                     *rebounded = false;
                 }
@@ -231,8 +243,11 @@ impl PushObserver {
                 } else {
                     s.jump_m
                 };
-                self.last_force_before_n = s.force_before_n;
+                // Steps merged into this one: the force before it is the one before the
+                // first, not the landing's; none is reported.
+                self.last_force_before_n = s.force_before_n.filter(|_| s.parts == 1);
                 self.landing = Some((s, false));
+                self.rebound_m = 0.0;
             }
         }
         self.last_step_t_s = s.t_s;
@@ -285,6 +300,7 @@ impl PushObserver {
         } else {
             if fx < self.contact_on_n {
                 self.on_streak = 0;
+                self.streak.clear();
                 return;
             }
             if self.on_streak == 0 {
@@ -292,6 +308,9 @@ impl PushObserver {
             }
             self.on_streak += 1;
             if self.on_streak < self.confirm {
+                // Held until the contact is confirmed: the contact run starts where the
+                // contact did (a part that lands as it meets the fence lands in these).
+                self.streak.push(*sample);
                 return;
             }
             self.on_streak = 0;
@@ -306,7 +325,20 @@ impl PushObserver {
             self.had_contact = true;
             self.run_samples = 0;
             self.steady_wait = self.settle;
+            let held = std::mem::take(&mut self.streak);
+            for s in &held {
+                self.contact_sample(s);
+            }
+            self.streak = held;
+            self.streak.clear();
         }
+        self.contact_sample(sample);
+    }
+
+    /// One sample of a confirmed contact run.
+    #[inline]
+    fn contact_sample(&mut self, sample: &WrenchSample) {
+        let (t, fx) = (sample.t_s, sample.force_n.x);
         self.last_contact_t_s = t;
         self.run_samples += 1;
         // Paper eq. 6 form: y = (x_f·f_y − m_z)/f_x, with f_x ≥ contact_force_n / 2 > 0.
@@ -339,8 +371,18 @@ impl PushObserver {
                     onset_t_s: e.t_s,
                     threshold_m: 0.0,
                     location_sigma_m: 0.0,
+                    near_contact_start: true,
+                    parts: 1,
                 });
             }
+        }
+        if let Some(u) = self.detector.take_unsettled_start() {
+            self.unsettled_start = true;
+            self.event(Anomaly::UnsettledContactStart {
+                t_s: u.t_s,
+                out_m: u.out_m,
+                back_m: u.back_m,
+            });
         }
         if self.detector.is_busy() {
             return;
@@ -402,7 +444,13 @@ impl PushObserver {
         if let Some(p) = pending {
             anomalies.push(Anomaly::EndedDuringStep { t_s: p.t_s });
         }
-        if let Some(last) = steps.last()
+        let merged = this.landing.filter(|(l, _)| l.parts > 1);
+        if let Some((l, _)) = merged {
+            anomalies.push(Anomaly::MergedSteps {
+                t_s: l.t_s,
+                parts: l.parts,
+            });
+        } else if let Some(last) = steps.last()
             && force_before.is_none()
         {
             anomalies.push(Anomaly::NoForceBeforeStep { t_s: last.t_s });
@@ -437,7 +485,12 @@ impl PushObserver {
             });
         }
 
+        // A landing whose baseline reached back into an unsettled contact start may be the
+        // rebound of a landing there: no direction.
+        let shaped_by_start =
+            this.unsettled_start && this.landing.is_some_and(|(l, _)| l.near_contact_start);
         let direction = match (cw, ccw) {
+            _ if shaped_by_start => None,
             (0, 0) => None,
             (_, 0) => Some(Rotation::Cw),
             (0, _) => Some(Rotation::Ccw),

@@ -348,11 +348,11 @@ fn absurd_magnitudes_are_skipped() {
 
 #[test]
 fn a_landing_right_at_contact_is_not_called_flat() {
-    // Contact is confirmed on its 5th sample (one smoothing window); the contact jumps 6
-    // samples later: too early to measure as a step (the slip windows are not filled), and
-    // not a flat push. Its direction counts; the force before it is unknown, and said to be.
+    // The contact jumps 6 samples after it began: too early to measure as a step (the slip
+    // windows are not filled), and not a flat push. Its direction counts; the force before it
+    // is unknown, and said to be.
     let s: Vec<_> = (0..300)
-        .map(|i| at(i as f64 * 1e-3, if i < 10 { -0.008 } else { 0.002 }, 2.0))
+        .map(|i| at(i as f64 * 1e-3, if i < 6 { -0.008 } else { 0.002 }, 2.0))
         .collect();
     let obs = observe(&s, &config()).unwrap();
     assert!(!obs.is_flat());
@@ -432,4 +432,78 @@ fn a_slow_sensor_is_not_a_gap() {
             .any(|a| matches!(a, Anomaly::TimeGap { .. })),
         "{obs:?}"
     );
+}
+
+#[test]
+fn a_landing_and_rebound_at_contact_start_give_no_direction() {
+    // Within the first 11 samples the contact goes from +6 mm to −6 mm and back to +1 mm (a
+    // fast belt: the part lands as it meets the fence and rocks back): no direction, and why.
+    let s: Vec<_> = (0..300)
+        .map(|i| {
+            let y = match i {
+                0..6 => 0.006,
+                6..11 => -0.006,
+                _ => 0.001,
+            };
+            at(i as f64 * 1e-3, y, 2.0)
+        })
+        .collect();
+    let obs = observe(&s, &config()).unwrap();
+    assert_eq!(obs.direction, None, "{obs:?}");
+    assert!(!obs.is_flat());
+    assert!(
+        obs.anomalies
+            .iter()
+            .any(|a| matches!(a, Anomaly::UnsettledContactStart { out_m, back_m, .. } if *out_m < 0.0 && *back_m > 0.0)),
+        "{obs:?}"
+    );
+}
+
+#[test]
+fn an_unstable_edge_just_before_the_landing_merges_at_100_hz() {
+    // At 100 Hz the contact moves +19.6 mm (onto the next vertex), holds for 2 samples, then
+    // lands +6.2 mm: one step at this rate, CW, and the force before the landing (0.23 N, not
+    // the 0.14 N before the first move) cannot be read, which is said.
+    let mut config = SenseConfig::for_sensor(
+        FtSensor::ideal()
+            .with_fence_sensor_x_m(XF)
+            .with_sample_rate_hz(100.0),
+    );
+    config.contact_force_n = 0.05;
+    let s: Vec<_> = (0..300)
+        .map(|i| {
+            let (y, f) = match i {
+                0..200 => (-0.0259, 0.14),
+                200..202 => (-0.0063, 0.23),
+                _ => (-0.0002, 0.25),
+            };
+            at(i as f64 * 0.01, y, f)
+        })
+        .collect();
+    let obs = observe(&s, &config).unwrap();
+    assert_eq!(obs.direction, Some(Rotation::Cw), "{obs:?}");
+    assert_eq!(obs.force_before_step_n, None, "{obs:?}");
+    assert!(
+        obs.anomalies
+            .iter()
+            .any(|a| matches!(a, Anomaly::MergedSteps { parts: 2, .. })),
+        "{obs:?}"
+    );
+    // At 1 kHz the same push is two steps, and the force before the landing is read.
+    config.sensor.sample_rate_hz = 1000.0;
+    let s: Vec<_> = (0..3000)
+        .map(|i| {
+            let (y, f) = match i {
+                0..2000 => (-0.0259, 0.14),
+                2000..2020 => (-0.0063, 0.23),
+                _ => (-0.0002, 0.25),
+            };
+            at(i as f64 * 0.001, y, f)
+        })
+        .collect();
+    let obs = observe(&s, &config).unwrap();
+    assert_eq!(obs.direction, Some(Rotation::Cw), "{obs:?}");
+    assert_eq!(obs.steps.len(), 2, "{obs:?}");
+    assert!((obs.force_before_step_n.unwrap() - 0.23).abs() < 1e-9, "{obs:?}");
+    assert!(obs.anomalies.is_empty(), "{obs:?}");
 }

@@ -459,6 +459,8 @@ impl SimulatedCell {
             matches!(
                 a,
                 Anomaly::StepsInBothDirections { .. }
+                    | Anomaly::LowConfidence { .. }
+                    | Anomaly::UnsettledContactStart { .. }
                     | Anomaly::NoContact
                     | Anomaly::ContactLost { .. }
                     | Anomaly::EndedDuringStep { .. }

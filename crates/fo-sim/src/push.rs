@@ -53,7 +53,7 @@ pub struct PushReport {
     /// When the final edge landed (s): the end of the first step in which the far end of the
     /// final edge touched the fence.
     pub landing_time_s: Option<f64>,
-    /// True fence force just before landing (N): mean over 3 ms ending 1 ms before it.
+    /// True fence force just before landing (N): median over 10 ms ending 1 ms before it.
     pub force_before_step_n: Option<f64>,
     /// The model's ideal force for landing on `final_state` in `direction_true` (N).
     pub ideal_force_n: Option<f64>,
@@ -288,13 +288,22 @@ impl Pusher {
         let landing_time_s = landing.map(|k| (k + 1) as f64 * dt);
         let guard = (BEFORE_GUARD_S / dt).round().max(1.0) as usize;
         let window = (BEFORE_WINDOW_S / dt).round().max(1.0) as usize;
+        // The median over the window: one-step impulses of the contact solver (a part's far
+        // vertex grazing the fence) are no force the part pressed with; for forces alternating
+        // step by step it is their mean.
         let force_before_step_n = landing.filter(|&k| k >= guard + window).and_then(|k| {
-            let w: Vec<f64> = force_x[k - guard - window..k - guard]
+            let mut w: Vec<f64> = force_x[k - guard - window..k - guard]
                 .iter()
                 .copied()
                 .filter(|f| *f > 0.0)
                 .collect();
-            (!w.is_empty()).then(|| w.iter().sum::<f64>() / w.len() as f64)
+            w.sort_by(f64::total_cmp);
+            let m = w.len() / 2;
+            match w.len() {
+                0 => None,
+                n if n % 2 == 1 => Some(w[m]),
+                _ => Some(0.5 * (w[m - 1] + w[m])),
+            }
         });
         let ideal_force_n = direction_true
             .and_then(|d| Some(self.ideal_forces().get(final_state)?.for_direction(d)));

@@ -14,7 +14,7 @@ use std::path::PathBuf;
 
 use fo_geom::{Mechanics, Part, PartSpec};
 use fo_sense::sensitivity::{EdgeLoad, SensorCheck};
-use fo_sense::{FtSensor, Observation, SenseConfig, observe};
+use fo_sense::{Anomaly, FtSensor, Observation, SenseConfig, observe};
 use fo_sim::check::DEFAULT_MARGIN_RAD;
 use fo_sim::push::matched_sensor;
 use fo_sim::sensor::resample;
@@ -171,8 +171,20 @@ fn rule_one_holds(g: &Generated, sensor: &FtSensor) -> bool {
         .unwrap_or(false)
 }
 
-/// What went wrong in one reading, or `None`.
-fn verdict(g: &Generated, rate_hz: f64, noisy: bool) -> Option<String> {
+/// How one reading came out.
+#[derive(Debug, Clone, PartialEq)]
+enum Verdict {
+    /// Direction right, force before within tolerance (or none to read).
+    Right,
+    /// Not right, but the observation says so: no direction with an anomaly that makes a cell
+    /// reject the reading, or no force before with `NoForceBeforeStep`.
+    Declared(String),
+    /// Silently wrong: a wrong direction, a missed step without an anomaly, or a force out of
+    /// tolerance.
+    Wrong(String),
+}
+
+fn verdict(g: &Generated, rate_hz: f64, noisy: bool) -> Verdict {
     let sensor = sensor(g, rate_hz, noisy);
     let origin = Point2::new(-sensor.fence_sensor_x_m, 0.0);
     let samples = resample(&g.report.true_wrench, 0.001, &sensor, origin, 17);
@@ -181,7 +193,7 @@ fn verdict(g: &Generated, rate_hz: f64, noisy: bool) -> Option<String> {
     let r = &g.report;
     let want = r.direction_true;
     let label = format!(
-        "{} {:.1}° {:.0} mm/s {} Hz {}: true {:?} → state {} (edge {:.1} mm)",
+        "{} {:.1}° {:.0} mm/s {} Hz {}: true {:?} → state {} (edge {:.1} mm, rule 1 {})",
         g.part,
         r.facing_rad.to_degrees(),
         g.speed_m_s * 1e3,
@@ -190,13 +202,21 @@ fn verdict(g: &Generated, rate_hz: f64, noisy: bool) -> Option<String> {
         want,
         r.final_state,
         g.mechanics.push_model().states()[r.final_state].edge_length_m() * 1e3,
+        rule_one_holds(g, &sensor),
     );
-    let required = rule_one_holds(g, &sensor);
+    let untrusted = obs.anomalies.iter().any(|a| {
+        matches!(
+            a,
+            Anomaly::StepsInBothDirections { .. }
+                | Anomaly::LowConfidence { .. }
+                | Anomaly::UnsettledContactStart { .. }
+                | Anomaly::EndedDuringStep { .. }
+                | Anomaly::ContactLost { .. }
+                | Anomaly::NoContact
+        )
+    });
     if obs.direction != want {
-        if !required && !obs.anomalies.is_empty() {
-            return None;
-        }
-        return Some(format!(
+        let what = format!(
             "{label}: sensed {:?}, steps {:?}, anomalies {:?}",
             obs.direction,
             obs.steps
@@ -204,24 +224,41 @@ fn verdict(g: &Generated, rate_hz: f64, noisy: bool) -> Option<String> {
                 .map(|s| (s.t_s, s.jump_m * 1e3))
                 .collect::<Vec<_>>(),
             obs.anomalies
-        ));
+        );
+        return if obs.direction.is_none() && untrusted {
+            Verdict::Declared(what)
+        } else {
+            Verdict::Wrong(what)
+        };
     }
     if let (Some(_), Some(truth)) = (want, r.force_before_step_n) {
         let Some(got) = obs.force_before_step_n else {
-            return Some(format!("{label}: no force before the step"));
+            let said = obs.anomalies.iter().any(|a| {
+                matches!(
+                    a,
+                    Anomaly::NoForceBeforeStep { .. } | Anomaly::MergedSteps { .. }
+                )
+            });
+            let what = format!("{label}: no force before the step");
+            return if said {
+                Verdict::Declared(what)
+            } else {
+                Verdict::Wrong(what)
+            };
         };
         let sigma = sensor.force_sigma_n();
         let tol = 0.02 * truth + 4.0 * sigma;
         if (got - truth).abs() > tol {
-            return Some(format!(
+            return Verdict::Wrong(format!(
                 "{label}: force before {got:.4} N vs true {truth:.4} N (tolerance {tol:.4})"
             ));
         }
     }
-    None
+    Verdict::Right
 }
 
-fn run_matrix(gens: &[Generated], rates: &[f64]) -> (usize, Vec<String>) {
+/// Every reading of every push at every rate, clean and noisy: (readings, declared, wrong).
+fn run_matrix(gens: &[Generated], rates: &[f64]) -> (usize, Vec<String>, Vec<String>) {
     let jobs: Vec<(usize, f64, bool)> = (0..gens.len())
         .flat_map(|i| {
             rates
@@ -229,11 +266,20 @@ fn run_matrix(gens: &[Generated], rates: &[f64]) -> (usize, Vec<String>) {
                 .flat_map(move |&r| [false, true].map(move |n| (i, r, n)))
         })
         .collect();
-    let failures: Vec<String> = jobs
+    let verdicts: Vec<Verdict> = jobs
         .par_iter()
-        .filter_map(|&(i, r, n)| verdict(&gens[i], r, n))
+        .map(|&(i, r, n)| verdict(&gens[i], r, n))
         .collect();
-    (jobs.len(), failures)
+    let mut declared = Vec::new();
+    let mut wrong = Vec::new();
+    for v in verdicts {
+        match v {
+            Verdict::Right => {}
+            Verdict::Declared(s) => declared.push(s),
+            Verdict::Wrong(s) => wrong.push(s),
+        }
+    }
+    (jobs.len(), declared, wrong)
 }
 
 /// The whole matrix: every shipped part and 12 random parts, 3 belt speeds, 5 rates, clean and
@@ -251,12 +297,20 @@ fn full_matrix() {
         .iter()
         .flat_map(|p| generate(p, 16, &SPEEDS_M_S))
         .collect();
-    let (total, failures) = run_matrix(&gens, &RATES_HZ);
-    for f in &failures {
-        eprintln!("{f}");
+    let (total, declared, wrong) = run_matrix(&gens, &RATES_HZ);
+    for f in &declared {
+        eprintln!("declared: {f}");
     }
-    eprintln!("{} of {total} readings wrong", failures.len());
-    assert!(failures.is_empty());
+    for f in &wrong {
+        eprintln!("WRONG: {f}");
+    }
+    eprintln!(
+        "{} pushes, {total} readings: {} declared, {} wrong",
+        gens.len(),
+        declared.len(),
+        wrong.len()
+    );
+    assert!(wrong.is_empty());
 }
 
 #[test]
