@@ -238,6 +238,8 @@ pub struct StepDetector {
     active: Option<Active>,
     early_jump: Option<EarlyJump>,
     unsettled: Option<UnsettledStart>,
+    /// The slip per sample estimated at the last step's onset (m).
+    last_slip_m: f64,
     noise: NoiseEstimate,
     /// Whether the configured sensor predicts any noise (else the noise blocks hold absolute
     /// spreads, not ratios to the prediction).
@@ -280,6 +282,7 @@ impl StepDetector {
             active: None,
             early_jump: None,
             unsettled: None,
+            last_slip_m: 0.0,
             noise: NoiseEstimate::new(),
             model_noise: config.sensor.force_sigma_n() > 0.0
                 || config.sensor.torque_sigma_nm() > 0.0,
@@ -416,23 +419,32 @@ impl StepDetector {
                 };
                 let avail = (end + 1).saturating_sub(floor);
                 let h = self.h.min(avail / 2);
-                if h < self.h.min(MIN_WINDOW_SAMPLES) {
-                    // No slip estimate yet (contact just began or a step just ended): wait.
-                    return None;
-                }
-                let a2 = self.window(end + 1 - h, end, ty, y);
-                let a1 = self.window(end + 1 - 2 * h, end - h, ty, y);
-                let inv_h2 = 1.0 / (h * h) as f64;
-                let slip = (a2 - a1) * inv_h2;
-                let g = take_off_slip(g_raw, lever * slip);
-                // g = mean(after) − mean(before) − (w+1)·b: the weight of each sample's noise,
-                // by region, gives the variance eq. 6 predicts.
                 let v = |s: &Slot| s.sum_var;
-                let k = lever * inv_h2;
-                let var_g = (self.window(c + 1, c + w, tv, v) + self.window(c - w, c - 1, tv, v))
+                let var_windows = (self.window(c + 1, c + w, tv, v)
+                    + self.window(c - w, c - 1, tv, v))
                     * inv_w
-                    * inv_w
-                    + self.window(end + 1 - 2 * h, end, tv, v) * k * k;
+                    * inv_w;
+                let (slip, var_g) = if h >= self.h.min(MIN_WINDOW_SAMPLES) {
+                    let a2 = self.window(end + 1 - h, end, ty, y);
+                    let a1 = self.window(end + 1 - 2 * h, end - h, ty, y);
+                    let inv_h2 = 1.0 / (h * h) as f64;
+                    // g = mean(after) − mean(before) − (w+1)·b: the weight of each sample's
+                    // noise, by region, gives the variance eq. 6 predicts.
+                    let k = lever * inv_h2;
+                    (
+                        (a2 - a1) * inv_h2,
+                        var_windows + self.window(end + 1 - 2 * h, end, tv, v) * k * k,
+                    )
+                } else if self.barrier > 0 && c - w >= self.barrier {
+                    // Just after a step (an unstable edge's, the landing may follow within a
+                    // few samples): the slip from before that step, while the windows lie
+                    // after it.
+                    (self.last_slip_m, var_windows)
+                } else {
+                    // No slip estimate yet (contact just began): wait.
+                    return None;
+                };
+                let g = take_off_slip(g_raw, lever * slip);
                 let sigma_model = var_g.sqrt();
                 if w == self.w && self.n % self.decimate == 0 {
                     // The signed gradient less the whole slip share, relative to the predicted
@@ -487,6 +499,7 @@ impl StepDetector {
                     let a = *a;
                     self.active = None;
                     let step = self.finish(&a);
+                    self.last_slip_m = a.slip_m;
                     self.holdoff = self.settle;
                     // The next step's windows start after this one's peak: the level after a
                     // jump is there from the sample after the peak on.

@@ -504,6 +504,9 @@ fn an_unstable_edge_just_before_the_landing_merges_at_100_hz() {
     let obs = observe(&s, &config).unwrap();
     assert_eq!(obs.direction, Some(Rotation::Cw), "{obs:?}");
     assert_eq!(obs.steps.len(), 2, "{obs:?}");
-    assert!((obs.force_before_step_n.unwrap() - 0.23).abs() < 1e-9, "{obs:?}");
+    assert!(
+        (obs.force_before_step_n.unwrap() - 0.23).abs() < 1e-9,
+        "{obs:?}"
+    );
     assert!(obs.anomalies.is_empty(), "{obs:?}");
 }

@@ -123,14 +123,14 @@ fn run_cases(rate_hz: f64, per_part: usize, ratios: (f64, f64), seed: u64) -> (V
 
 /// Jumps closer than this are one landing for the detector (its windows and settle time);
 /// jumps farther apart than [`MAX_GAP_S`] are two steps; in between, either.
-const MIN_GAP_S: f64 = 0.01;
+const MIN_GAP_S: f64 = 0.005;
 const MAX_GAP_S: f64 = 0.04;
 
-/// The truth's jumps grouped the way the observation has them: as finely as resolvable, or
-/// as coarsely as must be merged.
+/// The truth's jumps grouped the way the observation has them: jumps closer than some gap
+/// between [`MIN_GAP_S`] and [`MAX_GAP_S`] merged, as many groups as steps.
 fn matching_groups(truth: &Truth, steps: usize) -> Option<Vec<support::synth::JumpGroup>> {
-    [MIN_GAP_S, MAX_GAP_S]
-        .into_iter()
+    (0..=35)
+        .map(|k| MIN_GAP_S + (MAX_GAP_S - MIN_GAP_S) * k as f64 / 35.0)
         .map(|gap| truth.jump_groups(gap))
         .find(|g| g.len() == steps)
 }
@@ -175,21 +175,32 @@ fn check_cases(cases: &[Case], skipped: usize, min_cases: usize) {
         .filter(|c| c.obs.direction == c.truth.direction)
     {
         let want = c.truth.force_before_n.expect("a rotating push");
-        let Some(got) = c.obs.force_before_step_n else {
-            bad_force.push(format!("{}: no force before the step: {:?}", c.part, c.obs));
-            continue;
+        // Every step in the truth direction, one per separable jump, the last the landing.
+        let Some(groups) = matching_groups(&c.truth, c.obs.steps.len()) else {
+            panic!(
+                "{}: steps {:?} for jumps {:?} at {:?}",
+                c.part, c.obs.steps, c.truth.jumps_m, c.truth.jump_times_s
+            )
         };
-        // An unstable facet crossed less than MIN_GAP_S before the landing is one step for the
-        // detector, and the landing vertex was not in contact long enough to measure its force
-        // (§7.1.3 asks for detectable edges): the force is then the one before the crossing.
-        let merged_last = c
-            .truth
-            .jump_groups(MIN_GAP_S)
-            .last()
-            .is_some_and(|g| g.count > 1);
+        // An unstable facet crossed too shortly before the landing to be told apart is one
+        // step for the detector, and the landing vertex was not in contact long enough to
+        // measure its force (§7.1.3 asks for detectable edges): the force is then the one
+        // before the crossing, or none where the detector saw the two (MergedSteps).
+        let merged_last = groups.last().is_some_and(|g| g.count > 1);
         if merged_last {
             merged_landings += 1;
         }
+        let said_merged = c
+            .obs
+            .anomalies
+            .iter()
+            .any(|a| matches!(a, Anomaly::MergedSteps { .. }));
+        let Some(got) = c.obs.force_before_step_n else {
+            if !(merged_last && said_merged) {
+                bad_force.push(format!("{}: no force before the step: {:?}", c.part, c.obs));
+            }
+            continue;
+        };
         let noise = 3.0 * c.sensor.effective_force_noise_n() / f64::sqrt(window)
             + c.sensor.force_bias_n.x.abs();
         if !merged_last && (got - want).abs() > 0.02 * want + noise {
@@ -221,13 +232,6 @@ fn check_cases(cases: &[Case], skipped: usize, min_cases: usize) {
                 c.obs
             );
         }
-        // Every step in the truth direction, one per separable jump, the last the landing.
-        let Some(groups) = matching_groups(&c.truth, c.obs.steps.len()) else {
-            panic!(
-                "{}: steps {:?} for jumps {:?} at {:?}",
-                c.part, c.obs.steps, c.truth.jumps_m, c.truth.jump_times_s
-            )
-        };
         for (s, g) in c.obs.steps.iter().zip(&groups) {
             assert_eq!(Some(s.direction), c.truth.direction);
             assert!(
