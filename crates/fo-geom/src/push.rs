@@ -110,6 +110,22 @@ impl StableState {
         (self.edge_m[1] - self.edge_m[0]).norm()
     }
 
+    /// How far the contact jumps along the fence when the edge lands after arriving in
+    /// `arrival` (m, ≥ 0; paper §7.1.2): from the contact vertex to the foot of the centre of
+    /// mass `center_of_mass_m` on the edge.
+    #[must_use]
+    pub fn landing_jump_m(&self, arrival: Rotation, center_of_mass_m: Point2<f64>) -> f64 {
+        let [a, b] = self.edge_m;
+        let along = b - a;
+        let len = along.norm();
+        if len == 0.0 {
+            return 0.0;
+        }
+        let u = along / len;
+        let foot = a + u * (center_of_mass_m - a).dot(&u);
+        (self.contact_vertex(arrival) - foot).norm()
+    }
+
     /// The sensor resting range of this state for an arrival direction (paper Def. 4.7), as an
     /// open interval of facing angles `(lo, hi)` (rad, unwrapped, `lo < hi`).
     #[must_use]
@@ -281,6 +297,19 @@ impl PushModel {
         self.center_of_mass
     }
 
+    /// The smallest jump of the contact along the fence at any landing (m): over every state
+    /// and arrival direction, [`StableState::landing_jump_m`]. A step detector that cannot see
+    /// a jump this small may miss a landing.
+    #[must_use]
+    pub fn smallest_landing_jump_m(&self) -> f64 {
+        self.states
+            .iter()
+            .flat_map(|s| {
+                [Rotation::Cw, Rotation::Ccw].map(|d| s.landing_jump_m(d, self.center_of_mass))
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// The hull vertex supporting the fence at facing angle φ, as an offset from the centre of
     /// mass (m): the argmax of (v − c)·(cos φ, sin φ).
     fn support(&self, phi_rad: f64) -> Vector2<f64> {
@@ -420,6 +449,31 @@ mod tests {
         // Radius at a stable angle is the half-width; width is the full side.
         assert!((m.radius(std::f64::consts::FRAC_PI_2) - 0.01).abs() < 1e-15);
         assert!((m.state_width(0).unwrap() - 0.04).abs() < 1e-15);
+    }
+
+    #[test]
+    fn landing_jumps_are_half_edges_for_a_centred_rectangle() {
+        // Centroid at the origin: the jump is half the landing edge, whichever way it lands;
+        // with the centre of mass 5 mm off along x, the long edges' jumps are 15 and 25 mm.
+        let rect = [[-0.02, -0.01], [0.02, -0.01], [0.02, 0.01], [-0.02, 0.01]];
+        let m = model(&rect, None);
+        for s in m.states() {
+            for d in [Rotation::Cw, Rotation::Ccw] {
+                let half = 0.5 * s.edge_length_m();
+                assert!((s.landing_jump_m(d, m.center_of_mass()) - half).abs() < 1e-15);
+            }
+        }
+        assert!((m.smallest_landing_jump_m() - 0.01).abs() < 1e-15);
+        let m = model(&rect, Some([0.005, 0.0]));
+        let long = &m.states()[1];
+        let mut jumps =
+            [Rotation::Cw, Rotation::Ccw].map(|d| long.landing_jump_m(d, m.center_of_mass()));
+        jumps.sort_by(f64::total_cmp);
+        assert!(
+            (jumps[0] - 0.015).abs() < 1e-12 && (jumps[1] - 0.025).abs() < 1e-12,
+            "{jumps:?}"
+        );
+        assert!((m.smallest_landing_jump_m() - 0.01).abs() < 1e-12);
     }
 
     #[test]

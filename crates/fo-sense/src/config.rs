@@ -54,10 +54,14 @@ pub struct SenseConfig {
     /// rigid impact at a fast belt). It does not change the direction, and the force before the
     /// landing is the one read. Default 0.3.
     pub rebound_s: f64,
-    /// A push with no step is trusted as flat only if the stream's noise let jumps of this size
-    /// be seen (m); else it carries [`Anomaly::LowConfidence`](crate::Anomaly::LowConfidence).
-    /// Default 0.003.
+    /// A push with no step is trusted as flat only if the stream's noise at its end lets jumps
+    /// of this size (or `smallest_jump_m`, if smaller) be seen (m); else it carries
+    /// [`Anomaly::LowConfidence`](crate::Anomaly::LowConfidence). Default 0.003.
     pub confident_jump_m: f64,
+    /// The smallest landing jump of the part pushed (m), when known: then a push with steps is
+    /// trusted as complete (no landing missed after its last step) only if the noise at its
+    /// end lets a jump this small be seen. Default `None`; [`SenseConfig::for_part`] sets it.
+    pub smallest_jump_m: Option<f64>,
     /// After a step ends, no new step starts for this long (one landing, one step), and the
     /// steady force is averaged only from then on (s). Short, so that a landing soon after an
     /// unstable edge's step is a step of its own (its force before is the one read). Default
@@ -95,6 +99,7 @@ impl Default for SenseConfig {
             slip_window_s: 0.03,
             rebound_s: 0.3,
             confident_jump_m: 0.003,
+            smallest_jump_m: None,
             release_fraction: 0.5,
             settle_s: 0.005,
             landing_s: 0.03,
@@ -192,6 +197,18 @@ impl SenseConfig {
         }
     }
 
+    /// The default detector settings for `sensor` pushing the part of `model`, with
+    /// `smallest_jump_m` nine tenths of its smallest landing jump
+    /// ([`fo_geom::PushModel::smallest_landing_jump_m`]).
+    #[must_use]
+    pub fn for_part(sensor: FtSensor, model: &fo_geom::PushModel) -> Self {
+        let smallest = 0.9 * model.smallest_landing_jump_m();
+        Self {
+            smallest_jump_m: (smallest.is_finite() && smallest > 0.0).then_some(smallest),
+            ..Self::for_sensor(sensor)
+        }
+    }
+
     /// f_x at which contact begins (N): `contact_force_n`, or five standard deviations of the
     /// sensor's force error if that is more.
     #[must_use]
@@ -219,6 +236,9 @@ impl SenseConfig {
         positive("slip_window_s", self.slip_window_s)?;
         non_negative("rebound_s", self.rebound_s)?;
         positive("confident_jump_m", self.confident_jump_m)?;
+        if let Some(j) = self.smallest_jump_m {
+            positive("smallest_jump_m", j)?;
+        }
         finite("release_fraction", self.release_fraction)?;
         if !(self.release_fraction > 0.0 && self.release_fraction <= 1.0) {
             return Err(SenseError::config(

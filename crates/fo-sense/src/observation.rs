@@ -103,9 +103,9 @@ pub enum Anomaly {
     /// The reading is at the edge of what the stream can show (the paper's rule 1, §7.1.4: a
     /// landing edge at least ten times the contact uncertainty). Either the final landing's
     /// jump is under `threshold_m`, five contact-location uncertainties (eq. 6, scaled by the
-    /// stream's own noise), or (`jump_m` = `None`) no step was seen while the noise kept jumps
-    /// under `threshold_m` from being seen, more than `confident_jump_m`: "no step" would be a
-    /// guess.
+    /// stream's own noise), or (`jump_m` = `None`) at the end of the push the noise kept
+    /// jumps under `threshold_m` from being seen, more than `confident_jump_m`: "no step", or
+    /// "no step after the last one", would be a guess.
     LowConfidence {
         /// Time of the landing, or of the last contact sample when no step was seen (s).
         t_s: f64,
@@ -221,7 +221,7 @@ impl std::fmt::Display for Anomaly {
                 threshold_m,
             } => write!(
                 f,
-                "low confidence: no step seen up to {t_s:.4} s, but the noise hid jumps under {:.2} mm",
+                "low confidence: up to {t_s:.4} s the noise hid jumps under {:.2} mm",
                 threshold_m * 1e3
             ),
             Self::EndedDuringStep { t_s } => {

@@ -98,6 +98,7 @@ pub struct PushObserver {
     last_force_before_n: Option<f64>,
     rebound_s: f64,
     confident_jump_m: f64,
+    smallest_jump_m: Option<f64>,
     /// The latest landing step (not a rebound) and whether the part has rebounded from it.
     landing: Option<(DetectedStep, bool)>,
     /// Time of the latest step (s).
@@ -154,6 +155,7 @@ impl PushObserver {
             last_force_before_n: None,
             rebound_s: config.rebound_s,
             confident_jump_m: config.confident_jump_m,
+            smallest_jump_m: config.smallest_jump_m,
             landing: None,
             last_step_t_s: f64::NEG_INFINITY,
             landing_jump_m: 0.0,
@@ -465,8 +467,17 @@ impl PushObserver {
                     threshold_m: LOW_CONFIDENCE_FACTOR * landing.location_sigma_m,
                 });
             }
-            None if self.had_contact
-                && self.detector.noise_threshold_m() > self.confident_jump_m =>
+            l if self.had_contact
+                && self.detector.noise_threshold_m() > {
+                    // No step: a jump this small could have been missed. After a step: a landing
+                    // of the part, if its smallest is known.
+                    match (l, self.smallest_jump_m) {
+                        (None, Some(j)) => self.confident_jump_m.min(j),
+                        (None, None) => self.confident_jump_m,
+                        (Some(_), Some(j)) => j,
+                        (Some(_), None) => f64::INFINITY,
+                    }
+                } =>
             {
                 anomalies.push(Anomaly::LowConfidence {
                     t_s: self.last_contact_t_s,

@@ -119,7 +119,7 @@ impl Pusher {
         Ok(Self {
             mechanics: mechanics.clone(),
             config: config.clone(),
-            sense: SenseConfig::for_sensor(config.sensor.clone()),
+            sense: SenseConfig::for_part(config.sensor.clone(), mechanics.push_model()),
         })
     }
 
@@ -192,7 +192,7 @@ impl Pusher {
         let sense = if config.sensor == self.config.sensor {
             &self.sense
         } else {
-            &SenseConfig::for_sensor(config.sensor.clone())
+            &SenseConfig::for_part(config.sensor.clone(), self.model())
         };
         self.run(facing_rad, config, sense)
     }

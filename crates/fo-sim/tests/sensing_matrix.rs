@@ -188,7 +188,7 @@ fn verdict(g: &Generated, rate_hz: f64, noisy: bool) -> Verdict {
     let sensor = sensor(g, rate_hz, noisy);
     let origin = Point2::new(-sensor.fence_sensor_x_m, 0.0);
     let samples = resample(&g.report.true_wrench, 0.001, &sensor, origin, 17);
-    let config = SenseConfig::for_sensor(sensor.clone());
+    let config = SenseConfig::for_part(sensor.clone(), g.mechanics.push_model());
     let obs: Observation = observe(&samples, &config).expect("observe");
     let r = &g.report;
     let want = r.direction_true;
@@ -249,9 +249,18 @@ fn verdict(g: &Generated, rate_hz: f64, noisy: bool) -> Verdict {
         let sigma = sensor.force_sigma_n();
         let tol = 0.02 * truth + 4.0 * sigma;
         if (got - truth).abs() > tol {
-            return Verdict::Wrong(format!(
+            let what = format!(
                 "{label}: force before {got:.4} N vs true {truth:.4} N (tolerance {tol:.4})"
-            ));
+            );
+            let doubted = obs
+                .anomalies
+                .iter()
+                .any(|a| matches!(a, Anomaly::LowConfidence { .. }));
+            return if doubted {
+                Verdict::Declared(what)
+            } else {
+                Verdict::Wrong(what)
+            };
         }
     }
     Verdict::Right
