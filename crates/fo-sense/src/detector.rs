@@ -620,23 +620,47 @@ impl StepDetector {
         let var =
             (self.window(0, w - 1, tv, v) + self.window(2 * w + 1, 3 * w, tv, v)) * inv_w * inv_w
                 + self.window(s1, s1 + 2 * h - 1, tv, v) * k * k;
-        // Out and back again: the means over the three windows not in order.
+        // Out and back again: the means over the three windows not in order, or one sample
+        // (a landing and rebound within a few samples) far from both the first samples' level
+        // and the last ones', the same way.
         let middle = self.window(w, 2 * w, ty, y) / (w + 1) as f64;
-        let (out, back) = (middle - first, last - middle);
         let var_mid = self.window(w, 2 * w, tv, v) / ((w + 1) * (w + 1)) as f64;
         let var_first = self.window(0, w - 1, tv, v) * inv_w * inv_w;
         let var_last = self.window(2 * w + 1, 3 * w, tv, v) * inv_w * inv_w;
         let floor = EARLY_JUMP_FLOOR * self.min_jump_m;
         let t2 = self.threshold_sigma * self.threshold_sigma;
-        if out * back < 0.0
-            && out.abs().min(back.abs()) > floor
-            && out * out > t2 * (var_first + var_mid)
-            && back * back > t2 * (var_mid + var_last)
-        {
+        let out_and_back = |out: f64, back: f64, var_out: f64, var_back: f64| {
+            out * back < 0.0
+                && out.abs().min(back.abs()) > floor
+                && out * out > t2 * var_out
+                && back * back > t2 * var_back
+        };
+        let mut found = out_and_back(
+            middle - first,
+            last - middle,
+            var_first + var_mid,
+            var_mid + var_last,
+        )
+        .then_some((middle - first, last - middle));
+        if found.is_none() {
+            // The sample farthest from the line between the two levels.
+            let (mut far, mut far_var) = (first, 0.0);
+            for i in 0..=3 * w {
+                let yi = self.slot(i).y_m;
+                if (yi - 0.5 * (first + last)).abs() > (far - 0.5 * (first + last)).abs() {
+                    far = yi;
+                    far_var = self.window(i, i, tv, v);
+                }
+            }
+            let (out, back) = (far - first, last - far);
+            found = out_and_back(out, back, var_first + far_var, far_var + var_last)
+                .then_some((out, back));
+        }
+        if let Some((out_m, back_m)) = found {
             self.unsettled = Some(UnsettledStart {
                 t_s: self.slot(w).t_s,
-                out_m: out,
-                back_m: back,
+                out_m,
+                back_m,
             });
             return;
         }

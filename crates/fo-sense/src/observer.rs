@@ -109,6 +109,8 @@ pub struct PushObserver {
     rebound_m: f64,
     /// Whether the contact location went out and back right at contact start.
     unsettled_start: bool,
+    /// The way the contact jumped right at contact start, if it did.
+    early_direction: Option<Rotation>,
 
     /// Contact samples still to skip before the steady force is averaged.
     steady_wait: usize,
@@ -161,6 +163,7 @@ impl PushObserver {
             landing_jump_m: 0.0,
             rebound_m: 0.0,
             unsettled_start: false,
+            early_direction: None,
             steady_wait: 0,
             steady_sum_n: 0.0,
             steady_count: 0,
@@ -356,6 +359,7 @@ impl PushObserver {
             self.record(s);
         }
         if let Some(e) = self.detector.take_early_jump() {
+            self.early_direction = Rotation::from_jump(e.jump_m);
             self.event(Anomaly::JumpAtContactStart {
                 t_s: e.t_s,
                 jump_m: e.jump_m,
@@ -416,6 +420,16 @@ impl PushObserver {
         let (cw, ccw, dropped) = (this.cw_steps, this.ccw_steps, this.dropped_steps);
         let force_before = this.last_force_before_n;
         let pending = self.detector.pending();
+        // A jump at contact start against a landing measured from those samples: both ways.
+        let against_start = this
+            .early_direction
+            .zip(this.landing)
+            .is_some_and(|(e, (l, _))| e != l.direction && l.near_contact_start);
+        let (cw, ccw) = match this.early_direction {
+            Some(Rotation::Cw) if against_start => (cw + 1, ccw),
+            Some(Rotation::Ccw) if against_start => (cw, ccw + 1),
+            _ => (cw, ccw),
+        };
 
         let mut anomalies = this.events.clone();
         if self.non_finite.count > 0 {
