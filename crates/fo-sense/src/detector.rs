@@ -222,10 +222,13 @@ pub struct StepDetector {
     settle: usize,
     landing: usize,
     decimate: usize,
+    decimate_left: usize,
     threshold_sigma: f64,
     min_jump_m: f64,
     release_fraction: f64,
     ring: Vec<Slot>,
+    /// `ring.len() − 1`.
+    mask: usize,
     /// Samples in the current contact run.
     n: usize,
     sum_y: f64,
@@ -269,10 +272,13 @@ impl StepDetector {
             // One gradient value per 2w + 1 samples: their windows do not overlap, so the
             // values of a block are independent draws of the noise.
             decimate: 2 * w + 1,
+            decimate_left: 2 * w + 1,
             threshold_sigma: config.threshold_sigma,
             min_jump_m: config.min_jump_m,
             release_fraction: config.release_fraction,
-            ring: vec![Slot::default(); len],
+            // A power of two: the ring index is a mask, not a division.
+            ring: vec![Slot::default(); len.next_power_of_two()],
+            mask: len.next_power_of_two() - 1,
             n: 0,
             sum_y: 0.0,
             sum_fx: 0.0,
@@ -299,7 +305,7 @@ impl StepDetector {
 
     #[inline]
     fn slot(&self, k: usize) -> &Slot {
-        &self.ring[k % self.ring.len()]
+        &self.ring[k & self.mask]
     }
 
     /// Sum of one prefix-summed quantity over run indices `[a, b]` (inclusive, stored).
@@ -362,8 +368,7 @@ impl StepDetector {
     /// has just ended.
     #[inline]
     pub fn push(&mut self, t_s: f64, y_m: f64, fx_n: f64, var_m2: f64) -> Option<DetectedStep> {
-        let len = self.ring.len();
-        self.ring[self.n % len] = Slot {
+        self.ring[self.n & self.mask] = Slot {
             t_s,
             y_m,
             sum_y: self.sum_y,
@@ -414,9 +419,7 @@ impl StepDetector {
                 } else {
                     self.barrier
                 };
-                let Some(end) = (c - w).checked_sub(1) else {
-                    return None;
-                };
+                let end = (c - w).checked_sub(1)?;
                 let avail = (end + 1).saturating_sub(floor);
                 let h = self.h.min(avail / 2);
                 let v = |s: &Slot| s.sum_var;
@@ -446,7 +449,13 @@ impl StepDetector {
                 };
                 let g = take_off_slip(g_raw, lever * slip);
                 let sigma_model = var_g.sqrt();
-                if w == self.w && self.n % self.decimate == 0 {
+                let due = w == self.w && {
+                    // One value every `decimate` samples (a countdown, not a division).
+                    self.decimate_left = self.decimate_left.saturating_sub(1);
+                    self.decimate_left == 0
+                };
+                if due {
+                    self.decimate_left = self.decimate;
                     // The signed gradient less the whole slip share, relative to the predicted
                     // noise where there is a prediction.
                     let residual = g_raw - lever * slip;
@@ -548,15 +557,11 @@ impl StepDetector {
         let (mut parts, mut in_part) = (0usize, false);
         let oldest = self.n.saturating_sub(self.ring.len() - 1).max(self.barrier);
         let resolvable = quiet >= 3.0 * inc_sigma;
-        let scan = if resolvable {
-            start.max(oldest + 1)..=newest.min(a.peak_c + 1 + w)
-        } else {
-            1..=0
-        };
+        let (first, last) = (start.max(oldest + 1), newest.min(a.peak_c + 1 + w));
         // A plateau between two parts lasts half a window at least (a landing transient's
         // excursion is shorter).
         let (plateau, mut still) = ((w / 2).max(1), 0usize);
-        for i in scan {
+        for i in (first..=last).filter(|_| resolvable) {
             let inc = (self.slot(i).y_m - self.slot(i - 1).y_m) * sign;
             if inc >= big {
                 parts += usize::from(!in_part);
