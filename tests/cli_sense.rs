@@ -340,3 +340,31 @@ fn sensor_check_refuses_bad_input() {
     assert!(!o.status.success());
     assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
 }
+
+#[test]
+fn an_undescribed_200_hz_trace_with_a_late_landing() {
+    // The outside simulator's trace: 30 s at 200 Hz, noiseless, no sensor line. The contact
+    // sits at +80.5 mm with 0.187 N and jumps to +1 mm with 1.09 N in one sample at 28.8 s,
+    // 1.7 s before the end (once missed: at 200 Hz the windows were one and two samples).
+    let dir = temp_dir("undescribed-200hz");
+    let path = dir.join("t.csv");
+    let mut text = String::from("t_s,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm\n");
+    for i in 0..6100 {
+        let t = i as f64 / 200.0;
+        let (y, f) = match t {
+            t if t < 1.0 => (0.0, 0.0),
+            t if t < 28.8 => (0.0805, 0.187),
+            _ => (0.001, 1.09),
+        };
+        text.push_str(&format!("{t},{f},0,0,0,0,{}\n", -y * f));
+    }
+    std::fs::write(&path, text).expect("write trace");
+    let out = fo(&["sense", path.to_str().unwrap(), "--fence-x-mm", "0", "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&out)).expect("json");
+    assert_eq!(json["direction"], "ccw", "{json}");
+    assert_eq!(json["steps"].as_array().map(Vec::len), Some(1), "{json}");
+    let before = json["force_before_step_n"].as_f64().unwrap();
+    assert!((before - 0.187).abs() < 0.004, "{json}");
+    assert_eq!(json["anomalies"].as_array().map(Vec::len), Some(0), "{json}");
+}
