@@ -359,12 +359,22 @@ fn an_undescribed_200_hz_trace_with_a_late_landing() {
         text.push_str(&format!("{t},{f},0,0,0,0,{}\n", -y * f));
     }
     std::fs::write(&path, text).expect("write trace");
-    let out = fo(&["sense", path.to_str().unwrap(), "--fence-x-mm", "0", "--json"]);
+    let out = fo(&[
+        "sense",
+        path.to_str().unwrap(),
+        "--fence-x-mm",
+        "0",
+        "--json",
+    ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let json: serde_json::Value = serde_json::from_str(&stdout(&out)).expect("json");
     assert_eq!(json["direction"], "ccw", "{json}");
     assert_eq!(json["steps"].as_array().map(Vec::len), Some(1), "{json}");
     let before = json["force_before_step_n"].as_f64().unwrap();
     assert!((before - 0.187).abs() < 0.004, "{json}");
-    assert_eq!(json["anomalies"].as_array().map(Vec::len), Some(0), "{json}");
+    assert_eq!(
+        json["anomalies"].as_array().map(Vec::len),
+        Some(0),
+        "{json}"
+    );
 }

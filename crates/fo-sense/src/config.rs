@@ -93,7 +93,7 @@ impl Default for SenseConfig {
             noise_model: NoiseModel::Sensor,
             contact_force_n: 0.005,
             smoothing_s: 0.005,
-            long_smoothing_s: 0.005,
+            long_smoothing_s: 0.01,
             threshold_sigma: 6.0,
             min_jump_m: 0.001,
             slip_window_s: 0.03,
@@ -284,7 +284,7 @@ mod tests {
             d,
             Derived {
                 smoothing: 5,
-                long_smoothing: 5,
+                long_smoothing: 10,
                 slip_window: 30,
                 settle: 5,
                 landing: 30,

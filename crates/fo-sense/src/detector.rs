@@ -59,8 +59,9 @@ pub struct DetectedStep {
     /// (paper §8.4: before the landing transient), or `None` when the contact began too
     /// shortly before it to have one sample there (N).
     pub force_before_n: Option<f64>,
-    /// Time the contact location began to move: the first sample a quarter of the jump away
-    /// from the level before it (s).
+    /// Time the contact location began to move: the first of the samples joined to the peak
+    /// (across single samples) that are a quarter of the jump or more from the level before
+    /// (s).
     pub onset_t_s: f64,
     /// The jump threshold the step crossed (m): `min_jump_m` or the noise-limited one.
     pub threshold_m: f64,
@@ -68,7 +69,8 @@ pub struct DetectedStep {
     /// run (the early-jump check's), so that what happened there may have shaped it.
     pub near_contact_start: bool,
     /// Sub-steps seen in its samples (1 for one clean step): more when an unstable edge's step
-    /// and the landing came closer together than the windows can tell apart.
+    /// and the landing came closer together than the windows can tell apart; the force before
+    /// is then read on the samples before the last of them.
     pub parts: usize,
     /// The contact-location uncertainty of one sample at the onset (m): eq. 6 for the
     /// configured sensor, scaled by the stream's own noise once measured (for rule 1, §7.1.4).
@@ -385,7 +387,14 @@ impl StepDetector {
         // The window grows with the samples since contact began or the last step ended, from
         // its shortest (a landing soon after contact is still seen) to its longest (a landing
         // spread over time is seen whole, at lower noise); a step keeps its onset's window.
-        let since = self.n - self.barrier;
+        // In a new contact the first 3w samples are the early-jump check's: the window grows
+        // only after them, so that its slip windows, which keep out of them, always fit.
+        let early = if self.barrier == 0 {
+            3 * self.w_lo + 1
+        } else {
+            0
+        };
+        let since = (self.n - self.barrier).saturating_sub(early);
         let w = match self.active {
             Some(a) => a.w,
             None => (since / 4).clamp(self.w_lo, self.w),
@@ -539,14 +548,33 @@ impl StepDetector {
         let from = (a.onset_c + 1).saturating_sub(w).max(self.barrier);
         let quarter = 0.25 * jump_m.abs();
         let sign = if a.positive { 1.0 } else { -1.0 };
-        let mut start = a.peak_c + 1;
-        for i in from..=a.peak_c + 1 {
-            if i < self.n && (self.slot(i).y_m - a.level_m) * sign >= quarter {
-                start = i;
-                break;
+        // Back from the peak over the samples a quarter of the jump or more from the level
+        // before, across single samples that are not (noise within a slow landing); noise
+        // before the landing, not joined to it, does not move its start.
+        let joined_from = |fraction: f64| {
+            let beyond = |i: usize| (self.slot(i).y_m - a.level_m) * sign >= fraction * quarter;
+            let mut k = (a.peak_c + 1).min(self.n - 1);
+            loop {
+                if k > from && beyond(k - 1) {
+                    k -= 1;
+                } else if k > from + 1 && beyond(k - 2) {
+                    k -= 2;
+                } else {
+                    return k;
+                }
             }
-        }
-        let start = start.min(self.n - 1);
+        };
+        // A landing spread over time: its quarter point and the first two samples in a row
+        // past three quarters, extrapolated back to where it began (the same sample for a
+        // sharp jump); noise delays the quarter point, and the extrapolation makes up for it.
+        let q1 = joined_from(1.0);
+        let at_three_quarters = |i: usize| (self.slot(i).y_m - a.level_m) * sign >= 3.0 * quarter;
+        let q3 = (q1..newest)
+            .find(|&i| at_three_quarters(i) && at_three_quarters(i + 1))
+            .unwrap_or(q1);
+        let start = q1
+            .saturating_sub(q3.saturating_sub(q1) / 2)
+            .max(from.min(q1));
         // Sub-steps: runs of large single-sample moves the step's way, split by quiet samples
         // (an unstable edge's step and the landing closer together than the windows). Only
         // where the noise lets a quiet sample be told from a moving one: a tenth of the jump
@@ -557,14 +585,20 @@ impl StepDetector {
         let (mut parts, mut in_part) = (0usize, false);
         let oldest = self.n.saturating_sub(self.ring.len() - 1).max(self.barrier);
         let resolvable = quiet >= 3.0 * inc_sigma;
-        let (first, last) = (start.max(oldest + 1), newest.min(a.peak_c + 1 + w));
+        let (first, last) = (start.max(oldest + 1), newest);
         // A plateau between two parts lasts half a window at least (a landing transient's
         // excursion is shorter).
         let (plateau, mut still) = ((w / 2).max(1), 0usize);
+        // Where the last part began, and the first quiet sample before it (the plateau).
+        let (mut last_part, mut plateau_from) = (start, start);
         for i in (first..=last).filter(|_| resolvable) {
             let inc = (self.slot(i).y_m - self.slot(i - 1).y_m) * sign;
             if inc >= big {
-                parts += usize::from(!in_part);
+                if !in_part {
+                    parts += 1;
+                    last_part = i;
+                    plateau_from = i.saturating_sub(still);
+                }
                 in_part = true;
                 still = 0;
             } else if inc.abs() < quiet {
@@ -576,13 +610,21 @@ impl StepDetector {
                 still = 0;
             }
         }
-        let force_before_n = start
+        // The force window ends the guard before the landing began: before the last part
+        // when there are several (the paper's force before the final step), then within the
+        // plateau before it, and `None` when the plateau is shorter than the guard.
+        let (end_at, floor) = if parts > 1 {
+            (last_part, plateau_from.max(self.barrier))
+        } else {
+            (start, self.barrier)
+        };
+        let force_before_n = end_at
             .checked_sub(self.guard + 1)
-            .filter(|&b| b >= self.barrier)
+            .filter(|&b| b >= floor)
             .map(|b| {
                 let lo = (b + 1)
                     .saturating_sub(self.force_window)
-                    .max(self.barrier)
+                    .max(floor)
                     .max((self.n).saturating_sub(self.ring.len() - 1));
                 self.mean_fx(lo.min(b), b)
             });

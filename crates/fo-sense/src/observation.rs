@@ -126,9 +126,10 @@ pub enum Anomaly {
         t_s: f64,
     },
     /// The final step holds several sub-steps the same way, closer together than the
-    /// detector's windows (an unstable edge's step and the landing, paper §7.1.3, at a low
-    /// sample rate): the direction stands, but the force before the landing cannot be told
-    /// from the force before the first, so none is reported.
+    /// detector's windows (an unstable edge's step and the landing, paper §7.1.3), with too few
+    /// samples between the last two to read the force the part pressed with there: the
+    /// direction stands; the force before the landing is not reported. (With enough samples
+    /// between them it is read there and nothing is reported.)
     MergedSteps {
         /// Time of the step (s).
         t_s: f64,

@@ -248,9 +248,7 @@ impl PushObserver {
                 } else {
                     s.jump_m
                 };
-                // Steps merged into this one: the force before it is the one before the
-                // first, not the landing's; none is reported.
-                self.last_force_before_n = s.force_before_n.filter(|_| s.parts == 1);
+                self.last_force_before_n = s.force_before_n;
                 self.landing = Some((s, false));
                 self.rebound_m = 0.0;
             }
@@ -460,7 +458,10 @@ impl PushObserver {
         if let Some(p) = pending {
             anomalies.push(Anomaly::EndedDuringStep { t_s: p.t_s });
         }
-        let merged = this.landing.filter(|(l, _)| l.parts > 1);
+        // Several steps in one whose last plateau was too short to read the force on.
+        let merged = this
+            .landing
+            .filter(|(l, _)| l.parts > 1 && l.force_before_n.is_none());
         if let Some((l, _)) = merged {
             anomalies.push(Anomaly::MergedSteps {
                 t_s: l.t_s,

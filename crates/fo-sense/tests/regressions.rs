@@ -74,8 +74,7 @@ fn a_slow_rotation_landing_over_20_ms() {
     // The part turns for 8 s, its contact drifting smoothly from −6 mm to −13 mm, then lands
     // on a 15 mm edge: the contact moves +12.5 mm within 20 ms. Noiseless and with noise of
     // 10 % of the jump on the contact location, at 200 Hz, 1 kHz and 7 kHz, read with the
-    // sensor described and with its noise only guessed (with noise, with a smoothing window
-    // that grows to 20 ms: at the default 5 ms the noisy landing is missed at 1 kHz).
+    // sensor described and with its noise only guessed.
     for rate in [200.0, 1000.0, 7000.0] {
         for noise_m in [0.0, 0.00125] {
             let mut normal = Normal(7);
@@ -103,16 +102,7 @@ fn a_slow_rotation_landing_over_20_ms() {
                     .with_sample_rate_hz(rate)
                     .with_noise(1e-6, noise_m * 0.7),
             );
-            // With noise, the 20 ms landing needs the window to grow to its length.
-            let grown = |c: SenseConfig| SenseConfig {
-                long_smoothing_s: if noise_m > 0.0 {
-                    0.02
-                } else {
-                    c.long_smoothing_s
-                },
-                ..c
-            };
-            for config in [grown(described), grown(undescribed(rate))] {
+            for config in [described, undescribed(rate)] {
                 let obs = observe(&samples, &config).unwrap();
                 let label = format!("{rate} Hz, noise {noise_m} m, {:?}", config.noise_model);
                 assert_eq!(obs.direction, Some(Rotation::Cw), "{label}: {obs:?}");
