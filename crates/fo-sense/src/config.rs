@@ -28,10 +28,11 @@ pub struct SenseConfig {
     /// [`MIN_WINDOW_SAMPLES`](crate::detector::MIN_WINDOW_SAMPLES) samples. A landing that takes
     /// up to this long still crosses the threshold with most of its jump. Default 0.005.
     pub smoothing_s: f64,
-    /// The smoothing window grows to this (s) as the time since contact began or since the
-    /// last step allows (a quarter of it), so that a landing spread over up to this long is
-    /// seen whole and at lower noise; at least `smoothing_s`. Default 0.005 (no growth: a
-    /// longer window can miss a landing that comes while it grows, right after contact).
+    /// The smoothing window grows up to this (s) where the stream's noise needs it (until the
+    /// noise-limited threshold is half `confident_jump_m`), as far as the time since contact
+    /// began or since the last step allows (a quarter of it), so that a noisy landing spread
+    /// over time is still seen; a quiet stream keeps `smoothing_s`, so that steps close
+    /// together stay apart. At least `smoothing_s`. Default 0.01.
     pub long_smoothing_s: f64,
     /// A step starts when the gradient exceeds this many standard deviations of its own noise,
     /// which follows from the contact-location noise of eq. 6. Default 6.

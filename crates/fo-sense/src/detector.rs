@@ -227,6 +227,7 @@ pub struct StepDetector {
     decimate_left: usize,
     threshold_sigma: f64,
     min_jump_m: f64,
+    confident_jump_m: f64,
     release_fraction: f64,
     ring: Vec<Slot>,
     /// `ring.len() − 1`.
@@ -277,6 +278,7 @@ impl StepDetector {
             decimate_left: 2 * w + 1,
             threshold_sigma: config.threshold_sigma,
             min_jump_m: config.min_jump_m,
+            confident_jump_m: config.confident_jump_m,
             release_fraction: config.release_fraction,
             // A power of two: the ring index is a mask, not a division.
             ring: vec![Slot::default(); len.next_power_of_two()],
@@ -397,7 +399,15 @@ impl StepDetector {
         let since = (self.n - self.barrier).saturating_sub(early);
         let w = match self.active {
             Some(a) => a.w,
-            None => (since / 4).clamp(self.w_lo, self.w),
+            None => {
+                // As long as the noise needs: the window at which the noise-limited threshold,
+                // threshold_sigma·σ_y·√(2/w), is half `confident_jump_m`; the shortest for a
+                // quiet stream, so that steps close together stay apart.
+                let sigma = self.location_sigma_m(var_m2);
+                let r = self.threshold_sigma * sigma / (0.5 * self.confident_jump_m);
+                let need = (2.0 * r * r).min(self.w as f64).ceil() as usize;
+                (since / 4).min(need).clamp(self.w_lo, self.w)
+            }
         };
         if self.holdoff > 0 {
             // Settling after a step (no step is in progress then): nothing can start.
@@ -458,7 +468,7 @@ impl StepDetector {
                 };
                 let g = take_off_slip(g_raw, lever * slip);
                 let sigma_model = var_g.sqrt();
-                let due = w == self.w && {
+                let due = {
                     // One value every `decimate` samples (a countdown, not a division).
                     self.decimate_left = self.decimate_left.saturating_sub(1);
                     self.decimate_left == 0
@@ -475,7 +485,7 @@ impl StepDetector {
                     }
                 }
                 let noise_threshold = self.noise_threshold(sigma_model);
-                if h == self.h && w == self.w {
+                if h == self.h {
                     self.noise_threshold_m = noise_threshold;
                 }
                 let threshold = noise_threshold.max(self.min_jump_m);
@@ -585,19 +595,23 @@ impl StepDetector {
         let (mut parts, mut in_part) = (0usize, false);
         let oldest = self.n.saturating_sub(self.ring.len() - 1).max(self.barrier);
         let resolvable = quiet >= 3.0 * inc_sigma;
-        let (first, last) = (start.max(oldest + 1), newest);
+        // Moves over half the shortest window, so that a jump a sensor's filter spreads over a
+        // few samples is still one move.
+        let span = (self.w_lo / 2).max(1);
+        let (first, last) = (start.max(oldest + span), newest);
         // A plateau between two parts lasts half a window at least (a landing transient's
         // excursion is shorter).
         let (plateau, mut still) = ((w / 2).max(1), 0usize);
         // Where the last part began, and the first quiet sample before it (the plateau).
         let (mut last_part, mut plateau_from) = (start, start);
         for i in (first..=last).filter(|_| resolvable) {
-            let inc = (self.slot(i).y_m - self.slot(i - 1).y_m) * sign;
+            let inc = (self.slot(i).y_m - self.slot(i - span).y_m) * sign;
             if inc >= big {
                 if !in_part {
                     parts += 1;
-                    last_part = i;
-                    plateau_from = i.saturating_sub(still);
+                    // The move over (i − span, i] began after i − span.
+                    last_part = (i + 1).saturating_sub(span);
+                    plateau_from = i.saturating_sub(still + span);
                 }
                 in_part = true;
                 still = 0;
