@@ -461,26 +461,37 @@ fn a_landing_and_rebound_at_contact_start_give_no_direction() {
 
 #[test]
 fn an_unstable_edge_just_before_the_landing_merges_at_100_hz() {
-    // At 100 Hz the contact moves +19.6 mm (onto the next vertex), holds for 2 samples, then
-    // lands +6.2 mm: one step at this rate, CW, and the force before the landing (0.23 N, not
-    // the 0.14 N before the first move) cannot be read, which is said.
+    // At 100 Hz the contact moves +19.6 mm (onto the next vertex), holds there for two
+    // samples, then lands +6.2 mm: one step at this rate, CW. The force before the landing
+    // (0.23 N, not the 0.14 N before the first move) is read on the first of them (the
+    // second is the guard); with a guard of two samples it cannot be read, which is said.
     let mut config = SenseConfig::for_sensor(
         FtSensor::ideal()
             .with_fence_sensor_x_m(XF)
             .with_sample_rate_hz(100.0),
     );
     config.contact_force_n = 0.05;
-    let s: Vec<_> = (0..300)
-        .map(|i| {
-            let (y, f) = match i {
-                0..200 => (-0.0259, 0.14),
-                200..202 => (-0.0063, 0.23),
-                _ => (-0.0002, 0.25),
-            };
-            at(i as f64 * 0.01, y, f)
-        })
-        .collect();
-    let obs = observe(&s, &config).unwrap();
+    let push = |hold: usize| -> Vec<WrenchSample> {
+        (0..300)
+            .map(|i| {
+                let (y, f) = match i {
+                    i if i < 200 => (-0.0259, 0.14),
+                    i if i < 200 + hold => (-0.0063, 0.23),
+                    _ => (-0.0002, 0.25),
+                };
+                at(i as f64 * 0.01, y, f)
+            })
+            .collect()
+    };
+    let obs = observe(&push(2), &config).unwrap();
+    assert_eq!(obs.direction, Some(Rotation::Cw), "{obs:?}");
+    assert!(
+        (obs.force_before_step_n.unwrap() - 0.23).abs() < 1e-9,
+        "{obs:?}"
+    );
+    assert!(obs.anomalies.is_empty(), "{obs:?}");
+    config.force_guard_s = 0.02;
+    let obs = observe(&push(2), &config).unwrap();
     assert_eq!(obs.direction, Some(Rotation::Cw), "{obs:?}");
     assert_eq!(obs.force_before_step_n, None, "{obs:?}");
     assert!(
@@ -491,6 +502,7 @@ fn an_unstable_edge_just_before_the_landing_merges_at_100_hz() {
     );
     // At 1 kHz the 20 ms between them are enough to read the force before the landing.
     config.sensor.sample_rate_hz = 1000.0;
+    config.force_guard_s = 0.002;
     let s: Vec<_> = (0..3000)
         .map(|i| {
             let (y, f) = match i {
