@@ -11,7 +11,8 @@ use crate::error::PlanError;
 use crate::greedy::{no_plan_cap, plan_greedy};
 use crate::levels::{LEVEL_BUDGET, Levels};
 use crate::plan::{
-    Action, Branch, DoneNode, Node, PLAN_FORMAT, PartRef, Plan, PushNode, SensorSpec, StateEntry,
+    Action, Branch, DoneNode, FIRST_PUSH_MARGIN_DEG, Node, PLAN_FORMAT, PartRef, Plan, PushNode,
+    SensorSpec, StateEntry,
 };
 use crate::planner::{Outcome, Planner, RepresentativeAction};
 use crate::search::{Decisions, Search};
@@ -78,7 +79,7 @@ impl Planner {
             states: self.all_states().to_vec(),
             action: Action {
                 rotate_ccw_deg: 0.0,
-                margin_deg: 180.0,
+                margin_deg: FIRST_PUSH_MARGIN_DEG,
             },
             branches,
         });
@@ -101,6 +102,7 @@ impl Planner {
     }
 
     fn wrap(&self, algorithm: Algorithm, root: Node, length: usize, rotating: usize) -> Plan {
+        let smallest_margin_deg = root.smallest_margin_deg();
         Plan {
             format: PLAN_FORMAT.to_owned(),
             part: PartRef {
@@ -111,6 +113,8 @@ impl Planner {
             planner: algorithm,
             length,
             length_if_first_push_rotates: rotating,
+            min_margin_deg: crate::plan::nanodegrees(self.min_margin_rad().to_degrees()),
+            smallest_margin_deg,
             goal: self.goal_kind(),
             states: self
                 .push_model()
@@ -125,8 +129,23 @@ impl Planner {
         }
     }
 
-    /// Decisions (an action per non-goal set) planning every set of `roots`.
+    /// Decisions (an action per non-goal set) planning every set of `roots`. With a minimum
+    /// margin, a set without a plan is reported as one that the margin leaves without a plan
+    /// (every part has one when every overlap range is an action, paper §6).
     fn decide(&self, roots: &[StateSet], algorithm: Algorithm) -> Result<Decisions, PlanError> {
+        self.decide_any(roots, algorithm).map_err(|e| match e {
+            PlanError::NoPlan { states, max_pushes } if self.min_margin_rad() > 0.0 => {
+                PlanError::NoPlanWithinMargin {
+                    states,
+                    min_margin_rad: self.min_margin_rad(),
+                    max_pushes,
+                }
+            }
+            other => other,
+        })
+    }
+
+    fn decide_any(&self, roots: &[StateSet], algorithm: Algorithm) -> Result<Decisions, PlanError> {
         if self.reads_nothing() && algorithm == Algorithm::Optimal {
             return self.decide_sensorless(roots);
         }
@@ -192,16 +211,17 @@ impl Planner {
         let mut optimal = Decisions::new();
         for &r in roots {
             let cap = usize::from(no_plan_cap(self));
-            let seq = sensorless_plan(self, r, cap).ok_or(PlanError::NoPlan {
-                states: r,
-                max_pushes: cap,
-            })?;
+            let seq = sensorless_plan(self, r, cap)?;
             let mut cur = r;
             for action in seq {
                 if self.is_goal(cur) {
                     break;
                 }
-                let here = recenter(self, cur, action.theta_rad);
+                // The sequence's actions are overlap ranges of the sets they act on.
+                let here = recenter(self, cur, action.theta_rad).ok_or(PlanError::NoPlan {
+                    states: cur,
+                    max_pushes: cap,
+                })?;
                 optimal.entry(cur).or_insert(here);
                 cur = here.cw | here.ccw;
             }

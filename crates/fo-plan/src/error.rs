@@ -21,6 +21,12 @@ pub enum PlanError {
     /// The diameter sensor's delta is negative or not finite.
     #[error("diameter delta {0} mm must be finite and ≥ 0")]
     BadDelta(f64),
+    /// The minimum margin asked of a planner is negative or not finite.
+    #[error("minimum margin {margin_rad} rad must be finite and ≥ 0")]
+    BadMinMargin {
+        /// The margin asked for (rad).
+        margin_rad: f64,
+    },
     /// The push model could not answer a query.
     #[error(transparent)]
     Geom(#[from] GeomError),
@@ -30,6 +36,23 @@ pub enum PlanError {
         /// The states that cannot be oriented.
         states: StateSet,
         /// The largest plan length searched.
+        max_pushes: usize,
+    },
+    /// No plan reaches the goal from these states when every action must have at least the
+    /// planner's minimum margin ([`crate::Planner::with_min_margin_rad`]): the overlap ranges
+    /// at least twice that wide do not bring them down to a goal within the depth searched.
+    #[error(
+        "no plan orients states {states} within {max_pushes} pushes with every action's margin at least {min_margin_deg}° (overlap ranges at least {range_deg}° wide)",
+        min_margin_deg = degrees(*min_margin_rad),
+        range_deg = degrees(2.0 * min_margin_rad)
+    )]
+    NoPlanWithinMargin {
+        /// The states that cannot be oriented with such actions.
+        states: StateSet,
+        /// The minimum margin (rad).
+        min_margin_rad: f64,
+        /// The largest plan length searched (2n + 2, past the 2n − 1 pushes that orient any
+        /// part blind when every overlap range is an action).
         max_pushes: usize,
     },
     /// The optimal search expanded more state sets than its limit allows (the greedy planner
@@ -94,4 +117,12 @@ pub enum PlanError {
         /// This part's hash.
         hash: String,
     },
+}
+
+/// An angle given in radians as degrees with at most six decimals, trailing zeros left out
+/// (so that a margin asked in degrees reads as it was asked).
+fn degrees(rad: f64) -> String {
+    let text = format!("{:.6}", rad.to_degrees());
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    text.to_owned()
 }

@@ -2,8 +2,10 @@
 //! largest branch is smallest (ties to the larger margin); branches are planned the same way.
 //! With direction or force readings an action always removes at least one state (Lemmas 6.3,
 //! 6.4), so the plan has at most n levels. Where no single action shrinks a set (possible
-//! without direction readings, where states only merge), that set is planned by the optimal
-//! search instead, so the planner is complete.
+//! without direction readings, where states only merge, and with a minimum margin, which leaves
+//! fewer actions), and where a greedy choice leads to a set that the minimum margin leaves
+//! without a plan, that set is planned by the optimal search instead, so the planner is
+//! complete.
 
 use std::collections::HashMap;
 
@@ -73,31 +75,54 @@ fn greedy(
         children.dedup();
         (action, children)
     });
-    let depth = match best {
+    let planned = match best {
         Some((action, children)) => {
             decisions.insert(set, action);
-            let mut worst = 0;
+            let mut worst = Ok(0);
             for child in children {
-                worst = worst.max(greedy(planner, child, decisions, depths, search)?);
+                match greedy(planner, child, decisions, depths, search) {
+                    Ok(d) => worst = worst.map(|w: u16| w.max(d)),
+                    Err(e) => {
+                        worst = Err(e);
+                        break;
+                    }
+                }
             }
-            worst + 1
+            if worst.is_err() {
+                decisions.remove(&set);
+            }
+            worst.map(|w| w + 1)
         }
         None if !planner.sensor().senses_direction() => {
             // No single push shrinks the set (states only merge without direction readings):
             // follow the shortest sensorless sequence from it; every branch lies inside the
             // sensorless image, so the rest of the sequence orients it too.
             let cap = usize::from(no_plan_cap(planner));
-            let seq = sensorless_plan(planner, set, cap).ok_or(PlanError::NoPlan {
-                states: set,
-                max_pushes: cap,
-            })?;
-            follow(planner, set, &seq, decisions, depths)?
+            sensorless_plan(planner, set, cap)
+                .and_then(|seq| follow(planner, set, &seq, decisions, depths))
         }
-        None => {
-            // With direction readings Lemmas 6.3/6.4 promise progress; if it is missing anyway,
-            // plan the set by the complete optimal search.
+        // With direction readings Lemmas 6.3/6.4 promise progress when every overlap range is
+        // an action; where it is missing anyway, the search below plans the set.
+        None => Err(PlanError::NoPlan {
+            states: set,
+            max_pushes: 0,
+        }),
+    };
+    let depth = match planned {
+        Ok(depth) => depth,
+        // No push shrinks the set, or (with a minimum margin) the greedy choice led to a set
+        // that no plan orients while another action might not: the complete optimal search
+        // plans the set.
+        Err(PlanError::NoPlan { .. }) => {
             let cap = no_plan_cap(planner);
-            let v = search.value(set, cap).ok_or_else(|| PlanError::NoPlan {
+            let v = search.value(set, cap);
+            if search.expansions >= search.limit {
+                return Err(PlanError::SearchLimit {
+                    states: set,
+                    expansions: search.expansions,
+                });
+            }
+            let v = v.ok_or(PlanError::NoPlan {
                 states: set,
                 max_pushes: usize::from(cap),
             })?;
@@ -108,6 +133,7 @@ fn greedy(
             }
             v
         }
+        Err(e) => return Err(e),
     };
     depths.insert(set, depth);
     Ok(depth)
@@ -140,14 +166,25 @@ fn follow(
             max_pushes: 0,
         });
     };
-    let action = recenter(planner, set, first.theta_rad);
+    // `set` lies inside the set the sequence's action was planned for, so its overlap range
+    // there is at least as wide.
+    let action = recenter(planner, set, first.theta_rad).ok_or(PlanError::NoPlan {
+        states: set,
+        max_pushes: seq.len(),
+    })?;
     let (cw, ccw) = (action.cw, action.ccw);
     decisions.insert(set, action);
     let mut children = Vec::new();
     planner.branch_sets(cw, ccw, &mut children);
     let mut worst = 0;
     for child in children {
-        worst = worst.max(follow(planner, child, rest, decisions, depths)?);
+        match follow(planner, child, rest, decisions, depths) {
+            Ok(d) => worst = worst.max(d),
+            Err(e) => {
+                decisions.remove(&set);
+                return Err(e);
+            }
+        }
     }
     depths.insert(set, worst + 1);
     Ok(worst + 1)

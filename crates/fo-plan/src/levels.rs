@@ -14,16 +14,19 @@
 //! one action fits such an image I is the preimage f⁻¹(I), so the maximal sets of G_{k+1}
 //! are the maximal ones among G_k's and these preimages.
 //!
-//! The actions are the ranges between consecutive endpoints of all states' sensor action
-//! ranges (paper §4.5): an overlap range of a set S is a union of them, and each state of S
-//! goes to the same state across it. As the angle sweeps, one state's target changes per
-//! endpoint, so the preimages of one image over all actions cost one bit update each.
+//! The actions of a set S are its overlap ranges (paper §4.5) at least as wide as the planner
+//! asks (twice its minimum margin): across one, each state of S goes to the same state. They
+//! are found as windows of that width starting at the endpoints of all states' sensor action
+//! ranges (see [`Sweep`]). As the angle sweeps, one state's target changes per endpoint, so the
+//! preimages of one image over all actions cost one bit update each.
 //!
 //! Near-blind sensors (a few states with separable widths) keep these antichains small where
 //! top-down search is slowest: plans are long and few sets can be refuted by small subsets.
 //! A work budget stops the induction where the antichains grow; the search then plans alone.
 
-use crate::planner::{MIN_OVERLAP_WIDTH_RAD, Planner};
+use std::f64::consts::TAU;
+
+use crate::planner::Planner;
 use crate::set::StateSet;
 
 /// Work (candidate sets, preimage bit updates and subset tests) one induction may spend:
@@ -45,8 +48,7 @@ impl Levels {
     /// `max_pushes` levels past G_0 are built or `budget` is spent (the levels built so far
     /// are kept: the search can take their exact answers for its shallow questions). `None`
     /// for models with more than one reading channel (`direction`, `force`: the images of the
-    /// two directions combine, and the antichains grow with their product) and where narrow
-    /// ranges could hide actions (see [`Sweep::new`]).
+    /// two directions combine, and the antichains grow with their product).
     pub fn build(
         planner: &Planner,
         targets: &[StateSet],
@@ -196,61 +198,74 @@ fn solvable_images(level: &[u64], cliques: &[u64], all: u64, work: &mut Work) ->
     maximal(acc, work)
 }
 
-/// The actions of the induction: the ranges between consecutive endpoints of all states'
-/// sensor action ranges, in increasing angle, as the one target change at each endpoint.
+/// The actions of the induction as windows: an action of a set S is an overlap range of S at
+/// least w wide (w = [`Planner::min_overlap_width_rad`]), across which every state of S keeps
+/// its target. Such a range starts at an endpoint p of some state's ranges and holds the window
+/// (p, p + w); conversely the states without an endpoint inside (p, p + w) share an overlap
+/// range that holds it. So the preimage of an image I under the actions of all sets is, at each
+/// endpoint p, {s : no endpoint of s inside (p, p + w), s's target after p in I}: a set S has
+/// an action whose image lies in I exactly when S lies in one of them. (A window that starts
+/// between endpoints can slide back to the one before it without taking in an endpoint.)
 struct Sweep {
     /// Where each state goes in the range that wraps through 2π (the sweep's start).
     start: Vec<u8>,
-    /// Per endpoint: the state whose target changes there, its new target, and whether the
-    /// range that follows (up to the next endpoint) is an action: at least
-    /// [`MIN_OVERLAP_WIDTH_RAD`] wide, as the search's overlap ranges are.
-    steps: Vec<(u8, u8, bool)>,
+    /// Per endpoint in increasing angle: the state whose target changes there and its new
+    /// target; and, at the last endpoint of each angle, the window that starts there: the
+    /// states with an endpoint inside it (`Some`), which do not keep their target across it.
+    steps: Vec<(u8, u8, Option<u64>)>,
 }
 
 impl Sweep {
-    /// The sweep of `planner`'s range endpoints. `None` when consecutive ranges narrower than
-    /// [`MIN_OVERLAP_WIDTH_RAD`] add up to that width: a set whose own endpoints are fewer
-    /// could then have an action there that no single range of the sweep is wide enough to
-    /// stand for. Otherwise every overlap range of every set holds a range of the sweep.
+    /// The windows of `planner`'s range endpoints.
     fn new(planner: &Planner) -> Option<Self> {
         let n = planner.n();
         let start: Vec<u8> = (0..n)
             .map(|s| planner.wrap_target(s))
             .collect::<Option<_>>()?;
         let events = planner.range_events();
-        let widths: Vec<f64> = events
-            .iter()
-            .enumerate()
-            .map(|(r, e)| match events.get(r + 1) {
-                Some(next) => next.0 - e.0,
-                None => events[0].0 + std::f64::consts::TAU - e.0,
-            })
-            .collect();
-        // Runs of narrow ranges, around the circle (from a wide range on).
-        let first_wide = widths.iter().position(|&w| w >= MIN_OVERLAP_WIDTH_RAD)?;
-        let mut run = 0.0;
-        for k in 0..widths.len() {
-            let w = widths[(first_wide + k) % widths.len()];
-            run = if w >= MIN_OVERLAP_WIDTH_RAD {
-                0.0
-            } else {
-                run + w
-            };
-            if run >= MIN_OVERLAP_WIDTH_RAD {
-                return None;
-            }
+        let m = events.len();
+        if m == 0 {
+            return None;
         }
-        let steps = events
-            .iter()
-            .zip(&widths)
-            .map(|(&(_, state, to), &w)| (state, to, w >= MIN_OVERLAP_WIDTH_RAD))
-            .collect();
+        let width = planner.min_overlap_width_rad();
+        let angle = |k: usize| events[k % m].0 + if k >= m { TAU } else { 0.0 };
+        // inside[s]: the endpoints of s inside the current window, the indices k + 1 .. end of
+        // the endpoint list run twice round (the window may wrap through 2π).
+        let mut inside = [0u16; 64];
+        let mut moving = 0u64;
+        let mut end = 0usize;
+        let mut steps = Vec::with_capacity(m);
+        for k in 0..m {
+            let (p, state, to) = events[k];
+            // The endpoint itself is the window's start, not inside it.
+            if end > k {
+                let s = usize::from(state);
+                inside[s] -= 1;
+                if inside[s] == 0 {
+                    moving &= !(1u64 << s);
+                }
+            } else {
+                end = k + 1;
+            }
+            let last_of_angle = k + 1 == m || events[k + 1].0 > p;
+            if last_of_angle {
+                // Take in the endpoints after p and less than `width` past it (at most one lap).
+                // (Past the last endpoint of p, every angle is above p.)
+                while end < k + m && angle(end) - p < width {
+                    let s = usize::from(events[end % m].1);
+                    inside[s] += 1;
+                    moving |= 1u64 << s;
+                    end += 1;
+                }
+            }
+            steps.push((state, to, last_of_angle.then_some(moving)));
+        }
         Some(Self { start, steps })
     }
 
-    /// Appends the preimages f⁻¹(`image`) = {s : f(s) ∈ image} of the sweep's actions to
-    /// `out`, leaving out each one that lies inside the next action's (the chain of those
-    /// around the circle ends in one that is kept).
+    /// Appends the preimages of `image` at every window (see [`Sweep`]) to `out`, leaving out
+    /// each one that lies inside the next window's (the chain of those around the circle ends
+    /// in one that is kept).
     fn preimages(&self, image: u64, out: &mut Vec<u64>, work: &mut Work) -> Option<()> {
         work.spend(self.steps.len())?;
         let mut mask = self
@@ -260,21 +275,22 @@ impl Sweep {
             .fold(0u64, |m, (s, &to)| m | (image >> to & 1) << s);
         let (mut first, mut prev): (Option<u64>, Option<u64>) = (None, None);
         let mut kept_any = false;
-        for &(state, to, wide) in &self.steps {
+        for &(state, to, window) in &self.steps {
             let bit = 1u64 << state;
             mask = mask & !bit | (image >> to & 1) << state;
-            if !wide {
+            let Some(moving) = window else {
                 continue;
-            }
+            };
+            let pre = mask & !moving;
             match prev {
-                Some(p) if p & !mask != 0 => {
+                Some(p) if p & !pre != 0 => {
                     out.push(p);
                     kept_any = true;
                 }
                 Some(_) => {}
-                None => first = Some(mask),
+                None => first = Some(pre),
             }
-            prev = Some(mask);
+            prev = Some(pre);
         }
         if let (Some(p), Some(f)) = (prev, first)
             && (p & !f != 0 || !kept_any)
@@ -336,17 +352,24 @@ mod tests {
     }
 
     /// With nothing read, the levels' values are the lengths of the shortest sensorless
-    /// sequences, which the arc search finds by a different route (collapsing gap arcs).
+    /// sequences, which the arc-bounded search finds by a different route (collapsing gap
+    /// arcs), with every overlap range an action and with minimum margins.
     #[test]
     fn sensorless_values_match_the_arc_search() {
-        for seed in 0..3 {
-            let p = planner(&rough_disc(13 + 3 * seed, 0.03, seed), SensorModel::None);
+        for (seed, margin_deg) in (0..3).flat_map(|s| [(s, 0.0), (s, 0.4), (s, 1.5)]) {
+            let p = planner(&rough_disc(13 + 3 * seed, 0.03, seed), SensorModel::None)
+                .with_min_margin_rad(f64::to_radians(margin_deg))
+                .expect("a margin");
             let n = p.n();
             let levels = Levels::build(&p, &[p.all_states()], 64, LEVEL_BUDGET)
                 .expect("levels of a small part");
             for set in subsets(n, 60).chain([p.all_states()]) {
-                let arcs = sensorless_plan(&p, set, 4 * n).map(|s| s.len() as u16);
-                assert_eq!(levels.value(set), arcs, "n = {n}, set {set}");
+                let arcs = sensorless_plan(&p, set, 4 * n).ok().map(|s| s.len() as u16);
+                assert_eq!(
+                    levels.value(set),
+                    arcs,
+                    "n = {n}, ±{margin_deg}°, set {set}"
+                );
             }
         }
     }
@@ -355,9 +378,11 @@ mod tests {
     /// (which `tests/optimality.rs` checks against a plain reference).
     #[test]
     fn diameter_values_match_the_search() {
-        for seed in 0..3 {
+        for (seed, margin_deg) in [(0, 0.0), (1, 0.0), (2, 0.0), (0, 0.5), (1, 1.0)] {
             let sensor = SensorModel::Diameter { delta_m: 0.0004 };
-            let p = planner(&rough_disc(17 + seed, 0.03, seed), sensor);
+            let p = planner(&rough_disc(17 + seed, 0.03, seed), sensor)
+                .with_min_margin_rad(f64::to_radians(margin_deg))
+                .expect("a margin");
             let n = p.n();
             let levels = Levels::build(&p, &[p.all_states()], 64, LEVEL_BUDGET)
                 .expect("levels of a small part");
@@ -373,7 +398,11 @@ mod tests {
             let cap = 4 * n as u16;
             for set in subsets(n, 40).chain([p.all_states()]) {
                 let searched = search.value(set, cap);
-                assert_eq!(levels.value(set), searched, "n = {n}, set {set}");
+                assert_eq!(
+                    levels.value(set),
+                    searched,
+                    "n = {n}, ±{margin_deg}°, set {set}"
+                );
                 assert_eq!(helped.value(set, cap), searched, "n = {n}, set {set}");
                 assert_eq!(exact.value(set, cap), searched, "n = {n}, set {set}");
                 assert_eq!(levels.solves(set, 0), Some(p.is_goal(set)));
@@ -414,6 +443,56 @@ mod tests {
                 "image {image}"
             );
         }
+    }
+
+    /// A set has an action (an overlap range of its own at least twice the minimum margin
+    /// wide) whose image lies in I exactly when it lies in one of the sweep's preimages of I:
+    /// checked against each set's own overlap ranges, for images that some of its ranges give
+    /// (so that both answers occur).
+    #[test]
+    fn sweep_preimages_hold_the_sets_with_a_wide_enough_action() {
+        let part = rough_disc(12, 0.02, 1);
+        let every = planner(&part, SensorModel::None);
+        let n = every.n();
+        let pairs = (0..n).flat_map(|a| (a + 1..n).map(move |b| StateSet::single(a).with(b)));
+        let sets: Vec<StateSet> = subsets(n, 40).chain(pairs).collect();
+        let mut work = Work(u64::MAX);
+        let (mut with, mut without) = (0, 0);
+        for margin_deg in [0.0, 0.3, 1.0, 3.0, 8.0] {
+            let p = planner(&part, SensorModel::None)
+                .with_min_margin_rad(f64::to_radians(margin_deg))
+                .expect("a margin");
+            let sweep = Sweep::new(&p).expect("a sweep");
+            for &set in &sets {
+                let mut images = Vec::new();
+                every.for_each_overlap_range(set, |a| images.push(a.cw | a.ccw));
+                images.sort();
+                images.dedup();
+                for image in images.into_iter().step_by(3) {
+                    let mut swept = Vec::new();
+                    sweep
+                        .preimages(image.0, &mut swept, &mut work)
+                        .expect("work");
+                    let swept = maximal(swept, &mut work).expect("work");
+                    let mut direct = false;
+                    p.for_each_overlap_range(set, |a| direct |= (a.cw | a.ccw).is_subset(image));
+                    assert_eq!(
+                        covers(&swept, set.0),
+                        direct,
+                        "±{margin_deg}°, set {set}, image {image}"
+                    );
+                    if direct {
+                        with += 1;
+                    } else {
+                        without += 1;
+                    }
+                }
+            }
+        }
+        assert!(
+            with > 100 && without > 100,
+            "{with} with, {without} without"
+        );
     }
 
     /// The solvable images are exactly the sets whose branches (maximal sets of shared

@@ -3,7 +3,8 @@
 //! optimal AND/OR planner and the greedy polynomial planner, the `fo-plan/1` plan format with a
 //! tree printer and Graphviz export, an [`Executor`] for a cell controller, the [`Cell`] trait
 //! a controller implements with the plan runner [`run_plan`], and plan verification by replay
-//! in the push model.
+//! in the push model. A planner can be held to actions with a minimum margin against the
+//! manipulator's rotation error ([`Planner::with_min_margin_rad`]).
 //!
 //! ```
 //! use fo_geom::Part;
@@ -23,6 +24,11 @@
 //! let plan = planner.plan(Algorithm::Optimal)?;
 //! assert_eq!(plan.goal, GoalKind::SymmetryClass);
 //! assert!(plan.length <= planner.n() / planner.push_model().period_count());
+//!
+//! // A manipulator that may err by 5°: every action keeps at least that margin.
+//! let careful = planner.clone().with_min_margin_rad(5f64.to_radians())?;
+//! let robust = careful.plan(Algorithm::Optimal)?;
+//! assert!(robust.smallest_margin_deg >= 5.0 && robust.length >= plan.length);
 //!
 //! // A controller follows it with the readings of each push.
 //! let mut exec = Executor::new(plan)?;
@@ -64,7 +70,8 @@ pub use cell::{
 pub use error::PlanError;
 pub use executor::{BranchCondition, ExecError, Executor, PushCommand, Reading, Step};
 pub use plan::{
-    Action, Branch, DoneNode, Node, PLAN_FORMAT, PartRef, Plan, PushNode, SensorSpec, StateEntry,
+    Action, Branch, DoneNode, FIRST_PUSH_MARGIN_DEG, Node, PLAN_FORMAT, PartRef, Plan, PushNode,
+    SensorSpec, StateEntry,
 };
 pub use planner::{GoalKind, MIN_OVERLAP_WIDTH_RAD, Outcome, Planner, RepresentativeAction};
 pub use search::SEARCH_LIMIT_EXPANSIONS;

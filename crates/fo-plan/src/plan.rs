@@ -14,9 +14,26 @@ use crate::sensor::{SensorKind, SensorModel};
 /// The format tag of plan files written by this version.
 pub const PLAN_FORMAT: &str = "fo-plan/1";
 
+/// The margin of the first push from unknown orientation (degrees): any rotation will do, as
+/// the orientation is unknown anyway. Also the smallest margin of a plan with no push.
+pub const FIRST_PUSH_MARGIN_DEG: f64 = 180.0;
+
+/// How much a plan's stated margins may fall short of its minimum margin (degrees): the
+/// minimum is stated to nine decimals ([`nanodegrees`]).
+const MARGIN_SLACK_DEG: f64 = 1e-9;
+
+/// `deg` rounded to nine decimals: a minimum margin asked in degrees, turned into radians for
+/// the planner and back, reads as it was asked (12°, not 12.000000000000002°).
+pub(crate) fn nanodegrees(deg: f64) -> f64 {
+    (deg * 1e9).round() / 1e9
+}
+
 /// A conditional orienting plan.
+///
+/// Files without `min_margin_deg` and `smallest_margin_deg` (written before plans had a
+/// minimum margin) load with a minimum margin of 0 and the smallest margin of their tree.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(from = "PlanFile")]
 pub struct Plan {
     /// Always [`PLAN_FORMAT`].
     pub format: String,
@@ -32,6 +49,14 @@ pub struct Plan {
     /// Worst-case number of pushes when the first push rotates the part (the no-step branch
     /// left out).
     pub length_if_first_push_rotates: usize,
+    /// The smallest margin the plan's actions were allowed (degrees, ≥ 0, to nine decimals):
+    /// the planner's [`Planner::with_min_margin_rad`](crate::Planner::with_min_margin_rad), 0
+    /// for the paper's planner.
+    pub min_margin_deg: f64,
+    /// The smallest margin of the plan's actions (degrees): how far the manipulator's rotation
+    /// may err at every push and still give the planned outcomes; at least `min_margin_deg`.
+    /// [`FIRST_PUSH_MARGIN_DEG`] when the only push is the first one from unknown orientation.
+    pub smallest_margin_deg: f64,
     /// What the done nodes reach (`"state"` or `"symmetry-class"` in the file).
     pub goal: GoalKind,
     /// The part's stable states.
@@ -39,6 +64,46 @@ pub struct Plan {
     /// The first node: for a plan from unknown orientation, the first push with
     /// `rotate_ccw_deg: 0`.
     pub root: Node,
+}
+
+/// A plan as its file holds it: the margin fields may be missing (files written before plans
+/// had a minimum margin).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PlanFile {
+    format: String,
+    part: PartRef,
+    sensor: SensorSpec,
+    planner: Algorithm,
+    length: usize,
+    length_if_first_push_rotates: usize,
+    #[serde(default)]
+    min_margin_deg: f64,
+    #[serde(default)]
+    smallest_margin_deg: Option<f64>,
+    goal: GoalKind,
+    states: Vec<StateEntry>,
+    root: Node,
+}
+
+impl From<PlanFile> for Plan {
+    fn from(f: PlanFile) -> Self {
+        Self {
+            smallest_margin_deg: f
+                .smallest_margin_deg
+                .unwrap_or_else(|| f.root.smallest_margin_deg()),
+            format: f.format,
+            part: f.part,
+            sensor: f.sensor,
+            planner: f.planner,
+            length: f.length,
+            length_if_first_push_rotates: f.length_if_first_push_rotates,
+            min_margin_deg: f.min_margin_deg,
+            goal: f.goal,
+            states: f.states,
+            root: f.root,
+        }
+    }
 }
 
 /// The part a plan was made for.
@@ -216,6 +281,20 @@ impl Node {
         }
     }
 
+    /// The smallest margin of the actions in the tree below and including this node
+    /// (degrees); [`FIRST_PUSH_MARGIN_DEG`] for a done node (no push, no rotation to err).
+    #[must_use]
+    pub fn smallest_margin_deg(&self) -> f64 {
+        match self {
+            Node::Done(_) => FIRST_PUSH_MARGIN_DEG,
+            Node::Push(p) => p
+                .branches
+                .iter()
+                .map(|b| b.node.smallest_margin_deg())
+                .fold(p.action.margin_deg, f64::min),
+        }
+    }
+
     /// Number of nodes in the tree below and including this one.
     #[must_use]
     pub fn size(&self) -> usize {
@@ -240,7 +319,9 @@ impl Plan {
         Ok(plan)
     }
 
-    /// Checks the plan's consistency (as [`Plan::from_json`] does).
+    /// Checks the plan's consistency (as [`Plan::from_json`] does): format, sensor, state
+    /// ids, goal nodes, the length and the margins (the smallest one stated is the tree's, and
+    /// at least the minimum margin).
     pub fn check(&self) -> Result<(), PlanError> {
         if self.format != PLAN_FORMAT {
             return Err(PlanError::UnsupportedFormat(self.format.clone()));
@@ -259,6 +340,25 @@ impl Plan {
                 length: self.length,
                 depth,
             });
+        }
+        if !(self.min_margin_deg.is_finite() && self.min_margin_deg >= 0.0) {
+            return Err(PlanError::BadPlan(format!(
+                "min_margin_deg {} must be finite and ≥ 0",
+                self.min_margin_deg
+            )));
+        }
+        let smallest = self.root.smallest_margin_deg();
+        if self.smallest_margin_deg != smallest {
+            return Err(PlanError::BadPlan(format!(
+                "smallest_margin_deg {} but the smallest margin of the tree is {smallest}",
+                self.smallest_margin_deg
+            )));
+        }
+        if smallest < self.min_margin_deg - MARGIN_SLACK_DEG {
+            return Err(PlanError::BadPlan(format!(
+                "an action's margin {smallest}° is below min_margin_deg {}",
+                self.min_margin_deg
+            )));
         }
         Ok(())
     }
@@ -293,6 +393,12 @@ fn check_node(node: &Node, n: usize, level: usize) -> Result<(), PlanError> {
             }
             if !(p.action.rotate_ccw_deg.is_finite() && p.action.margin_deg.is_finite()) {
                 return Err(PlanError::BadPlan("action angles must be finite".into()));
+            }
+            if p.action.margin_deg < 0.0 {
+                return Err(PlanError::BadPlan(format!(
+                    "an action's margin {}° is negative",
+                    p.action.margin_deg
+                )));
             }
             p.branches
                 .iter()

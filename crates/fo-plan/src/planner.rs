@@ -1,6 +1,6 @@
 //! The planning model of one part and sensor: per-state sensor action ranges (cached, sorted),
-//! reading intervals, goal classes under symmetry, representative actions (paper §4.4–4.5) and
-//! the outcomes of an action.
+//! reading intervals, goal classes under symmetry, representative actions (paper §4.4–4.5) with
+//! the smallest margin a plan may take, and the outcomes of an action.
 
 use std::f64::consts::TAU;
 use std::sync::OnceLock;
@@ -14,7 +14,8 @@ use crate::sensorless::ArcDistances;
 use crate::set::StateSet;
 
 /// Overlap ranges narrower than this are dropped (rad): their midpoint would sit within the
-/// push model's boundary tolerance (1e-9 rad) of a range endpoint.
+/// push model's boundary tolerance (1e-9 rad) of a range endpoint. A planner with a minimum
+/// margin ([`Planner::with_min_margin_rad`]) drops every range narrower than twice it as well.
 pub const MIN_OVERLAP_WIDTH_RAD: f64 = 1e-8;
 
 /// What a plan's goal is (DESIGN.md "What a plan means").
@@ -91,6 +92,8 @@ pub struct Planner {
     no_merge: bool,
     /// The optimal search gives up after expanding this many state sets.
     search_limit: u64,
+    /// The smallest margin an action may have (rad, ≥ 0; 0 by default).
+    min_margin_rad: f64,
     /// The blind collapse distance of every arc, built when first needed.
     arc_distances: OnceLock<ArcDistances>,
 }
@@ -187,8 +190,40 @@ impl Planner {
             class_step,
             no_merge,
             search_limit: crate::search::SEARCH_LIMIT_EXPANSIONS,
+            min_margin_rad: 0.0,
             arc_distances: OnceLock::new(),
         })
+    }
+
+    /// This planner taking only actions whose margin is at least `margin_rad` (rad): the
+    /// midpoints of overlap ranges at least 2·`margin_rad` wide (paper §4.5: an action from
+    /// the middle of an overlap range gives the planned outcome as long as the rotation errs by
+    /// less than half the range's width). Set it to the manipulator's rotation error. The
+    /// default, 0, is the paper's planner: every overlap range (wider than
+    /// [`MIN_OVERLAP_WIDTH_RAD`]) is an action. Every planner honours it, re-planning
+    /// ([`Planner::plan_from`]) too; the first push from unknown orientation needs no margin.
+    /// Fails with [`PlanError::BadMinMargin`] when `margin_rad` is negative or not finite.
+    pub fn with_min_margin_rad(mut self, margin_rad: f64) -> Result<Self, PlanError> {
+        if !(margin_rad.is_finite() && margin_rad >= 0.0) {
+            return Err(PlanError::BadMinMargin { margin_rad });
+        }
+        self.min_margin_rad = margin_rad;
+        // The blind collapse distances depend on which actions there are.
+        self.arc_distances = OnceLock::new();
+        Ok(self)
+    }
+
+    /// The smallest margin an action of this planner's plans may have (rad; 0 by default).
+    #[must_use]
+    pub fn min_margin_rad(&self) -> f64 {
+        self.min_margin_rad
+    }
+
+    /// The narrowest overlap range that is an action (rad): [`MIN_OVERLAP_WIDTH_RAD`], or twice
+    /// the minimum margin when that is wider. A range of width w gives the margin w/2, and
+    /// w ≥ 2·m exactly when w/2 ≥ m (halving is exact in floating point).
+    pub(crate) fn min_overlap_width_rad(&self) -> f64 {
+        MIN_OVERLAP_WIDTH_RAD.max(2.0 * self.min_margin_rad)
     }
 
     /// This planner with the optimal search stopping after `expansions` state-set expansions
@@ -400,8 +435,9 @@ impl Planner {
             return;
         }
         let to = |e: &(f64, u8, u8)| (usize::from(e.1), DIRS[usize::from(e.2)]);
+        let min_width = self.min_overlap_width_rad();
         let mut emit = |lo: f64, hi: f64, ea: &(f64, u8, u8), eb: &(f64, u8, u8)| {
-            if hi - lo < MIN_OVERLAP_WIDTH_RAD {
+            if hi - lo < min_width {
                 return;
             }
             let (ta, tb) = (to(ea), to(eb));
@@ -448,13 +484,15 @@ impl Planner {
     }
 
     /// Calls `visit` with every overlap range of `set`'s sensor action ranges (midpoint,
-    /// half-width and outcome), unmerged, in increasing angle after the one wrapping through 0.
+    /// half-width and outcome) at least [`Planner::min_overlap_width_rad`] wide, unmerged, in
+    /// increasing angle after the one wrapping through 0.
     pub(crate) fn for_each_overlap_range(
         &self,
         set: StateSet,
         mut visit: impl FnMut(RepresentativeAction),
     ) {
         let set = set & self.all_states();
+        let min_width = self.min_overlap_width_rad();
         // count[2·to + dir]: how many states of `set` currently go to `to` via `dir`.
         let mut count = [0u16; 128];
         let mut masks = [0u64; 2];
@@ -476,7 +514,7 @@ impl Planner {
                 continue;
             }
             if let Some(prev) = pending {
-                if angle - prev >= MIN_OVERLAP_WIDTH_RAD {
+                if angle - prev >= min_width {
                     visit(RepresentativeAction {
                         theta_rad: 0.5 * (prev + angle),
                         margin_rad: 0.5 * (angle - prev),
@@ -505,7 +543,7 @@ impl Planner {
         // The range wrapping through 2π.
         if pending.is_some() {
             let width = first_angle + TAU - last_angle;
-            if width >= MIN_OVERLAP_WIDTH_RAD {
+            if width >= min_width {
                 visit(RepresentativeAction {
                     theta_rad: fo_geom::angle::wrap_2pi(last_angle + 0.5 * width),
                     margin_rad: 0.5 * width,
@@ -520,7 +558,8 @@ impl Planner {
     /// ranges of all its states are merged; each overlap range between consecutive distinct
     /// endpoints gives its midpoint as action and half its width as margin. Actions with the
     /// same outcome are merged, keeping the largest margin. Never an endpoint: ranges narrower
-    /// than [`MIN_OVERLAP_WIDTH_RAD`] are dropped.
+    /// than [`MIN_OVERLAP_WIDTH_RAD`] are dropped, and so are those whose margin is below the
+    /// planner's minimum ([`Planner::with_min_margin_rad`]).
     pub fn representative_actions(&self, set: StateSet, out: &mut Vec<RepresentativeAction>) {
         out.clear();
         let set = set & self.all_states();

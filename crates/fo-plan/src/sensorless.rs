@@ -1,9 +1,11 @@
-//! Sensorless search (Goldberg's setting, DESIGN.md: at most 2n − 1 pushes): breadth-first
-//! search for the shortest action sequence when nothing is read.
+//! Sensorless search (Goldberg's setting, DESIGN.md: at most 2n − 1 pushes): the shortest
+//! action sequence when nothing is read, by iterative deepening bounded by the collapse
+//! distances of arcs (to one state) or breadth-first over sets (to a symmetry class).
 
 use std::collections::HashMap;
 
 use crate::arcs::{Arc, for_each_image, gap_arcs};
+use crate::error::PlanError;
 use crate::planner::{GoalKind, Planner, RepresentativeAction};
 use crate::set::StateSet;
 
@@ -61,7 +63,8 @@ pub(crate) fn shortest_sequence(
 /// [`crate::arcs`]): one backward breadth-first search from the single states over the graph
 /// of arc images, at most n² arcs with the overlap ranges of their two end states each. A
 /// sequence leaves one state of a set exactly when it collapses one of the set's gap arcs, so
-/// the shortest sensorless plan of any set is read off its gap arcs.
+/// the set's gap arcs bound its shortest sensorless plan from below (and give it, where the
+/// set's own overlap ranges are as good as those of the arcs' end states).
 #[derive(Clone)]
 pub(crate) struct ArcDistances {
     n: usize,
@@ -123,58 +126,141 @@ impl ArcDistances {
             .unwrap_or(u16::MAX)
     }
 
-    /// The shortest sensorless sequence that leaves one state of `start`, if at most
-    /// `max_len` pushes: it collapses the gap arc nearest to one state, each push the one of
-    /// largest margin among those that keep the rest shortest.
-    pub fn sequence(
-        &self,
-        planner: &Planner,
-        start: StateSet,
-        max_len: usize,
-    ) -> Option<Vec<RepresentativeAction>> {
-        let mut arc = gap_arcs(start, self.n).min_by_key(|&a| self.pushes(a))?;
-        let total = self.pushes(arc);
-        if total == u16::MAX || usize::from(total) > max_len {
-            return None;
-        }
-        let mut seq = Vec::with_capacity(usize::from(total));
-        while arc.1 != 0 {
-            let rest = self.pushes(arc) - 1;
-            let mut best: Option<(RepresentativeAction, Arc)> = None;
-            for_each_image(planner, arc, |a, image| {
-                if self.pushes(image) == rest
-                    && best.is_none_or(|(b, _)| a.margin_rad > b.margin_rad)
-                {
-                    best = Some((a, image));
-                }
-            });
-            let (a, image) = best?;
-            seq.push(a);
-            arc = image;
-        }
-        Some(seq)
+    /// The fewest pushes that collapse some gap arc of `set` (see [`gap_arcs`]): a lower bound
+    /// on its blind plans to one state, `u16::MAX` when no gap arc collapses. A sequence whose
+    /// actions are overlap ranges of `set` (and of its images) at least as wide as the planner
+    /// asks is one of actions on the two end states of a gap arc too (their overlap ranges hold
+    /// those of the whole set), so no such sequence is shorter.
+    pub fn lower_bound(&self, set: StateSet) -> u16 {
+        gap_arcs(set, self.n)
+            .map(|a| self.pushes(a))
+            .min()
+            .unwrap_or(u16::MAX)
     }
 }
 
-/// The shortest sensorless action sequence from `start` to a goal: by arcs when the goal is one
-/// state, by sets when it is a symmetry class.
+/// Iterative-deepening search for the shortest blind sequence from a set to one state, with
+/// [`ArcDistances::lower_bound`] as its admissible bound. Where the set's own overlap ranges are
+/// as wide as its arcs' (always when every range is an action, up to ranges narrower than
+/// [`crate::MIN_OVERLAP_WIDTH_RAD`]) the bound is met and the search runs straight down; a
+/// minimum margin can leave a set fewer actions than its gap arcs, and then the search looks
+/// further.
+struct ToOneState<'a> {
+    planner: &'a Planner,
+    arcs: &'a ArcDistances,
+    /// Per set, the largest budget it was proven not to reach one state within.
+    failed: HashMap<StateSet, u16>,
+    /// Sets expanded so far, against the planner's search limit.
+    expansions: u64,
+    path: Vec<RepresentativeAction>,
+}
+
+impl ToOneState<'_> {
+    /// Whether `set` reaches one state within `budget` pushes; the actions taken are pushed on
+    /// `path`. Among the images the bound still allows, those of larger margin are tried first.
+    fn reaches(&mut self, set: StateSet, budget: u16) -> Result<bool, PlanError> {
+        if set.len() <= 1 {
+            return Ok(true);
+        }
+        if self.arcs.lower_bound(set) > budget
+            || self.failed.get(&set).is_some_and(|&b| b >= budget)
+        {
+            return Ok(false);
+        }
+        if self.expansions >= self.planner.search_limit() {
+            return Err(PlanError::SearchLimit {
+                states: set,
+                expansions: self.expansions,
+            });
+        }
+        self.expansions += 1;
+        // One action per image (the largest margin of it); an image holding all of `set` is no
+        // progress (a plan for it would orient `set` as well, L being monotone).
+        let mut actions = Vec::new();
+        self.planner
+            .for_each_overlap_range(set, |a| actions.push(a));
+        actions.sort_by(|a, b| {
+            (a.cw | a.ccw)
+                .cmp(&(b.cw | b.ccw))
+                .then(b.margin_rad.total_cmp(&a.margin_rad))
+        });
+        actions.dedup_by(|later, earlier| later.cw | later.ccw == earlier.cw | earlier.ccw);
+        actions.retain(|a| {
+            let image = a.cw | a.ccw;
+            !set.is_subset(image) && self.arcs.lower_bound(image) < budget
+        });
+        actions.sort_by(|a, b| b.margin_rad.total_cmp(&a.margin_rad));
+        for a in actions {
+            self.path.push(a);
+            if self.reaches(a.cw | a.ccw, budget - 1)? {
+                return Ok(true);
+            }
+            self.path.pop();
+        }
+        self.failed.insert(set, budget);
+        Ok(false)
+    }
+}
+
+/// The shortest blind sequence from `start` to one state whose every action is an overlap
+/// range of the set it acts on (so its margin is at least the planner's minimum); `None` if
+/// none within `max_len` pushes.
+fn to_one_state(
+    planner: &Planner,
+    start: StateSet,
+    max_len: usize,
+) -> Result<Option<Vec<RepresentativeAction>>, PlanError> {
+    let arcs = planner.arc_distances();
+    let mut search = ToOneState {
+        planner,
+        arcs,
+        failed: HashMap::new(),
+        expansions: 0,
+        path: Vec::new(),
+    };
+    let max_len = u16::try_from(max_len).unwrap_or(u16::MAX);
+    let mut budget = arcs.lower_bound(start);
+    while budget <= max_len {
+        search.path.clear();
+        if search.reaches(start, budget)? {
+            return Ok(Some(search.path));
+        }
+        budget += 1;
+    }
+    Ok(None)
+}
+
+/// The shortest sensorless action sequence from `start` to a goal, each action an overlap range
+/// of the set it acts on: by sets bounded by arcs when the goal is one state, by sets
+/// breadth-first when it is a symmetry class. [`PlanError::NoPlan`] when there is none within
+/// `max_len` pushes, [`PlanError::SearchLimit`] past the planner's search limit.
 pub(crate) fn sensorless_plan(
     planner: &Planner,
     start: StateSet,
     max_len: usize,
-) -> Option<Vec<RepresentativeAction>> {
-    if planner.goal_kind() == GoalKind::State {
-        planner.arc_distances().sequence(planner, start, max_len)
+) -> Result<Vec<RepresentativeAction>, PlanError> {
+    let seq = if planner.goal_kind() == GoalKind::State {
+        to_one_state(planner, start, max_len)?
     } else {
         shortest_sequence(planner, start, |s| planner.is_goal(s), max_len)
             .map(|seq| seq.into_iter().map(|(a, _)| a).collect())
-    }
+    };
+    seq.ok_or(PlanError::NoPlan {
+        states: start,
+        max_pushes: max_len,
+    })
 }
 
 /// The action of `set`'s own representative actions with the same outcome on `set` as
 /// `theta_rad` (the one of largest margin), so that the rotation sits in the middle of an
-/// overlap range of every state of the set.
-pub(crate) fn recenter(planner: &Planner, set: StateSet, theta_rad: f64) -> RepresentativeAction {
+/// overlap range of every state of the set; `None` when no overlap range of `set` with that
+/// outcome is an action (narrower than the planner's minimum width). A subset of a set that
+/// `theta_rad` is an action of always has one: its overlap ranges hold the set's.
+pub(crate) fn recenter(
+    planner: &Planner,
+    set: StateSet,
+    theta_rad: f64,
+) -> Option<RepresentativeAction> {
     let (mut cw, mut ccw) = (StateSet::EMPTY, StateSet::EMPTY);
     for i in set.iter() {
         if let Some((t, d)) = planner.transition(i, theta_rad) {
@@ -186,13 +272,5 @@ pub(crate) fn recenter(planner: &Planner, set: StateSet, theta_rad: f64) -> Repr
     }
     let mut actions = Vec::new();
     planner.representative_actions(set, &mut actions);
-    actions
-        .into_iter()
-        .find(|a| a.cw == cw && a.ccw == ccw)
-        .unwrap_or(RepresentativeAction {
-            theta_rad,
-            margin_rad: 0.0,
-            cw,
-            ccw,
-        })
+    actions.into_iter().find(|a| a.cw == cw && a.ccw == ccw)
 }

@@ -317,6 +317,23 @@ fn bad_plan_files_are_refused() {
         Executor::new(short),
         Err(PlanError::LengthMismatch { .. })
     ));
+    // The margins stated must be the tree's: its smallest, and at least the minimum asked.
+    let good: Plan = Plan::from_json(&text).unwrap();
+    let mut wrong_smallest = good.clone();
+    wrong_smallest.smallest_margin_deg += 1.0;
+    let mut above_smallest = good.clone();
+    above_smallest.min_margin_deg = good.smallest_margin_deg + 1e-6;
+    let mut negative = good.clone();
+    negative.min_margin_deg = -1.0;
+    for bad in [wrong_smallest, above_smallest, negative] {
+        let err = bad.check().unwrap_err();
+        assert!(matches!(err, PlanError::BadPlan(_)), "{err:?}");
+        assert!(err.to_string().contains("margin"), "{err}");
+        assert!(Plan::from_json(&bad.to_json().unwrap()).is_err());
+    }
+    let mut at_smallest = good.clone();
+    at_smallest.min_margin_deg = good.smallest_margin_deg;
+    assert_eq!(at_smallest.check(), Ok(()));
     let other = part_mm(
         "other",
         &[[0.0, 0.0], [30.0, 0.0], [30.0, 10.0], [0.0, 10.0]],
@@ -465,10 +482,25 @@ fn plan_files_of_today_load_and_round_trip() {
     assert_eq!(plan.goal, GoalKind::SymmetryClass);
     assert_eq!(plan.sensor.kind, SensorKind::Force);
     assert_eq!(plan.sensor.model(), SensorModel::force(0.4));
-    // Same field names and values when written back, and lossless again from there.
+    // A file from before plans had a minimum margin: planned for none, and its smallest margin
+    // is its tree's (the second push's ±18.43°; the first push from unknown orientation may
+    // err by any angle).
+    assert_eq!(plan.min_margin_deg, 0.0);
+    assert_eq!(plan.smallest_margin_deg, 18.43);
+    // Same field names and values when written back, the margins added, and lossless again
+    // from there.
     let text = plan.to_json().unwrap();
-    let written: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut written: serde_json::Value = serde_json::from_str(&text).unwrap();
     let original: serde_json::Value = serde_json::from_str(PLAN_V1).unwrap();
+    let fields = written.as_object_mut().unwrap();
+    assert_eq!(
+        fields.remove("min_margin_deg"),
+        Some(serde_json::json!(0.0))
+    );
+    assert_eq!(
+        fields.remove("smallest_margin_deg"),
+        Some(serde_json::json!(18.43))
+    );
     assert_eq!(written, original);
     assert_eq!(Plan::from_json(&text).unwrap(), plan);
     // And it runs: the no-step branch, then CW.

@@ -1,6 +1,8 @@
 //! Optimal plan lengths against a plain reference search: depth-bounded AND/OR over every
 //! representative action with nothing pruned but goals (paper §5.1), memoised on (set,
-//! depth). The planner's bounds and tables must never change a length, only the time.
+//! depth). The planner's bounds and tables must never change a length, only the time; with a
+//! minimum margin the reference takes the representative actions of at least that margin, and
+//! finds no plan exactly where the planner reports none.
 
 mod common;
 
@@ -8,7 +10,7 @@ use std::collections::HashMap;
 use std::f64::consts::TAU;
 
 use common::{config, hash01, outline, part_mm, polygon};
-use fo_plan::{Algorithm, Planner, SensorKind, SensorModel, StateSet};
+use fo_plan::{Algorithm, PlanError, Planner, SensorKind, SensorModel, StateSet};
 use proptest::prelude::*;
 
 /// The reference: whether `set` reaches a goal within `depth` pushes whatever is read.
@@ -47,8 +49,9 @@ impl Reference<'_> {
 }
 
 /// Plan lengths of every sensor model against the reference, from unknown orientation (the
-/// first push and its branches) and from a few state subsets.
-fn compare(part: &fo_geom::Part) -> Result<(), TestCaseError> {
+/// first push and its branches) and from a few state subsets, with every action's margin at
+/// least `margin_rad`.
+fn compare(part: &fo_geom::Part, margin_rad: f64) -> Result<(), TestCaseError> {
     let n = fo_geom::PushModel::new(part).n();
     for kind in SensorKind::ALL {
         let sensor = match kind {
@@ -62,9 +65,9 @@ fn compare(part: &fo_geom::Part) -> Result<(), TestCaseError> {
         let Ok(planner) = Planner::new(&fo_geom::Mechanics::new(part), sensor) else {
             continue; // no limit surface for this random part
         };
-        let plan = planner
-            .plan(Algorithm::Optimal)
-            .map_err(|e| TestCaseError::fail(format!("{kind}: {e}")))?;
+        let planner = planner
+            .with_min_margin_rad(margin_rad)
+            .map_err(|e| TestCaseError::fail(e.to_string()))?;
         let mut reference = Reference {
             planner: &planner,
             memo: HashMap::new(),
@@ -72,17 +75,22 @@ fn compare(part: &fo_geom::Part) -> Result<(), TestCaseError> {
         let cap = 2 * n + 2;
         let mut first = Vec::new();
         planner.first_push_outcomes(&mut first);
-        let mut worst = 0;
-        for o in &first {
-            let v = reference.value(o.states, cap);
-            prop_assert!(
-                v.is_some(),
-                "{kind}: the reference finds no plan for {}",
-                o.states
-            );
-            worst = worst.max(v.unwrap_or(0));
+        let worst = first
+            .iter()
+            .map(|o| reference.value(o.states, cap))
+            .try_fold(0, |w, v| v.map(|v| w.max(v)));
+        match (planner.plan(Algorithm::Optimal), worst) {
+            (Ok(plan), Some(worst)) => {
+                prop_assert_eq!(plan.length, 1 + worst, "{}: n = {}", kind, n);
+            }
+            (Err(PlanError::NoPlanWithinMargin { .. }), None) if margin_rad > 0.0 => {}
+            (plan, worst) => {
+                return Err(TestCaseError::fail(format!(
+                    "{kind} at {margin_rad} rad: planner {:?}, reference {worst:?}",
+                    plan.map(|p| p.length)
+                )));
+            }
         }
-        prop_assert_eq!(plan.length, 1 + worst, "{}: n = {}", kind, n);
         for k in 0..4u64 {
             let subset = StateSet(
                 (0..n)
@@ -92,11 +100,13 @@ fn compare(part: &fo_geom::Part) -> Result<(), TestCaseError> {
             if subset.is_empty() {
                 continue;
             }
-            let sub = planner
-                .plan_from(subset, Algorithm::Optimal)
-                .map_err(|e| TestCaseError::fail(format!("{kind} from {subset}: {e}")))?;
+            let sub = match planner.plan_from(subset, Algorithm::Optimal) {
+                Ok(sub) => Some(sub.length),
+                Err(PlanError::NoPlanWithinMargin { .. }) if margin_rad > 0.0 => None,
+                Err(e) => return Err(TestCaseError::fail(format!("{kind} from {subset}: {e}"))),
+            };
             prop_assert_eq!(
-                Some(sub.length),
+                sub,
                 reference.value(subset, cap),
                 "{} from {}",
                 kind,
@@ -112,7 +122,19 @@ proptest! {
     #[test]
     fn optimal_lengths_match_the_reference_on_random_polygons(points in outline(true)) {
         if let Ok(part) = part_mm("random", &points, None) {
-            compare(&part)?;
+            compare(&part, 0.0)?;
+        }
+    }
+
+    /// With a minimum margin of up to 12°: fewer actions, longer plans, and some parts that
+    /// cannot be oriented at all.
+    #[test]
+    fn optimal_lengths_with_a_margin_match_the_reference_on_random_polygons(
+        points in outline(true),
+        margin_deg in 0.0f64..12.0,
+    ) {
+        if let Ok(part) = part_mm("random", &points, None) {
+            compare(&part, margin_deg.to_radians())?;
         }
     }
 }
@@ -135,7 +157,28 @@ proptest! {
             Some([com.0, com.1]),
         );
         if let Ok(part) = part {
-            compare(&part)?;
+            compare(&part, 0.0)?;
+        }
+    }
+
+    /// Rough discs with a minimum margin of up to 1°: their overlap ranges are a fraction of a
+    /// degree to a few degrees wide.
+    #[test]
+    fn optimal_lengths_with_a_margin_match_the_reference_on_rough_discs(
+        k in 10usize..=14,
+        seed in 0u64..1_000_000,
+        com in (-1.0f64..1.0, -1.0f64..1.0),
+        margin_deg in 0.0f64..1.0,
+    ) {
+        let part = polygon(
+            "rough-disc",
+            k,
+            |j| (hash01(j, seed) - 0.5) * 0.5 * TAU / k as f64,
+            |j| 30.0 * (1.0 + 0.03 * (hash01(j, seed + 1) - 0.5)),
+            Some([com.0, com.1]),
+        );
+        if let Ok(part) = part {
+            compare(&part, margin_deg.to_radians())?;
         }
     }
 }
