@@ -1,4 +1,5 @@
-//! `fo plan` and `fo compare` as processes: output, files written, and one-line errors.
+//! `fo plan` and `fo compare` as processes: output, files written, one-line errors, and plans
+//! with a minimum margin (`--min-margin-deg`) and their length cost.
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -256,5 +257,126 @@ fn a_closed_pipe_ends_the_output_quietly() {
         out.stderr.is_empty(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// The 40 × 20 mm rectangle's second push is taken across an overlap range of half-width
+/// 45° − atan(20/40) = 18.43° (its other ranges orient nothing; paper §4.4–4.5): a minimum
+/// margin below that keeps the two-push plan, one above it leaves none.
+const RECT_USEFUL_MARGIN_DEG: f64 = 18.434_948_822_922_01;
+
+#[test]
+fn plan_with_a_minimum_margin() {
+    let part = write_part("rect-margin.toml", RECT);
+    let p = part.to_str().unwrap();
+    let out = fo(&["plan", p, "--sensor", "direction", "--min-margin-deg", "18"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("length 2 pushes"), "{text}");
+    assert!(
+        text.contains("smallest margin ±18.43° (at least ±18.00° asked)"),
+        "{text}"
+    );
+    let out = fo(&[
+        "plan",
+        p,
+        "--sensor",
+        "force",
+        "--min-margin-deg",
+        "18",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    assert_eq!(v["min_margin_deg"], 18.0);
+    let smallest = v["smallest_margin_deg"].as_f64().unwrap();
+    assert!(
+        (smallest - RECT_USEFUL_MARGIN_DEG).abs() < 1e-6,
+        "{smallest}"
+    );
+    for branch in v["root"]["branches"].as_array().unwrap() {
+        let margin = branch["node"]["action"]["margin_deg"].as_f64().unwrap();
+        assert!(margin >= 18.0, "{margin}");
+    }
+    // Without the flag the plan says it was made with no minimum.
+    let out = fo(&["plan", p, "--sensor", "direction", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    assert_eq!(v["min_margin_deg"], 0.0);
+    // Just above the useful half-width: no plan, one line naming the file and the margin.
+    let out = fo(&[
+        "plan",
+        p,
+        "--sensor",
+        "direction",
+        "--min-margin-deg",
+        "18.44",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let line = stderr_line(&out);
+    assert!(
+        line.contains("rect-margin.toml") && line.contains("no plan") && line.contains("18.44°"),
+        "{line}"
+    );
+}
+
+#[test]
+fn bad_minimum_margins_are_usage_errors() {
+    let part = write_part("rect-bad-margin.toml", RECT);
+    let p = part.to_str().unwrap();
+    for value in ["-1", "-0.001", "nan", "inf", "90", "120", "ten", ""] {
+        for command in [
+            vec!["plan", p, "--sensor", "direction"],
+            vec!["compare", p],
+            vec!["sim", p, "--sensor", "direction", "--trials", "1"],
+        ] {
+            let mut args = command.clone();
+            args.extend(["--min-margin-deg", value]);
+            let out = fo(&args);
+            assert_eq!(out.status.code(), Some(2), "{args:?}");
+            let line = stderr_line(&out);
+            assert!(
+                line.starts_with("fo: error: ") && line.contains("--min-margin-deg"),
+                "{args:?}: {line}"
+            );
+        }
+    }
+}
+
+#[test]
+fn compare_shows_the_length_cost_of_a_margin() {
+    let rect = write_part("rect-compare.toml", RECT);
+    let r = rect.to_str().unwrap();
+    let row = |margin: &str| {
+        let out = fo(&["compare", r, "--min-margin-deg", margin]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8_lossy(&out.stdout).to_string();
+        assert_eq!(text.lines().count(), 3, "{text}");
+        text.lines().nth(2).unwrap().to_owned()
+    };
+    // Below the useful half-width nothing changes; above it only the diameter sensor, which
+    // tells the two widths apart in the first push (no margin needed), still plans.
+    assert!(
+        row("10").starts_with("| rect | 4 | 2 | 4 | 2 | 2 | 2 | 1 | 2 | 2 | 2 | 1 |"),
+        "{}",
+        row("10")
+    );
+    let above = row("19");
+    assert!(
+        above.starts_with(
+            "| rect | 4 | 2 | 4 | 2 → no plan | 2 → no plan | 2 → no plan | 1 | 2 → no plan | 2 → no plan | 2 → no plan | 1 |"
+        ),
+        "{above}"
     );
 }

@@ -1,6 +1,7 @@
 //! `fo push`, `fo check` and `fo sim` run as processes: JSON fields, the trace file, the trial
 //! report and its reproducibility, a saved plan, exit codes and one-line errors for bad input
-//! (bad flags, an unknown cell, a bad cell file, no trials, a plan for another part).
+//! (bad flags, an unknown cell, a bad cell file, no trials, a plan for another part), and plans
+//! with a minimum margin.
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -241,4 +242,60 @@ fn bad_input_gets_one_line_naming_what_is_wrong() {
         );
         assert_eq!(err.lines().count(), 1, "{err}");
     }
+}
+
+#[test]
+fn plans_with_a_minimum_margin_and_saved_plans_keep_theirs() {
+    let rect = part("block-40x20.toml");
+    let r = report(&[
+        "sim",
+        &rect,
+        "--sensor",
+        "direction",
+        "--min-margin-deg",
+        "10",
+        "--trials",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(r["min_margin_deg"], 10.0);
+    // 45° − atan(20/40): the half-width of the block's only useful overlap range.
+    let smallest = r["smallest_margin_deg"].as_f64().expect("smallest margin");
+    assert!((smallest - 18.434_948_822_922).abs() < 1e-6, "{smallest}");
+    let out = fo(&[
+        "sim",
+        &rect,
+        "--sensor",
+        "direction",
+        "--min-margin-deg",
+        "10",
+        "--trials",
+        "1",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("smallest margin ±18.43°"), "{text}");
+    // A saved plan keeps the margin it was made with; the flag cannot change it.
+    let plan = tmp("block-margin.json");
+    let plan_arg = plan.to_str().expect("utf-8");
+    let out = fo(&[
+        "plan",
+        &rect,
+        "--sensor",
+        "direction",
+        "--min-margin-deg",
+        "12",
+        "-o",
+        plan_arg,
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let r = report(&["sim", &rect, "--plan", plan_arg, "--trials", "1", "--json"]);
+    assert_eq!(r["min_margin_deg"], 12.0);
+    let out = fo(&["sim", &rect, "--plan", plan_arg, "--min-margin-deg", "1"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert!(
+        err.contains("--min-margin-deg") && err.lines().count() == 1,
+        "{err}"
+    );
 }

@@ -1,5 +1,6 @@
 //! `fo compare`: a Markdown table of plan lengths per sensor model for several parts, as the
-//! paper's comparison table (§6.6), with greedy lengths and planning times.
+//! paper's comparison table (§6.6), with greedy lengths and planning times; with a minimum
+//! margin, the length each plan costs at it beside its length without.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -9,7 +10,7 @@ use anyhow::{Context, Result};
 use fo_geom::Mechanics;
 use fo_plan::{Algorithm, Plan, Planner, SensorKind};
 
-use crate::commands::plan::sensor_params;
+use crate::commands::plan::{min_margin_deg, planner, sensor_params};
 use crate::load;
 
 /// Flags of `fo compare`.
@@ -28,14 +29,28 @@ pub struct Args {
     /// `limit`).
     #[arg(long, value_name = "N", allow_hyphen_values = true, default_value_t = fo_plan::SEARCH_LIMIT_EXPANSIONS)]
     pub max_expansions: u64,
+    /// Also plan with only actions of at least this margin (degrees, in [0, 90)), and show each
+    /// length as "length at 0 → length at this margin" where they differ (the times are those
+    /// of the plans at this margin).
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true, value_parser = min_margin_deg)]
+    pub min_margin_deg: Option<f64>,
 }
 
-/// One cell: the plan length, and the length when the first push rotates if that differs.
-fn cell(plan: &Plan) -> String {
+/// The plan length, and the length when the first push rotates if that differs.
+fn lengths(plan: &Plan) -> String {
     if plan.length == plan.length_if_first_push_rotates {
         plan.length.to_string()
     } else {
         format!("{} ({})", plan.length, plan.length_if_first_push_rotates)
+    }
+}
+
+/// One cell: the lengths at margin 0, and where a margin was asked and they differ, "→" the
+/// lengths at it.
+fn cell(at_zero: &str, at_margin: Option<&str>) -> String {
+    match at_margin {
+        Some(m) if m != at_zero => format!("{at_zero} → {m}"),
+        _ => at_zero.to_owned(),
     }
 }
 
@@ -74,33 +89,56 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                 greedy.push("—".to_owned());
                 continue;
             }
-            let planner = Planner::new(&mechanics, sensor)
+            let zero = Planner::new(&mechanics, sensor)
                 .with_context(where_)?
                 .with_search_limit(args.max_expansions);
             if sensor.kind() == SensorKind::Force {
-                m = planner.largest_indistinguishable_set().to_string();
+                m = zero.largest_indistinguishable_set().to_string();
             }
+            let margin = match args.min_margin_deg {
+                Some(deg) => Some(
+                    planner(&mechanics, sensor, deg)
+                        .with_context(where_)?
+                        .with_search_limit(args.max_expansions),
+                ),
+                None => None,
+            };
             for (algorithm, cells, ms) in [
                 (Algorithm::Optimal, &mut optimal, &mut optimal_ms),
                 (Algorithm::Greedy, &mut greedy, &mut greedy_ms),
             ] {
-                let t = Instant::now();
-                let plan = planner.plan(algorithm);
-                *ms += t.elapsed().as_secs_f64() * 1e3;
-                match plan {
-                    Ok(plan) => cells.push(cell(&plan)),
-                    // The optimal search gave up: say so in the cell, keep the table going.
-                    Err(e @ fo_plan::PlanError::SearchLimit { .. }) => {
-                        eprintln!(
-                            "fo: warning: {}: {} {}: {e}",
-                            where_(),
-                            sensor.kind(),
-                            algorithm
-                        );
-                        cells.push("limit".to_owned());
+                // The lengths of a plan, or what the cell says instead.
+                let mut run = |planner: &Planner, timed: bool| -> Result<String> {
+                    let t = Instant::now();
+                    let plan = planner.plan(algorithm);
+                    if timed {
+                        *ms += t.elapsed().as_secs_f64() * 1e3;
                     }
-                    Err(e) => return Err(e).with_context(where_),
-                }
+                    match plan {
+                        Ok(plan) => Ok(lengths(&plan)),
+                        // The optimal search gave up, or the margin leaves no plan: say so in
+                        // the cell, keep the table going.
+                        Err(e @ fo_plan::PlanError::SearchLimit { .. }) => {
+                            eprintln!(
+                                "fo: warning: {}: {} {}: {e}",
+                                where_(),
+                                sensor.kind(),
+                                algorithm
+                            );
+                            Ok("limit".to_owned())
+                        }
+                        Err(fo_plan::PlanError::NoPlanWithinMargin { .. }) => {
+                            Ok("no plan".to_owned())
+                        }
+                        Err(e) => Err(e).with_context(where_),
+                    }
+                };
+                let at_zero = run(&zero, margin.is_none())?;
+                let at_margin = match &margin {
+                    Some(planner) => Some(run(planner, true)?),
+                    None => None,
+                };
+                cells.push(cell(&at_zero, at_margin.as_deref()));
             }
         }
         crate::outln!(

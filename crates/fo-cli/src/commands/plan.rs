@@ -32,6 +32,10 @@ pub struct Args {
     /// The optimal search gives up after expanding this many state sets.
     #[arg(long, value_name = "N", allow_hyphen_values = true, default_value_t = fo_plan::SEARCH_LIMIT_EXPANSIONS)]
     pub max_expansions: u64,
+    /// Only actions whose margin is at least this (degrees, in [0, 90)): the manipulator's
+    /// rotation error. 0 (the default) takes every overlap range, as the paper's planner.
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true, default_value_t = 0.0, value_parser = min_margin_deg)]
+    pub min_margin_deg: f64,
     /// Print the plan as JSON (timing goes to stderr).
     #[arg(long)]
     pub json: bool,
@@ -41,6 +45,31 @@ pub struct Args {
     /// Write the plan as a Graphviz DOT graph to this file.
     #[arg(long, value_name = "FILE")]
     pub dot: Option<PathBuf>,
+}
+
+/// Parses `--min-margin-deg`: a number of degrees, at least 0 and below 90 (a rotation error
+/// of a quarter turn is no manipulator's, and no overlap range of two states is that wide on
+/// most parts).
+pub fn min_margin_deg(value: &str) -> std::result::Result<f64, String> {
+    let deg: f64 = value
+        .trim()
+        .parse()
+        .map_err(|_| "not a number of degrees".to_owned())?;
+    if deg.is_finite() && (0.0..90.0).contains(&deg) {
+        Ok(deg)
+    } else {
+        Err("must be at least 0 and below 90 (degrees)".to_owned())
+    }
+}
+
+/// The planner of `mechanics` for `sensor` taking only actions of margin at least
+/// `min_margin_deg` (as [`min_margin_deg`] parsed it).
+pub fn planner(
+    mechanics: &Mechanics,
+    sensor: SensorModel,
+    min_margin_deg: f64,
+) -> std::result::Result<Planner, fo_plan::PlanError> {
+    Planner::new(mechanics, sensor)?.with_min_margin_rad(min_margin_deg.to_radians())
 }
 
 /// The sensor model named by `--sensor` with `--tolerance` / `--delta-mm`, validated.
@@ -79,13 +108,24 @@ pub fn sensor_params(
     })
 }
 
+/// An angle in degrees with enough digits for the small margins of many-sided parts: two
+/// decimals, or three significant digits below 1°.
+pub fn degrees(deg: f64) -> String {
+    if deg.abs() >= 1.0 || deg == 0.0 {
+        format!("{deg:.2}°")
+    } else {
+        let decimals = (2.0 - deg.abs().log10().floor()).clamp(2.0, 12.0) as usize;
+        format!("{deg:.decimals$}°")
+    }
+}
+
 /// Runs `fo plan`.
 pub fn run(args: &Args) -> Result<ExitCode> {
     let sensor = sensor_model(args.sensor, args.tolerance, args.delta_mm)?;
     let algorithm = Algorithm::from(args.planner);
     let part = load::part(&args.part)?;
     let built = Instant::now();
-    let planner = Planner::new(&Mechanics::new(&part), sensor)
+    let planner = planner(&Mechanics::new(&part), sensor, args.min_margin_deg)
         .with_context(|| format!("{}", args.part.display()))?
         .with_search_limit(args.max_expansions);
     let model_ms = built.elapsed().as_secs_f64() * 1e3;
@@ -104,8 +144,15 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             .with_context(|| format!("writing {}", path.display()))?;
     }
     let summary = format!(
-        "length {} pushes ({} if the first push rotates); model built in {model_ms:.1} ms, planned in {plan_ms:.1} ms",
-        plan.length, plan.length_if_first_push_rotates
+        "length {} pushes ({} if the first push rotates), smallest margin ±{} ({}); model built in {model_ms:.1} ms, planned in {plan_ms:.1} ms",
+        plan.length,
+        plan.length_if_first_push_rotates,
+        degrees(plan.smallest_margin_deg),
+        if plan.min_margin_deg > 0.0 {
+            format!("at least ±{} asked", degrees(plan.min_margin_deg))
+        } else {
+            "no minimum asked".to_owned()
+        }
     );
     if args.json {
         crate::outln!("{json}");
@@ -115,4 +162,50 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         crate::outln!("{summary}");
     }
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::{degrees, min_margin_deg};
+    use crate::cli::{Cli, Command};
+
+    #[test]
+    fn min_margin_is_an_angle_in_zero_to_ninety_degrees() {
+        assert_eq!(min_margin_deg("0"), Ok(0.0));
+        assert_eq!(min_margin_deg("0.05"), Ok(0.05));
+        assert_eq!(min_margin_deg("89.9"), Ok(89.9));
+        for bad in ["-0.1", "90", "1e3", "nan", "inf", "-inf", "", "five"] {
+            assert!(min_margin_deg(bad).is_err(), "{bad}");
+        }
+        let cli = Cli::try_parse_from([
+            "fo",
+            "plan",
+            "p.toml",
+            "--sensor",
+            "direction",
+            "--min-margin-deg",
+            "0.2",
+        ])
+        .expect("parses");
+        let Command::Plan(args) = cli.command else {
+            panic!("expected plan")
+        };
+        assert_eq!(args.min_margin_deg, 0.2);
+        let cli = Cli::try_parse_from(["fo", "plan", "p.toml", "--sensor", "none"]).expect("ok");
+        let Command::Plan(args) = cli.command else {
+            panic!("expected plan")
+        };
+        assert_eq!(args.min_margin_deg, 0.0);
+    }
+
+    #[test]
+    fn small_margins_keep_three_digits() {
+        assert_eq!(degrees(180.0), "180.00°");
+        assert_eq!(degrees(18.434_948), "18.43°");
+        assert_eq!(degrees(0.5), "0.500°");
+        assert_eq!(degrees(0.010_1), "0.0101°");
+        assert_eq!(degrees(0.0), "0.00°");
+    }
 }

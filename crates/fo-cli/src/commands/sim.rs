@@ -13,7 +13,7 @@ use fo_sim::{CellConfig, CellPreset, TrialConfig, TrialOutcome, TrialsReport, ru
 use serde::Serialize;
 
 use crate::cli::SensorArg;
-use crate::commands::plan::sensor_model;
+use crate::commands::plan::{degrees, min_margin_deg, planner, sensor_model};
 use crate::load;
 
 /// Flags of `fo sim`.
@@ -30,8 +30,13 @@ pub struct Args {
     /// Width uncertainty for `--sensor diameter` (mm, ≥ 0; default 0.5).
     #[arg(long, allow_hyphen_values = true)]
     pub delta_mm: Option<f64>,
+    /// Plan with only actions whose margin is at least this (degrees, in [0, 90)): the cell's
+    /// rotation error. Not with --plan: a plan file keeps the margin it was made with, and
+    /// re-plans use it.
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true, default_value_t = 0.0, value_parser = min_margin_deg)]
+    pub min_margin_deg: f64,
     /// Run this plan (a `fo plan -o` file) instead of planning.
-    #[arg(long, value_name = "PLAN.json", conflicts_with_all = ["sensor", "tolerance", "delta_mm"])]
+    #[arg(long, value_name = "PLAN.json", conflicts_with_all = ["sensor", "tolerance", "delta_mm", "min_margin_deg"])]
     pub plan: Option<PathBuf>,
     /// Number of trials.
     #[arg(long, value_name = "N", default_value_t = 20)]
@@ -70,6 +75,9 @@ struct Report<'a> {
     part: &'a str,
     sensor: fo_plan::SensorKind,
     plan_length: usize,
+    /// The plan's minimum margin (degrees) and its smallest one.
+    min_margin_deg: f64,
+    smallest_margin_deg: f64,
     trials: usize,
     seed: u64,
     cell: CellJson<'a>,
@@ -179,7 +187,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                 args.tolerance,
                 args.delta_mm,
             )?;
-            let planner = Planner::new(&mechanics, sensor)
+            let planner = planner(&mechanics, sensor, args.min_margin_deg)
                 .with_context(|| args.part.display().to_string())?;
             let plan = planner
                 .plan(Algorithm::Optimal)
@@ -220,6 +228,8 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             part: part.name(),
             sensor: plan.sensor.kind,
             plan_length: plan.length,
+            min_margin_deg: plan.min_margin_deg,
+            smallest_margin_deg: plan.smallest_margin_deg,
             trials: args.trials,
             seed: args.seed,
             cell: CellJson {
@@ -278,11 +288,12 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     crate::outln!(
-        "{}: {} trials of the {} plan ({} pushes worst case) in the {} cell, seed {}",
+        "{}: {} trials of the {} plan ({} pushes worst case, smallest margin ±{}) in the {} cell, seed {}",
         part.name(),
         args.trials,
         plan.sensor.kind,
         plan.length,
+        degrees(plan.smallest_margin_deg),
         cell_name,
         args.seed
     );
@@ -353,7 +364,9 @@ fn load_plan(
     let reads_force = plan.sensor.kind == fo_plan::SensorKind::Force;
     let for_loaded = plan.part.hash == loaded.content_hash();
     if for_loaded || (!reads_force && plan.part.hash == part.content_hash()) {
-        let planner = Planner::new(mechanics, plan.sensor.model()?).with_context(name)?;
+        // Re-plans keep the margin the plan was made with.
+        let planner =
+            planner(mechanics, plan.sensor.model()?, plan.min_margin_deg).with_context(name)?;
         // The plan must orient the part in the push model, as fo plan made it: an edited file
         // (a branch dropped, an interval turned round, a wrong child) is refused here.
         let bare;
