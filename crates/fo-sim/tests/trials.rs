@@ -1,7 +1,8 @@
 //! Closed-loop trials (DESIGN.md "Closed-loop trials"): in the ideal cell every plan of every
-//! shipped part orients every trial within the plan's length (a failure is a bug in the model,
-//! the sensing or the loop, not noise); in the paper's cell direction plans orient at least
-//! 95 % of 200 seeded trials; results do not depend on the number of threads.
+//! shipped part, made with the margin the cell needs, orients every trial cleanly within the
+//! plan's length (a failure or a recovery is a bug in the model, the sensing or the loop, not
+//! noise); in the paper's cell direction plans fail only on the faults it injects; results do
+//! not depend on the number of threads.
 
 use fo_geom::{Mechanics, Part};
 use fo_plan::{Algorithm, Planner, SensorKind, SensorModel};
@@ -32,11 +33,14 @@ fn trials(
     preset: CellPreset,
     n: usize,
     seed: u64,
+    min_margin_rad: f64,
 ) -> (TrialsReport, usize) {
     let cell = CellConfig::preset(preset);
     let loaded = cell.loaded_part(part).expect("loaded part");
     let mechanics = Mechanics::new(&loaded);
-    let planner = Planner::new(&mechanics, SensorModel::with_defaults(kind)).expect("planner");
+    let planner = Planner::new(&mechanics, SensorModel::with_defaults(kind))
+        .and_then(|p| p.with_min_margin_rad(min_margin_rad))
+        .expect("planner");
     let plan = planner.plan(Algorithm::Optimal).expect("plan");
     let config = TrialConfig {
         trials: n,
@@ -47,27 +51,30 @@ fn trials(
     (report, plan.length)
 }
 
+/// The margin the ideal cell's plans are made with: the smallest net rotation the simulated
+/// cell counts as a turn ([`fo_sim::push::NO_ROTATION_RAD`], 0.2°; below it the part "met the
+/// fence flat" and no direction is read). The ideal cell turns the part exactly, so an action
+/// of at least this margin starts every push after the first at least this far from every
+/// endpoint of the sensor action ranges (paper §4.4), among them the actions ψ_i − ψ_j that
+/// would start the push from state i flat on state j: the part always turns visibly. With no
+/// margin the 32-state rough disc takes an action of ±0.01°, after which the part barely
+/// turns, no step is read and the trial ends only after a re-plan.
+const IDEAL_CELL_MARGIN_RAD: f64 = fo_sim::push::NO_ROTATION_RAD;
+
 #[test]
 fn ideal_cell_orients_every_part_with_every_sensor() {
     for part in library() {
         for kind in SensorKind::ALL {
-            let (report, length) = trials(&part, kind, CellPreset::Ideal, 50, 7);
+            let (report, length) =
+                trials(&part, kind, CellPreset::Ideal, 50, 7, IDEAL_CELL_MARGIN_RAD);
             for run in &report.runs {
-                // A recovery here is a reading the executor caught as impossible: a direction
-                // read wrong on a noiseless stream (a push that starts a fifth of a degree from
-                // flat), or an action whose margin is too small for the part to turn visibly.
                 assert!(
-                    matches!(run.outcome, TrialOutcome::Success | TrialOutcome::Recovered),
+                    run.outcome == TrialOutcome::Success && run.pushes.len() <= length,
                     "{} {kind} trial {} from {:.2}°: {:?}",
                     part.name(),
                     run.trial,
                     run.initial_facing_deg,
                     run
-                );
-                assert!(
-                    run.outcome == TrialOutcome::Recovered || run.pushes.len() <= length,
-                    "{} {kind}: {run:?}",
-                    part.name()
                 );
             }
         }
@@ -85,7 +92,7 @@ fn paper_cell_direction_plans_fail_only_on_injected_faults() {
     let mut total = 0;
     for name in ["l-bracket", "t-bar", "triangle-right-30x40", "trapezoid"] {
         let part = parts.iter().find(|p| p.name() == name).expect("part");
-        let (report, _) = trials(part, SensorKind::Direction, CellPreset::Paper, 50, 11);
+        let (report, _) = trials(part, SensorKind::Direction, CellPreset::Paper, 50, 11, 0.0);
         for run in &report.runs {
             let oriented = matches!(run.outcome, TrialOutcome::Success | TrialOutcome::Recovered);
             let fault =
@@ -109,7 +116,7 @@ fn results_do_not_depend_on_the_number_of_threads() {
             .build()
             .expect("pool");
         let mut report =
-            pool.install(|| trials(part, SensorKind::Force, CellPreset::Paper, 8, 3).0);
+            pool.install(|| trials(part, SensorKind::Force, CellPreset::Paper, 8, 3, 0.0).0);
         report.wall_time_s = 0.0;
         report
     };
