@@ -64,10 +64,13 @@ fn lifted_length(planner: &Planner, (head, len): Arc, theta_rad: f64) -> Option<
 /// members s_1 < … < s_k < s_1 + n, every s_i must go to F(s_1) or F(s_1) + n, so for some j
 /// F(s_(j+1)) = F(s_1) + n = F(s_j + n).
 pub(crate) fn gap_arcs(set: StateSet, n: usize) -> impl Iterator<Item = Arc> {
-    let members = set.to_vec();
-    let last = members.last().copied().unwrap_or(0);
+    let last = if set.is_empty() {
+        0
+    } else {
+        63 - set.0.leading_zeros() as usize
+    };
     let mut prev = last;
-    members.into_iter().map(move |m| {
+    set.iter().map(move |m| {
         let arc = (m, (prev + n - m) % n);
         prev = m;
         arc

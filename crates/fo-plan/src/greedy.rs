@@ -77,7 +77,8 @@ fn greedy(
     });
     let planned = match best {
         Some((action, children)) => {
-            decisions.insert(set, action);
+            // A decision the search made for this set earlier comes back if this one fails.
+            let previous = decisions.insert(set, action);
             let mut worst = Ok(0);
             for child in children {
                 match greedy(planner, child, decisions, depths, search) {
@@ -89,7 +90,7 @@ fn greedy(
                 }
             }
             if worst.is_err() {
-                decisions.remove(&set);
+                restore(decisions, set, previous);
             }
             worst.map(|w| w + 1)
         }
@@ -173,7 +174,7 @@ fn follow(
         max_pushes: seq.len(),
     })?;
     let (cw, ccw) = (action.cw, action.ccw);
-    decisions.insert(set, action);
+    let previous = decisions.insert(set, action);
     let mut children = Vec::new();
     planner.branch_sets(cw, ccw, &mut children);
     let mut worst = 0;
@@ -181,11 +182,23 @@ fn follow(
         match follow(planner, child, rest, decisions, depths) {
             Ok(d) => worst = worst.max(d),
             Err(e) => {
-                decisions.remove(&set);
+                restore(decisions, set, previous);
                 return Err(e);
             }
         }
     }
     depths.insert(set, worst + 1);
     Ok(worst + 1)
+}
+
+/// Puts back the decision `set` had before a failed attempt replaced it (none: removes it).
+fn restore(decisions: &mut Decisions, set: StateSet, previous: Option<RepresentativeAction>) {
+    match previous {
+        Some(action) => {
+            decisions.insert(set, action);
+        }
+        None => {
+            decisions.remove(&set);
+        }
+    }
 }

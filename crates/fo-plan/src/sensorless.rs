@@ -176,9 +176,17 @@ impl ToOneState<'_> {
         self.expansions += 1;
         // One action per image (the largest margin of it); an image holding all of `set` is no
         // progress (a plan for it would orient `set` as well, L being monotone).
-        let mut actions = Vec::new();
+        let mut actions: Vec<RepresentativeAction> = Vec::new();
         self.planner
-            .for_each_overlap_range(set, |a| actions.push(a));
+            .for_each_overlap_range(set, |a| match actions.last_mut() {
+                // Neighbouring ranges often share their image.
+                Some(last) if last.cw | last.ccw == a.cw | a.ccw => {
+                    if a.margin_rad > last.margin_rad {
+                        *last = a;
+                    }
+                }
+                _ => actions.push(a),
+            });
         actions.sort_by(|a, b| {
             (a.cw | a.ccw)
                 .cmp(&(b.cw | b.ccw))
