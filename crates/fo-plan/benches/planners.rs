@@ -1,6 +1,7 @@
 //! Planner speed (issue targets): optimal plans for every part in `parts/` and sensor model
 //! (push model and ideal forces prebuilt, < 50 ms each), the optimal direction-only plan of a
-//! 40-sided irregular part (< 1 s), the greedy plan of a 64-state part (< 10 ms).
+//! 40-sided irregular part (< 1 s), the greedy plan of a 64-state part (< 10 ms); and the
+//! optimal plans of the many-state parts with minimum margins.
 #![allow(missing_docs)] // criterion_group! generates an undocumented function
 
 #[path = "../tests/common/mod.rs"]
@@ -102,5 +103,33 @@ fn bench_large(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_large, bench_library);
+/// The parts whose plans a minimum margin changes (rough discs: stable angles a few degrees
+/// apart), at the ideal cell's margin (0.2°) and at 0.5°, every model.
+fn bench_margins(c: &mut Criterion) {
+    let mut group = c.benchmark_group("optimal-margin");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(1))
+        .warm_up_time(Duration::from_millis(200));
+    for part in library_parts()
+        .into_iter()
+        .filter(|p| p.name().starts_with("rough-disc"))
+    {
+        for margin_deg in [0.2f64, 0.5] {
+            for kind in SensorKind::ALL {
+                let Some(p) = planner(&part, SensorModel::with_defaults(kind))
+                    .and_then(|p| p.with_min_margin_rad(margin_deg.to_radians()).ok())
+                else {
+                    continue;
+                };
+                group.bench_function(format!("{}/{kind} ±{margin_deg}°", part.name()), |b| {
+                    cold(b, &p, Algorithm::Optimal)
+                });
+            }
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_large, bench_library, bench_margins);
 criterion_main!(benches);
