@@ -104,19 +104,6 @@ pub struct EarlyJump {
     pub jump_m: f64,
 }
 
-/// The contact location went one way and came back within the first samples of a contact
-/// run (see [`StepDetector::take_unsettled_start`]): a landing and a rebound too early and too
-/// fast to be told apart.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct UnsettledStart {
-    /// Time of the w-th sample of the run (s).
-    pub t_s: f64,
-    /// Mean over samples w..=2w less the mean over the first w (m).
-    pub out_m: f64,
-    /// Mean over samples 2w+1..=3w less the mean over w..=2w (m), against `out_m`.
-    pub back_m: f64,
-}
-
 /// One sample of the run and the exclusive prefix sums before it.
 #[derive(Debug, Clone, Copy, Default)]
 struct Slot {
@@ -243,7 +230,6 @@ pub struct StepDetector {
     barrier: usize,
     active: Option<Active>,
     early_jump: Option<EarlyJump>,
-    unsettled: Option<UnsettledStart>,
     /// The slip per sample estimated at the last step's onset (m).
     last_slip_m: f64,
     noise: NoiseEstimate,
@@ -291,7 +277,6 @@ impl StepDetector {
             barrier: 0,
             active: None,
             early_jump: None,
-            unsettled: None,
             last_slip_m: 0.0,
             noise: NoiseEstimate::new(),
             model_noise: config.sensor.force_sigma_n() > 0.0
@@ -383,7 +368,9 @@ impl StepDetector {
         self.sum_fx += fx_n;
         self.sum_var += var_m2;
         self.n += 1;
-        if self.n == 3 * self.w_lo + 2 * self.h + 1 && self.barrier == 0 {
+        // Once per contact run, whether or not a step has been found in it yet (a step seen
+        // there may be the rebound of a landing at contact start).
+        if self.n == 3 * self.w_lo + 2 * self.h + 1 {
             self.check_contact_start();
         }
         // The window grows with the samples since contact began or the last step ended, from
@@ -681,50 +668,8 @@ impl StepDetector {
         let var =
             (self.window(0, w - 1, tv, v) + self.window(2 * w + 1, 3 * w, tv, v)) * inv_w * inv_w
                 + self.window(s1, s1 + 2 * h - 1, tv, v) * k * k;
-        // Out and back again: the means over the three windows not in order, or one sample
-        // (a landing and rebound within a few samples) far from both the first samples' level
-        // and the last ones', the same way.
-        let middle = self.window(w, 2 * w, ty, y) / (w + 1) as f64;
-        let var_mid = self.window(w, 2 * w, tv, v) / ((w + 1) * (w + 1)) as f64;
-        let var_first = self.window(0, w - 1, tv, v) * inv_w * inv_w;
         let var_last = self.window(2 * w + 1, 3 * w, tv, v) * inv_w * inv_w;
-        let floor = EARLY_JUMP_FLOOR * self.min_jump_m;
         let t2 = self.threshold_sigma * self.threshold_sigma;
-        let out_and_back = |out: f64, back: f64, var_out: f64, var_back: f64| {
-            out * back < 0.0
-                && out.abs().min(back.abs()) > floor
-                && out * out > t2 * var_out
-                && back * back > t2 * var_back
-        };
-        let mut found = out_and_back(
-            middle - first,
-            last - middle,
-            var_first + var_mid,
-            var_mid + var_last,
-        )
-        .then_some((middle - first, last - middle));
-        if found.is_none() {
-            // The sample farthest from the line between the two levels.
-            let (mut far, mut far_var) = (first, 0.0);
-            for i in 0..=3 * w {
-                let yi = self.slot(i).y_m;
-                if (yi - 0.5 * (first + last)).abs() > (far - 0.5 * (first + last)).abs() {
-                    far = yi;
-                    far_var = self.window(i, i, tv, v);
-                }
-            }
-            let (out, back) = (far - first, last - far);
-            found = out_and_back(out, back, var_first + far_var, far_var + var_last)
-                .then_some((out, back));
-        }
-        if let Some((out_m, back_m)) = found {
-            self.unsettled = Some(UnsettledStart {
-                t_s: self.slot(w).t_s,
-                out_m,
-                back_m,
-            });
-            return;
-        }
         // The slip estimate after the windows may hold the first real step, so the floor is
         // higher here: EARLY_JUMP_FLOOR times the step floor.
         if jump.abs() > EARLY_JUMP_FLOOR * self.min_jump_m
@@ -734,6 +679,19 @@ impl StepDetector {
                 t_s: self.slot(w).t_s,
                 jump_m: jump,
             });
+            return;
+        }
+        // A jump within the first window itself (the first window's mean straddles it), or
+        // one with a transient after it (an overshoot, a rebound): from the first sample, at
+        // the vertex the part arrived on, to the last window's level, where the landing left
+        // the contact.
+        let (y0, var0) = (self.slot(0).y_m, self.window(0, 0, tv, v));
+        let net = last - y0;
+        if net.abs() > EARLY_JUMP_FLOOR * self.min_jump_m && net * net > t2 * (var0 + var_last) {
+            self.early_jump = Some(EarlyJump {
+                t_s: self.slot(0).t_s,
+                jump_m: net,
+            });
         }
     }
 
@@ -742,12 +700,6 @@ impl StepDetector {
     /// met the fence, so "no step" would be a guess.
     pub fn take_early_jump(&mut self) -> Option<EarlyJump> {
         self.early_jump.take()
-    }
-
-    /// The contact location went out and came back within the first 3w samples of a contact
-    /// run, taken once: a landing and a rebound before any step could be measured.
-    pub fn take_unsettled_start(&mut self) -> Option<UnsettledStart> {
-        self.unsettled.take()
     }
 
     /// Contact was lost: ends the run (and a step in progress, which is returned).

@@ -59,7 +59,7 @@ pub mod trace;
 
 pub use config::{NoiseModel, SenseConfig};
 pub use contact::{WrenchAxis, contact_location_m};
-pub use detector::{DetectedStep, EarlyJump, StepDetector, UnsettledStart};
+pub use detector::{DetectedStep, EarlyJump, StepDetector};
 pub use error::SenseError;
 pub use fo_geom::Rotation;
 pub use observation::{Anomaly, Observation, Step};

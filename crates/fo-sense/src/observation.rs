@@ -38,25 +38,14 @@ pub enum Anomaly {
         duration_s: f64,
     },
     /// The contact location jumped within the first samples of a contact, too early to be
-    /// measured as a step: the part landed as it met the fence. When no step came before it
-    /// is listed, it is the landing (its direction counts; the force before it cannot be
-    /// measured).
+    /// measured as a step: the part landed as it met the fence (it arrived within a fraction
+    /// of a degree of its stable angle, or the sample rate is too low for the belt speed). No
+    /// step is listed for it, and no force before it can be measured.
     JumpAtContactStart {
         /// Time (s).
         t_s: f64,
         /// Size of the jump (m, signed).
         jump_m: f64,
-    },
-    /// Within the first samples of a contact the contact location went one way and came back
-    /// (a landing and a rebound faster than the detector's windows): when the landing step
-    /// seen later is measured against those samples, no direction is reported.
-    UnsettledContactStart {
-        /// Time (s).
-        t_s: f64,
-        /// The way out (m, signed).
-        out_m: f64,
-        /// The way back (m, signed, against `out_m`).
-        back_m: f64,
     },
     /// Samples with a NaN or infinite time or wrench component; they were skipped.
     NonFiniteSamples {
@@ -168,12 +157,6 @@ impl std::fmt::Display for Anomaly {
                 f,
                 "the contact jumped {:+.2} mm at {t_s:.4} s, right as contact began (too early to measure as a step)",
                 jump_m * 1e3
-            ),
-            Self::UnsettledContactStart { t_s, out_m, back_m } => write!(
-                f,
-                "the contact moved {:+.2} mm and back {:+.2} mm at {t_s:.4} s, right as contact began (a landing and a rebound too fast to tell apart)",
-                out_m * 1e3,
-                back_m * 1e3
             ),
             Self::NonFiniteSamples { count, first_index } => {
                 write!(

@@ -107,8 +107,6 @@ pub struct PushObserver {
     landing_jump_m: f64,
     /// The contact's way back since the landing: rebounds less falls back (m).
     rebound_m: f64,
-    /// Whether the contact location went out and back right at contact start.
-    unsettled_start: bool,
     /// The way the contact jumped right at contact start, if it did.
     early_direction: Option<Rotation>,
 
@@ -162,7 +160,6 @@ impl PushObserver {
             last_step_t_s: f64::NEG_INFINITY,
             landing_jump_m: 0.0,
             rebound_m: 0.0,
-            unsettled_start: false,
             early_direction: None,
             steady_wait: 0,
             steady_sum_n: 0.0,
@@ -356,37 +353,21 @@ impl PushObserver {
         if let Some(s) = self.detector.push(t, y, fx, var) {
             self.record(s);
         }
-        if let Some(e) = self.detector.take_early_jump() {
+        if let Some(e) = self.detector.take_early_jump()
+            // A step seen near contact start the same way is this jump, measured.
+            && !self.landing.is_some_and(|(l, _)| {
+                l.near_contact_start && Rotation::from_jump(e.jump_m) == Some(l.direction)
+            })
+        {
             self.early_direction = Rotation::from_jump(e.jump_m);
             self.event(Anomaly::JumpAtContactStart {
                 t_s: e.t_s,
                 jump_m: e.jump_m,
             });
-            // The part landed as it met the fence: the jump still tells which way it turned
-            // (its force before cannot be measured), unless a step has been seen since.
-            if self.steps.is_empty()
-                && let Some(direction) = Rotation::from_jump(e.jump_m)
-            {
-                self.record(DetectedStep {
-                    t_s: e.t_s,
-                    jump_m: e.jump_m,
-                    direction,
-                    force_before_n: None,
-                    onset_t_s: e.t_s,
-                    threshold_m: 0.0,
-                    location_sigma_m: 0.0,
-                    near_contact_start: true,
-                    parts: 1,
-                });
-            }
-        }
-        if let Some(u) = self.detector.take_unsettled_start() {
-            self.unsettled_start = true;
-            self.event(Anomaly::UnsettledContactStart {
-                t_s: u.t_s,
-                out_m: u.out_m,
-                back_m: u.back_m,
-            });
+            // No step: the part landed as it met the fence, within a fraction of a degree of
+            // its stable angle (or the rate is too low for the belt), and what it pressed with
+            // before cannot be measured; the reading is that of a flat push, and the jump is
+            // said. A step back measured from these samples is its rebound.
         }
         if self.detector.is_busy() {
             return;
@@ -415,21 +396,31 @@ impl PushObserver {
         }
         let this = this.as_ref();
         let steps = this.steps.clone();
-        let (cw, ccw, dropped) = (this.cw_steps, this.ccw_steps, this.dropped_steps);
-        let force_before = this.last_force_before_n;
+        let (mut cw, mut ccw, dropped) = (this.cw_steps, this.ccw_steps, this.dropped_steps);
+        let mut force_before = this.last_force_before_n;
         let pending = self.detector.pending();
-        // A jump at contact start against a landing measured from those samples: both ways.
-        let against_start = this
-            .early_direction
-            .zip(this.landing)
-            .is_some_and(|(e, (l, _))| e != l.direction && l.near_contact_start);
-        let (cw, ccw) = match this.early_direction {
-            Some(Rotation::Cw) if against_start => (cw + 1, ccw),
-            Some(Rotation::Ccw) if against_start => (cw, ccw + 1),
-            _ => (cw, ccw),
-        };
-
+        // A jump at contact start, then a step back measured from those samples, no larger: the
+        // part landed as it met the fence and rocked back (or overshot and settled); the step
+        // is a rebound of that landing, and the push reads as one that landed at contact.
         let mut anomalies = this.events.clone();
+        let mut landing = this.landing;
+        if let (Some(e), Some((l, _))) = (this.early_direction, this.landing)
+            && e != l.direction
+            && l.near_contact_start
+            && this.steps.len() == 1
+        {
+            match l.direction {
+                Rotation::Cw => cw -= 1,
+                Rotation::Ccw => ccw -= 1,
+            }
+            force_before = None;
+            landing = None;
+            anomalies.push(Anomaly::Rebound {
+                t_s: l.t_s,
+                jump_m: l.jump_m,
+            });
+        }
+
         if self.non_finite.count > 0 {
             anomalies.push(Anomaly::NonFiniteSamples {
                 count: self.non_finite.count,
@@ -459,20 +450,18 @@ impl PushObserver {
             anomalies.push(Anomaly::EndedDuringStep { t_s: p.t_s });
         }
         // Several steps in one whose last plateau was too short to read the force on.
-        let merged = this
-            .landing
-            .filter(|(l, _)| l.parts > 1 && l.force_before_n.is_none());
+        let merged = landing.filter(|(l, _)| l.parts > 1 && l.force_before_n.is_none());
         if let Some((l, _)) = merged {
             anomalies.push(Anomaly::MergedSteps {
                 t_s: l.t_s,
                 parts: l.parts,
             });
-        } else if let Some(last) = steps.last()
+        } else if let Some((l, _)) = landing
             && force_before.is_none()
         {
-            anomalies.push(Anomaly::NoForceBeforeStep { t_s: last.t_s });
+            anomalies.push(Anomaly::NoForceBeforeStep { t_s: l.t_s });
         }
-        match this.landing {
+        match landing {
             Some((landing, _))
                 if landing.jump_m.abs() < LOW_CONFIDENCE_FACTOR * landing.location_sigma_m =>
             {
@@ -511,12 +500,7 @@ impl PushObserver {
             });
         }
 
-        // A landing whose baseline reached back into an unsettled contact start may be the
-        // rebound of a landing there: no direction.
-        let shaped_by_start =
-            this.unsettled_start && this.landing.is_some_and(|(l, _)| l.near_contact_start);
         let direction = match (cw, ccw) {
-            _ if shaped_by_start => None,
             (0, 0) => None,
             (_, 0) => Some(Rotation::Cw),
             (0, _) => Some(Rotation::Ccw),

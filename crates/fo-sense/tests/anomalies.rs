@@ -349,22 +349,13 @@ fn absurd_magnitudes_are_skipped() {
 #[test]
 fn a_landing_right_at_contact_is_not_called_flat() {
     // The contact jumps 6 samples after it began: too early to measure as a step (the slip
-    // windows are not filled), and not a flat push. Its direction counts; the force before it
-    // is unknown, and said to be.
+    // windows are not filled), and not a flat push.
     let s: Vec<_> = (0..300)
         .map(|i| at(i as f64 * 1e-3, if i < 6 { -0.008 } else { 0.002 }, 2.0))
         .collect();
     let obs = observe(&s, &config()).unwrap();
+    assert!(obs.steps.is_empty(), "{obs:?}");
     assert!(!obs.is_flat());
-    assert_eq!(obs.direction, Some(Rotation::Cw), "{obs:?}");
-    assert_eq!(obs.steps.len(), 1, "{obs:?}");
-    assert_eq!(obs.force_before_step_n, None);
-    assert!(
-        obs.anomalies
-            .iter()
-            .any(|a| matches!(a, Anomaly::NoForceBeforeStep { .. })),
-        "{obs:?}"
-    );
     let early: Vec<_> = obs
         .anomalies
         .iter()
@@ -435,9 +426,10 @@ fn a_slow_sensor_is_not_a_gap() {
 }
 
 #[test]
-fn a_landing_and_rebound_at_contact_start_give_no_direction() {
+fn a_landing_and_rebound_at_contact_start_read_as_a_landing_there() {
     // Within the first 11 samples the contact goes from +6 mm to −6 mm and back to +1 mm (a
-    // fast belt: the part lands as it meets the fence and rocks back): no direction, and why.
+    // fast belt: the part lands as it meets the fence and rocks back): the jump from where it
+    // arrived to where it settled is said, and the step back is no landing.
     let s: Vec<_> = (0..300)
         .map(|i| {
             let y = match i {
@@ -452,9 +444,9 @@ fn a_landing_and_rebound_at_contact_start_give_no_direction() {
     assert_eq!(obs.direction, None, "{obs:?}");
     assert!(!obs.is_flat());
     assert!(
-        obs.anomalies
-            .iter()
-            .any(|a| matches!(a, Anomaly::UnsettledContactStart { out_m, back_m, .. } if *out_m < 0.0 && *back_m > 0.0)),
+        obs.anomalies.iter().any(
+            |a| matches!(a, Anomaly::JumpAtContactStart { jump_m, .. } if (jump_m + 0.005).abs() < 1e-3)
+        ),
         "{obs:?}"
     );
 }

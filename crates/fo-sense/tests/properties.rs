@@ -37,17 +37,24 @@ fn well_formed(obs: &Observation, config: &SenseConfig) -> Result<(), TestCaseEr
             .iter()
             .any(|a| matches!(a, Anomaly::Rebound { t_s, .. } if *t_s == t))
     };
+    let listed = !obs.anomalies.iter().any(|a| {
+        matches!(
+            a,
+            Anomaly::TooManyAnomalies { .. } | Anomaly::TooManySteps { .. }
+        )
+    });
     match obs.direction {
-        // No direction: no step, or steps both ways (some may have been dropped from the list).
-        None => prop_assert!(obs.steps.is_empty() || both),
+        // No direction: no step, steps both ways, or only rebounds of a landing at contact
+        // start (some may have been dropped from the lists).
+        None => prop_assert!(
+            obs.steps.is_empty() || both || obs.steps.iter().all(|s| rebound_at(s.t_s)) || !listed,
+            "{:?}",
+            obs
+        ),
         // A step against the direction is a rebound after a landing, and says so.
         Some(d) => {
             prop_assert!(!both);
             for s in &obs.steps {
-                let listed = !obs
-                    .anomalies
-                    .iter()
-                    .any(|a| matches!(a, Anomaly::TooManyAnomalies { .. }));
                 prop_assert!(
                     s.direction == d || rebound_at(s.t_s) || !listed,
                     "{:?}",

@@ -460,12 +460,12 @@ impl SimulatedCell {
                 a,
                 Anomaly::StepsInBothDirections { .. }
                     | Anomaly::LowConfidence { .. }
-                    | Anomaly::UnsettledContactStart { .. }
                     | Anomaly::NoContact
                     | Anomaly::ContactLost { .. }
                     | Anomaly::EndedDuringStep { .. }
             )
-        }) || (observation.direction.is_none() && !observation.steps.is_empty());
+        }) || (observation.direction.is_none()
+            && observation.steps.len() > rebounds(&observation));
         let needs_force = self.reads == SensorKind::Force && observation.direction.is_some();
         if untrusted || (needs_force && observation.force_before_step_n.is_none()) {
             return Err(CellFailure::SensingAnomaly {
@@ -479,6 +479,15 @@ impl SimulatedCell {
         }
         Ok(reading)
     }
+}
+
+/// The steps of an observation that are rebounds after a landing.
+fn rebounds(observation: &Observation) -> usize {
+    observation
+        .anomalies
+        .iter()
+        .filter(|a| matches!(a, Anomaly::Rebound { .. }))
+        .count()
 }
 
 impl Cell for SimulatedCell {

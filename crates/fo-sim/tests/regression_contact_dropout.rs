@@ -23,16 +23,26 @@ fn pushes_show_no_sensing_anomalies() {
             Pusher::with_matched_sensor(&fo_geom::Mechanics::new(&part), &SimConfig::default())
                 .expect("pusher");
         let report = pusher.push(f64::to_radians(facing_deg)).expect("push");
-        assert!(
-            report.observation.anomalies.is_empty(),
+        // A rebound after the landing (the part rocking back a little onto its last vertex)
+        // is physics, not a sensing fault: it is reported, and is not a second landing.
+        let rebounds = report
+            .observation
+            .anomalies
+            .iter()
+            .filter(|a| matches!(a, fo_sense::Anomaly::Rebound { .. }))
+            .count();
+        assert_eq!(
+            rebounds,
+            report.observation.anomalies.len(),
             "{name} from {facing_deg}°: {:?}",
             report.observation.anomalies
         );
         assert_eq!(
-            report.observation.steps.len(),
+            report.observation.steps.len() - rebounds,
             1,
             "{name} from {facing_deg}°: {:?}",
             report.observation.steps
         );
+        assert_eq!(report.observation.direction, report.direction_true);
     }
 }

@@ -209,7 +209,7 @@ fn verdict(g: &Generated, rate_hz: f64, noisy: bool) -> Verdict {
             a,
             Anomaly::StepsInBothDirections { .. }
                 | Anomaly::LowConfidence { .. }
-                | Anomaly::UnsettledContactStart { .. }
+                | Anomaly::JumpAtContactStart { .. }
                 | Anomaly::EndedDuringStep { .. }
                 | Anomaly::ContactLost { .. }
                 | Anomaly::NoContact
