@@ -142,6 +142,8 @@ struct NoiseEstimate {
     filled: usize,
     spreads: [f64; NOISE_BLOCKS],
     blocks: usize,
+    /// The estimate, updated as each block completes.
+    spread: Option<f64>,
 }
 
 impl NoiseEstimate {
@@ -151,6 +153,7 @@ impl NoiseEstimate {
             filled: 0,
             spreads: [0.0; NOISE_BLOCKS],
             blocks: 0,
+            spread: None,
         }
     }
 
@@ -180,18 +183,19 @@ impl NoiseEstimate {
         let spread = MAD_TO_SIGMA * Self::median(&mut v);
         self.spreads[self.blocks % NOISE_BLOCKS] = spread;
         self.blocks += 1;
+        self.spread = (self.blocks >= NOISE_BLOCKS_NEEDED).then(|| {
+            let k = self.blocks.min(NOISE_BLOCKS);
+            self.spreads[..k].iter().copied().fold(0.0, f64::max)
+        });
     }
 
     /// The largest spread of the blocks kept, once enough are in. One block's median absolute
     /// deviation of 16 values is within about ±30 % of σ; the largest of the last five errs
     /// on the safe side (a higher threshold), while a stream far quieter than the configured
     /// sensor still lowers the threshold by as much as it is quieter.
+    #[inline]
     fn spread(&self) -> Option<f64> {
-        if self.blocks < NOISE_BLOCKS_NEEDED {
-            return None;
-        }
-        let k = self.blocks.min(NOISE_BLOCKS);
-        Some(self.spreads[..k].iter().copied().fold(0.0, f64::max))
+        self.spread
     }
 }
 
