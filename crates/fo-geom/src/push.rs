@@ -302,11 +302,19 @@ impl PushModel {
     /// a jump this small may miss a landing.
     #[must_use]
     pub fn smallest_landing_jump_m(&self) -> f64 {
+        self.smallest_landing_jump_above_m(0.0)
+    }
+
+    /// The smallest landing jump of at least `floor_m` (m; infinite when there is none): the
+    /// smallest a detector whose jump floor is `floor_m` can be asked to see.
+    #[must_use]
+    pub fn smallest_landing_jump_above_m(&self, floor_m: f64) -> f64 {
         self.states
             .iter()
             .flat_map(|s| {
                 [Rotation::Cw, Rotation::Ccw].map(|d| s.landing_jump_m(d, self.center_of_mass))
             })
+            .filter(|&j| j >= floor_m)
             .fold(f64::INFINITY, f64::min)
     }
 

@@ -59,9 +59,11 @@ pub struct SenseConfig {
     /// of this size (or `smallest_jump_m`, if smaller) be seen (m); else it carries
     /// [`Anomaly::LowConfidence`](crate::Anomaly::LowConfidence). Default 0.003.
     pub confident_jump_m: f64,
-    /// The smallest landing jump of the part pushed (m), when known: then a push with steps is
-    /// trusted as complete (no landing missed after its last step) only if the noise at its
-    /// end lets a jump this small be seen. Default `None`; [`SenseConfig::for_part`] sets it.
+    /// The smallest landing jump to expect of the part pushed (m), when known: then a push
+    /// whose last landing jumped less than four times this (it may have been an unstable
+    /// edge's step) is trusted as complete (no landing missed after it) only if the noise at
+    /// its end lets a jump this small be seen. Default `None`; [`SenseConfig::for_part`] sets
+    /// it.
     pub smallest_jump_m: Option<f64>,
     /// After a step ends, no new step starts for this long (one landing, one step), and the
     /// steady force is averaged only from then on (s). Short, so that a landing soon after an
@@ -199,14 +201,17 @@ impl SenseConfig {
     }
 
     /// The default detector settings for `sensor` pushing the part of `model`, with
-    /// `smallest_jump_m` nine tenths of its smallest landing jump
-    /// ([`fo_geom::PushModel::smallest_landing_jump_m`]).
+    /// `smallest_jump_m` half its smallest landing jump in the model of at least twice
+    /// `min_jump_m` ([`fo_geom::PushModel::smallest_landing_jump_above_m`]; smaller ones no
+    /// detector floor lets through, and a real landing's centre of pressure need not come to
+    /// rest on the centre of mass's foot, so its jump can be smaller than the model's).
     #[must_use]
     pub fn for_part(sensor: FtSensor, model: &fo_geom::PushModel) -> Self {
-        let smallest = 0.9 * model.smallest_landing_jump_m();
+        let base = Self::for_sensor(sensor);
+        let smallest = 0.5 * model.smallest_landing_jump_above_m(2.0 * base.min_jump_m);
         Self {
             smallest_jump_m: (smallest.is_finite() && smallest > 0.0).then_some(smallest),
-            ..Self::for_sensor(sensor)
+            ..base
         }
     }
 

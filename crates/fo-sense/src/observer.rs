@@ -473,13 +473,14 @@ impl PushObserver {
             }
             l if self.had_contact
                 && self.detector.noise_threshold_m() > {
-                    // No step: a jump this small could have been missed. After a step: a landing
-                    // of the part, if its smallest is known.
+                    // No step: a jump this small could have been missed. After a step no larger
+                    // than four times the smallest landing to expect (it may have been an
+                    // unstable edge's, of that size): a landing after it could have been.
                     match (l, self.smallest_jump_m) {
                         (None, Some(j)) => self.confident_jump_m.min(j),
                         (None, None) => self.confident_jump_m,
-                        (Some(_), Some(j)) => j,
-                        (Some(_), None) => f64::INFINITY,
+                        (Some((s, _)), Some(j)) if s.jump_m.abs() < 4.0 * j => j,
+                        (Some(_), _) => f64::INFINITY,
                     }
                 } =>
             {

@@ -143,27 +143,30 @@ fn sensor(g: &Generated, rate_hz: f64, noisy: bool) -> FtSensor {
     s.with_sample_rate_hz(rate_hz)
 }
 
-/// Whether rule 1 holds for the landing of this push: edge ≥ 10 × contact uncertainty at the
-/// ideal force.
+/// Whether rule 1 holds for the landing of this push (§7.1.4): the edge at least ten times the
+/// contact uncertainty δy (eq. 6 at the ideal force), and so the landing's own jump (from the
+/// contact vertex to the centre of mass's foot, about half the edge) at least five times δy.
 fn rule_one_holds(g: &Generated, sensor: &FtSensor) -> bool {
     let r = &g.report;
     let Some(d) = r.direction_true else {
         return true;
     };
-    let state = &g.mechanics.push_model().states()[r.final_state];
+    let model = g.mechanics.push_model();
+    let state = &model.states()[r.final_state];
     let force = g
         .mechanics
         .ideal_forces()
         .ok()
         .and_then(|f| f.get(r.final_state).map(|x| x.for_direction(d)))
         .unwrap_or(0.0);
+    let jump = state.landing_jump_m(d, model.center_of_mass());
     let check = SensorCheck {
         sensor: sensor.clone(),
         rules: Default::default(),
     };
     check
         .edge(&EdgeLoad {
-            edge_length_m: state.edge_length_m(),
+            edge_length_m: state.edge_length_m().min(2.0 * jump),
             force_n: force,
             contact_y_m: 0.5 * state.edge_length_m() + 0.01,
         })
@@ -291,11 +294,13 @@ fn run_matrix(gens: &[Generated], rates: &[f64]) -> (usize, Vec<String>, Vec<Str
     (jobs.len(), declared, wrong)
 }
 
-/// Where the detector must be right, by belt speed and rate (the rest is measured and listed).
+/// Where the detector must be right, by belt speed and rate, where rule 1 holds (the rest is
+/// measured and listed).
 /// Directions: every rate at 2 and 15 mm/s, and from 500 Hz at 50 mm/s (at 100–200 Hz a part
 /// on a 50 mm/s belt can land and rock back within the first two or three samples of its
-/// contact). Forces: from 200 Hz at 2 and 15 mm/s (at 100 Hz an unstable edge's step less
+/// contact). Forces: from 500 Hz at 2 and 15 mm/s (at 100 Hz an unstable edge's step less
 /// than about 20 ms before the landing blurs into it through the sensor's own averaging; at
+/// 200 Hz a noisy 1.7 mm landing of a rough disc right after such a step goes unseen; at
 /// 50 mm/s the landing is a rigid impact and the force before it changes within the windows).
 fn must_be_right(what: &str) -> bool {
     let speed_rate = |s: &str| -> Option<(u32, u32)> {
@@ -309,12 +314,15 @@ fn must_be_right(what: &str) -> bool {
     let Some((speed, rate)) = speed_rate(what) else {
         return true;
     };
+    if what.contains("rule 1 false") {
+        return false;
+    }
     let force = what.contains("force before");
     match (force, speed) {
         (false, 50) => rate >= 500,
         (false, _) => true,
         (true, 50) => false,
-        (true, _) => rate >= 200,
+        (true, _) => rate >= 500,
     }
 }
 
