@@ -25,7 +25,7 @@ pub struct SenseConfig {
     /// Length of each of the two averaging windows of the step kernel (s): the paper's
     /// [−1, 0, 1] gradient taken between the mean contact location over this long after a
     /// sample and the mean over this long before it; at least
-    /// [`MIN_WINDOW_SAMPLES`](crate::detector::MIN_WINDOW_SAMPLES) samples. A landing that takes
+    /// [`MIN_WINDOW_SAMPLES`] samples. A landing that takes
     /// up to this long still crosses the threshold with most of its jump. Default 0.005.
     pub smoothing_s: f64,
     /// The smoothing window grows up to this (s) where the stream's noise needs it (until the
@@ -42,7 +42,7 @@ pub struct SenseConfig {
     /// The contact slips along the fence while the part turns (paper §7.1.3), a ramp that the
     /// gradient sees as (w + 1)·slope. The slope is estimated from two windows of this length
     /// just before the gradient's before-window (s; at least
-    /// [`MIN_WINDOW_SAMPLES`](crate::detector::MIN_WINDOW_SAMPLES) samples) and taken off.
+    /// [`MIN_WINDOW_SAMPLES`] samples) and taken off.
     /// Default 0.03.
     pub slip_window_s: f64,
     /// Hysteresis: a step ends when the gradient falls below this fraction of the threshold it
@@ -225,7 +225,7 @@ impl SenseConfig {
 
     /// Samples in a row at or above [`contact_on_n`](Self::contact_on_n) that confirm a
     /// contact (one shortest smoothing window, at least
-    /// [`MIN_WINDOW_SAMPLES`](crate::detector::MIN_WINDOW_SAMPLES)): where a push starts for
+    /// [`MIN_WINDOW_SAMPLES`]): where a push starts for
     /// the observer, so that a stream splitter can start it on the same sample.
     pub fn contact_confirm_samples(&self) -> Result<usize, SenseError> {
         Ok(self.derive()?.smoothing)
