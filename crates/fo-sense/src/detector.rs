@@ -12,20 +12,28 @@
 //! the paper's kernel k̂ = [−1, 0, 1] applied to y smoothed by a w-sample box and dilated by w:
 //! a step of height J gives a peak g = J whatever w is, and a landing that takes up to w
 //! samples still gives most of J. w is the smoothing time at the sample rate, at least
-//! [`MIN_WINDOW_SAMPLES`], so the detector sees the same landing at 100 Hz and at 10 kHz.
+//! [`MIN_WINDOW_SAMPLES`], so the detector sees the same landing at 100 Hz and at 10 kHz; it
+//! grows (up to `long_smoothing_s`) only as far as the stream's noise needs.
 //!
 //! The contact slips along the fence while the part turns (§7.1.3): a ramp of slope b per
 //! sample adds (w + 1)·b to g. b is estimated from two windows *before* g's own (so that a slow
 //! landing, spread over w samples, is not taken for slip) and taken off where it points the
-//! same way as g.
+//! same way as g; right after a step, while those windows do not fit, b from before that step.
 //!
 //! The threshold is `threshold_sigma` standard deviations of g's noise, never less than
 //! `min_jump_m`. The noise is measured on the stream: the median absolute deviation of g over
 //! blocks of independent (decimated) samples, the largest of the last blocks (robust to the
 //! steps themselves and to slow drift), relative to the noise eq. 6 predicts from the
-//! configured sensor, so that
-//! a weak push (small f_x) still raises the threshold by itself. Until two blocks are in, the
-//! configured sensor's noise alone sets it.
+//! configured sensor, so that a weak push (small f_x) still raises the threshold by itself.
+//! Until two blocks are in, the configured sensor's noise alone sets it; with
+//! [`NoiseModel::Sensor`] the stream can only raise it.
+//!
+//! When a step ends, its jump is measured level to level (after-window now, before-window at
+//! the onset), the landing's start is found from its quarter and three-quarter points, and
+//! the force before it is averaged over the window that ends a guard before that start (or,
+//! when the step holds several moves with a plateau between, before the last of them). The
+//! first samples of each contact run, too early for the windows, are checked once for a jump
+//! from where the part arrived to where the contact settled.
 //!
 //! All sums are running prefix sums in a fixed ring buffer: O(1) work per sample (a bounded
 //! scan when a step ends) and no allocation.

@@ -5,8 +5,9 @@
 //! - [`contact_location_m`] and [`WrenchAxis`]: where along the fence the part touches
 //!   (eq. 5 and its planar form y = (x_f·f_y − m_z)/f_x).
 //! - [`StepDetector`]: the streaming step detector, the [−1, 0, 1] gradient of §7.1.2 between
-//!   two smoothing windows matched to the sample rate, the slip of the contact along the fence
-//!   (§7.1.3) taken off, a threshold from the contact-location noise (eq. 6) and hysteresis.
+//!   two smoothing windows given in time, the slip of the contact along the fence (§7.1.3)
+//!   taken off, a threshold from the contact-location noise (eq. 6, checked against the noise
+//!   the stream shows) and hysteresis; right at any rate from 100 Hz to 10 kHz.
 //! - [`PushObserver`] / [`observe`]: one push's [`Observation`] — rotation direction, every
 //!   step, the force just before the final step, the steady force after it, and
 //!   [`Anomaly`]s instead of guesses.
