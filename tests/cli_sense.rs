@@ -63,6 +63,17 @@ fn json(o: &Output) -> serde_json::Value {
     serde_json::from_slice(&o.stdout).expect("JSON output")
 }
 
+/// `fo sense TRACE --fence-x-mm -50 --json`, which must succeed.
+fn sense_json(path: &Path) -> serde_json::Value {
+    json(&fo(&[
+        "sense",
+        path.to_str().unwrap(),
+        "--fence-x-mm",
+        "-50",
+        "--json",
+    ]))
+}
+
 #[test]
 fn sense_reports_a_cw_landing_in_json() {
     let dir = temp_dir("cw");
@@ -74,13 +85,7 @@ fn sense_reports_a_cw_landing_in_json() {
         |i| if i < 200 { -0.010 } else { 0.005 },
         |i| if i < 200 { 2.0 } else { 3.0 },
     );
-    let v = json(&fo(&[
-        "sense",
-        path.to_str().unwrap(),
-        "--fence-x-mm",
-        "-50",
-        "--json",
-    ]));
+    let v = sense_json(&path);
     assert_eq!(v["direction"], "cw");
     assert!(
         (v["force_before_step_n"].as_f64().unwrap() - 2.0).abs() < 1e-9,
@@ -122,13 +127,7 @@ fn flat_push_has_no_direction() {
     let dir = temp_dir("flat");
     let path = dir.join("flat.csv");
     write_trace(&path, 300, |_| 0.003, |i| if i < 10 { 0.0 } else { 2.5 });
-    let v = json(&fo(&[
-        "sense",
-        path.to_str().unwrap(),
-        "--fence-x-mm",
-        "-50",
-        "--json",
-    ]));
+    let v = sense_json(&path);
     assert_eq!(v["direction"], serde_json::Value::Null);
     assert_eq!(v["force_before_step_n"], serde_json::Value::Null);
     assert_eq!(v["steps"], serde_json::json!([]));
@@ -144,13 +143,7 @@ fn nan_rows_become_an_anomaly() {
         .unwrap()
         .replace("0.05,2,0,0,0,0.02,0.02", "0.05,NaN,0,0,0,0.02,0.02");
     std::fs::write(&path, text).unwrap();
-    let v = json(&fo(&[
-        "sense",
-        path.to_str().unwrap(),
-        "--fence-x-mm",
-        "-50",
-        "--json",
-    ]));
+    let v = sense_json(&path);
     assert_eq!(v["direction"], "cw");
     let anomalies = v["anomalies"].as_array().unwrap();
     assert_eq!(anomalies.len(), 1, "{v}");

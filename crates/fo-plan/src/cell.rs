@@ -335,6 +335,15 @@ mod tests {
         Part::from_toml_str(toml, "part.toml").unwrap()
     }
 
+    /// The planner of `part` for the default sensor model of `kind`.
+    fn default_planner(part: &Part, kind: SensorKind) -> Planner {
+        Planner::new(
+            &fo_geom::Mechanics::new(part),
+            SensorModel::with_defaults(kind),
+        )
+        .unwrap()
+    }
+
     /// The model cell, except that push number `corrupt` (0-based) answers `bad`.
     struct Corrupting<'a> {
         cell: ModelCell<'a>,
@@ -415,11 +424,7 @@ mod tests {
         for toml in [L_BRACKET, HAMMER] {
             let part = part(toml);
             for kind in SensorKind::ALL {
-                let planner = Planner::new(
-                    &fo_geom::Mechanics::new(&part),
-                    SensorModel::with_defaults(kind),
-                )
-                .unwrap();
+                let planner = default_planner(&part, kind);
                 for algorithm in [Algorithm::Optimal, Algorithm::Greedy] {
                     let plan = planner.plan(algorithm).unwrap();
                     for phi in starts(&planner) {
@@ -450,11 +455,7 @@ mod tests {
         for toml in [L_BRACKET, HAMMER] {
             let part = part(toml);
             for kind in SensorKind::ALL {
-                let planner = Planner::new(
-                    &fo_geom::Mechanics::new(&part),
-                    SensorModel::with_defaults(kind),
-                )
-                .unwrap();
+                let planner = default_planner(&part, kind);
                 let Some(bad) = bad_reading(planner.sensor()) else {
                     continue;
                 };
@@ -494,11 +495,7 @@ mod tests {
     #[test]
     fn without_recovery_a_reading_outside_every_branch_ends_the_run() {
         let part = part(L_BRACKET);
-        let planner = Planner::new(
-            &fo_geom::Mechanics::new(&part),
-            SensorModel::with_defaults(SensorKind::Force),
-        )
-        .unwrap();
+        let planner = default_planner(&part, SensorKind::Force);
         let plan = planner.plan(Algorithm::Optimal).unwrap();
         let bad = Reading::direction(Rotation::Ccw).with_force_n(1e6);
         let mut exec = Executor::new(plan.clone()).unwrap();

@@ -1,27 +1,10 @@
 //! Optimal plans of every part in `parts/` with every sensor model, replayed in the push model,
 //! and what the sensor models promise of each other: readings only shorten plans.
 
-use fo_geom::Part;
-use fo_plan::{Algorithm, Planner, SensorKind, SensorModel, VerifyConfig, verify};
+mod common;
 
-fn library() -> Vec<Part> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../parts");
-    let mut paths: Vec<_> = std::fs::read_dir(dir)
-        .expect("parts/")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            matches!(
-                p.extension().and_then(|e| e.to_str()),
-                Some("toml" | "json")
-            )
-        })
-        .collect();
-    paths.sort();
-    paths
-        .iter()
-        .map(|p| Part::from_path(p).unwrap_or_else(|e| panic!("{}: {e}", p.display())))
-        .collect()
-}
+use common::library;
+use fo_plan::{Algorithm, Planner, SensorKind, SensorModel, VerifyConfig, verify};
 
 #[test]
 fn every_library_plan_replays_and_readings_only_shorten_it() {

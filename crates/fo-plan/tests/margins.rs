@@ -9,31 +9,12 @@ mod common;
 
 use std::f64::consts::FRAC_PI_4;
 
-use common::part_mm;
+use common::{library, part_mm};
 use fo_geom::{GeomError, Mechanics, Part};
 use fo_plan::{
     Algorithm, Cell, Executor, ModelCell, Node, Plan, PlanError, Planner, PushCommand, Reading,
     RunConfig, RunOutcome, SensorKind, SensorModel, StateSet, VerifyConfig, run_plan, verify,
 };
-
-fn library() -> Vec<Part> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../parts");
-    let mut paths: Vec<_> = std::fs::read_dir(dir)
-        .expect("parts/")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            matches!(
-                p.extension().and_then(|e| e.to_str()),
-                Some("toml" | "json")
-            )
-        })
-        .collect();
-    paths.sort();
-    paths
-        .iter()
-        .map(|p| Part::from_path(p).unwrap_or_else(|e| panic!("{}: {e}", p.display())))
-        .collect()
-}
 
 fn planner(part: &Part, kind: SensorKind, margin_rad: f64) -> Planner {
     Planner::new(&Mechanics::new(part), SensorModel::with_defaults(kind))

@@ -105,10 +105,12 @@ pub const EARLY_JUMP_FLOOR: f64 = 3.0;
 /// A jump right at the start of a contact run (see [`StepDetector::take_early_jump`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EarlyJump {
-    /// Time of the w-th sample of the run (s).
+    /// Time of the w-th sample of the run, or of its first when the jump is measured from it
+    /// (s).
     pub t_s: f64,
     /// Mean contact location over samples 2w+1..=3w minus the mean over the first w, less
-    /// the slip (m).
+    /// the slip; or, when that is too small, minus the first sample (the jump came within the
+    /// first window, or a transient followed it) (m).
     pub jump_m: f64,
 }
 
@@ -658,10 +660,11 @@ impl StepDetector {
         }
     }
 
-    /// The first step can be found 2w + 2h samples into a contact run (the slip estimate needs
-    /// them); a jump before that is looked for here, once, as the difference between the means
-    /// of samples 2w+1..=3w and 0..w−1, less the slip over 2w + 1 samples estimated from the
-    /// 2h samples after them (the same slip rule as for steps).
+    /// A step can be measured once its two windows and two slip windows fit into the run
+    /// (about 2w + 6 samples); a jump in the first 3w samples is looked for here, once per
+    /// run: the difference between the means of samples 2w+1..=3w and 0..w−1, less the slip
+    /// over 2w + 1 samples estimated from the 2h samples after them (the same slip rule as for
+    /// steps), or else from the first sample to that last mean.
     fn check_contact_start(&mut self) {
         let (w, h) = (self.w_lo, self.h);
         let (y, v) = (|s: &Slot| s.sum_y, |s: &Slot| s.sum_var);
@@ -677,16 +680,14 @@ impl StepDetector {
         let lever = (2 * w + 1) as f64;
         let jump = take_off_slip(last - first, lever * slip);
         let k = lever * inv_h * inv_h;
-        let var =
-            (self.window(0, w - 1, tv, v) + self.window(2 * w + 1, 3 * w, tv, v)) * inv_w * inv_w
-                + self.window(s1, s1 + 2 * h - 1, tv, v) * k * k;
+        let var_first = self.window(0, w - 1, tv, v) * inv_w * inv_w;
         let var_last = self.window(2 * w + 1, 3 * w, tv, v) * inv_w * inv_w;
+        let var = var_first + var_last + self.window(s1, s1 + 2 * h - 1, tv, v) * k * k;
         let t2 = self.threshold_sigma * self.threshold_sigma;
         // The slip estimate after the windows may hold the first real step, so the floor is
         // higher here: EARLY_JUMP_FLOOR times the step floor.
-        if jump.abs() > EARLY_JUMP_FLOOR * self.min_jump_m
-            && jump * jump > self.threshold_sigma * self.threshold_sigma * var
-        {
+        let floor = EARLY_JUMP_FLOOR * self.min_jump_m;
+        if jump.abs() > floor && jump * jump > t2 * var {
             self.early_jump = Some(EarlyJump {
                 t_s: self.slot(w).t_s,
                 jump_m: jump,
@@ -699,7 +700,7 @@ impl StepDetector {
         // the contact.
         let (y0, var0) = (self.slot(0).y_m, self.window(0, 0, tv, v));
         let net = last - y0;
-        if net.abs() > EARLY_JUMP_FLOOR * self.min_jump_m && net * net > t2 * (var0 + var_last) {
+        if net.abs() > floor && net * net > t2 * (var0 + var_last) {
             self.early_jump = Some(EarlyJump {
                 t_s: self.slot(0).t_s,
                 jump_m: net,
@@ -708,8 +709,8 @@ impl StepDetector {
     }
 
     /// A jump of the contact location too early in a contact run to be measured as a step
-    /// (within its first 2w + 2h samples), taken once: the part may have landed right as it
-    /// met the fence, so "no step" would be a guess.
+    /// (within its first 3w samples), looked for once per run when 3w + 2h samples are in:
+    /// the part may have landed right as it met the fence, so "no step" would be a guess.
     pub fn take_early_jump(&mut self) -> Option<EarlyJump> {
         self.early_jump.take()
     }

@@ -390,15 +390,15 @@ impl PushObserver {
     #[must_use]
     pub fn observation(&self) -> Observation {
         // A step still in progress counts as if it had ended now.
+        let pending = self.detector.pending();
         let mut this = std::borrow::Cow::Borrowed(self);
-        if let Some(p) = self.detector.pending() {
+        if let Some(p) = pending {
             this.to_mut().record(p);
         }
         let this = this.as_ref();
         let steps = this.steps.clone();
         let (mut cw, mut ccw, dropped) = (this.cw_steps, this.ccw_steps, this.dropped_steps);
         let mut force_before = this.last_force_before_n;
-        let pending = self.detector.pending();
         // A jump at contact start, then a step back measured from those samples, no larger: the
         // part landed as it met the fence and rocked back (or overshot and settled); the step
         // is a rebound of that landing, and the push reads as one that landed at contact.

@@ -3,9 +3,9 @@
 //! wrench stream, the force just before landing is the limit surface's ideal force within 5 %
 //! and the force after landing is μ·m·g within 1 %.
 
-use std::path::PathBuf;
+mod common;
 
-use fo_geom::Part;
+use common::library;
 use fo_sim::check::DEFAULT_MARGIN_RAD;
 use fo_sim::{Pusher, SimConfig, check_angles, run_check};
 
@@ -13,29 +13,18 @@ use fo_sim::{Pusher, SimConfig, check_angles, run_check};
 /// parts run in well under a minute in release on two cores.
 const ANGLES: usize = 24;
 
-fn part_files() -> Vec<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../parts");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .expect("parts/ is readable")
-        .map(|e| e.expect("entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml" || e == "json"))
-        .collect();
-    files.sort();
-    files
-}
-
 #[test]
 fn every_part_agrees_with_the_push_model() {
-    let files = part_files();
+    let parts = library();
     assert!(
-        files.len() >= 5,
-        "expected the parts library, found {files:?}"
+        parts.len() >= 5,
+        "expected the parts library, found {} parts",
+        parts.len()
     );
     let mut failures = Vec::new();
-    for file in &files {
-        let part = Part::from_path(file).expect("valid part");
+    for part in &parts {
         let pusher =
-            Pusher::with_matched_sensor(&fo_geom::Mechanics::new(&part), &SimConfig::default())
+            Pusher::with_matched_sensor(&fo_geom::Mechanics::new(part), &SimConfig::default())
                 .expect("pusher");
         let angles = check_angles(pusher.model(), ANGLES, DEFAULT_MARGIN_RAD);
         let report = run_check(&pusher, &angles);

@@ -9,9 +9,11 @@
 //! 2 % (plus the noise of its window) of the true force just before landing; elsewhere the
 //! observation must either be right or carry an anomaly.
 
-use std::f64::consts::TAU;
-use std::path::PathBuf;
+mod common;
 
+use std::f64::consts::TAU;
+
+use common::library;
 use fo_geom::{Mechanics, Part, PartSpec};
 use fo_sense::sensitivity::{EdgeLoad, SensorCheck};
 use fo_sense::{Anomaly, FtSensor, Observation, SenseConfig, observe};
@@ -31,17 +33,6 @@ struct Generated {
     speed_m_s: f64,
     report: PushReport,
     mechanics: Mechanics,
-}
-
-fn part_files() -> Vec<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../parts");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .expect("parts/ is readable")
-        .map(|e| e.expect("entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml" || e == "json"))
-        .collect();
-    files.sort();
-    files
 }
 
 /// A small deterministic generator (SplitMix64).
@@ -331,10 +322,7 @@ fn must_be_right(what: &str) -> bool {
 /// 100, 200, 500, 1000 and 7000 Hz, noiseless and with the part's matched sensor noise.
 #[test]
 fn every_rate_and_belt_speed() {
-    let mut parts: Vec<Part> = part_files()
-        .iter()
-        .map(|f| Part::from_path(f).expect("part"))
-        .collect();
+    let mut parts = library();
     parts.extend(random_parts(12));
     let gens: Vec<Generated> = parts
         .iter()

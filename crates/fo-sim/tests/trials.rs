@@ -4,28 +4,12 @@
 //! noise); in the paper's cell direction plans fail only on the faults it injects; results do
 //! not depend on the number of threads.
 
+mod common;
+
+use common::library;
 use fo_geom::{Mechanics, Part};
 use fo_plan::{Algorithm, Planner, SensorKind, SensorModel};
 use fo_sim::{CellConfig, CellPreset, TrialConfig, TrialOutcome, TrialsReport, run_trials};
-
-fn library() -> Vec<Part> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../parts");
-    let mut paths: Vec<_> = std::fs::read_dir(dir)
-        .expect("parts/")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            matches!(
-                p.extension().and_then(|e| e.to_str()),
-                Some("toml" | "json")
-            )
-        })
-        .collect();
-    paths.sort();
-    paths
-        .iter()
-        .map(|p| Part::from_path(p).expect("part"))
-        .collect()
-}
 
 fn trials(
     part: &Part,
