@@ -6,8 +6,8 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use fo_netft::{Calibration, Record, SegmentConfig, Segmenter, SequenceTracker, Verdict};
-use fo_sense::{FtSensor, SenseConfig};
+use fo_netft::{Calibration, Record, SequenceTracker, Verdict};
+use fo_sense::{FtSensor, SegmentConfig, Segmenter, SenseConfig};
 
 const RATE_HZ: f64 = 7000.0;
 const RECORDS: usize = 1 << 18;

@@ -9,9 +9,7 @@
 //!   ft_sequence.
 //! - [`client`]: [`NetFtClient`], the UDP client (tare, start, samples, stop), with a timeout
 //!   for a silent device.
-//! - [`segment`]: [`Segmenter`], pushes out of a continuous stream, each observed by a fresh
-//!   [`fo_sense::PushObserver`].
-//! - [`live`]: [`LiveSensor`], the client through the segmenter, each push with its packet
+//! - [`live`]: [`LiveSensor`], the client through fo-sense's [`fo_sense::Segmenter`], each push with its packet
 //!   counts.
 //! - [`device`]: [`StandIn`], the stand-in device, with [`Faults`] for tests.
 //!
@@ -23,9 +21,9 @@
 //! use std::time::{Duration, Instant};
 //!
 //! use fo_netft::{
-//!     ClientConfig, LiveSensor, NetFtClient, SegmentConfig, StandIn, StandInConfig,
+//!     ClientConfig, LiveSensor, NetFtClient, StandIn, StandInConfig,
 //! };
-//! use fo_sense::{FtSensor, Rotation, SenseConfig, WrenchSample};
+//! use fo_sense::{FtSensor, Rotation, SegmentConfig, SenseConfig, WrenchSample};
 //!
 //! // A trace of one push at 1 kHz: 0.2 s unloaded, the part at a vertex 10 mm towards −y
 //! // pressing with 1.2 N, then its edge lands CW and the contact jumps to +5 mm.
@@ -70,7 +68,6 @@ pub mod device;
 pub mod error;
 pub mod live;
 pub mod rdt;
-pub mod segment;
 pub mod sequence;
 
 pub use client::{ClientConfig, NETFT_RATE_HZ, NetFtClient, resolve};
@@ -78,5 +75,4 @@ pub use device::{DeviceStats, Faults, StandIn, StandInConfig, StandInThread};
 pub use error::NetFtError;
 pub use live::{LivePush, LiveSensor, Polled};
 pub use rdt::{Calibration, Command, RdtError, Record, Request};
-pub use segment::{Push, SegmentConfig, Segmenter};
 pub use sequence::{PacketCounts, SequenceTracker, Verdict};

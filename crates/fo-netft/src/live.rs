@@ -5,8 +5,8 @@ use fo_sense::WrenchSample;
 
 use crate::NetFtError;
 use crate::client::NetFtClient;
-use crate::segment::{Push, SegmentConfig, Segmenter};
 use crate::sequence::PacketCounts;
+use fo_sense::segment::{Push, SegmentConfig, Segmenter};
 
 /// One push of a live stream.
 #[derive(Debug, Clone, PartialEq)]

@@ -9,9 +9,9 @@ use std::time::{Duration, Instant};
 
 use fo_netft::{
     Calibration, ClientConfig, DeviceStats, Faults, LivePush, LiveSensor, NetFtClient, NetFtError,
-    RdtError, SegmentConfig, SequenceTracker, StandIn, StandInConfig,
+    RdtError, SequenceTracker, StandIn, StandInConfig,
 };
-use fo_sense::{FtSensor, Rotation, SenseConfig, WrenchSample, observe};
+use fo_sense::{FtSensor, Rotation, SegmentConfig, SenseConfig, WrenchSample, observe};
 
 const RATE_HZ: f64 = 1000.0;
 const XF_M: f64 = -0.05;

@@ -14,6 +14,8 @@
 //! - [`FtSensor`]: the one description of the physical sensor (fence placement in its frame,
 //!   rate, resolution, noise, bias, filter).
 //! - [`sensitivity`]: the contact-location uncertainty of eq. 6 and the rules of thumb of §7.1.4.
+//! - [`Segmenter`]: a continuous stream (a live sensor, a recording) split into pushes, each
+//!   observed by a fresh [`PushObserver`].
 //! - [`trace`]: the CSV trace format of `fo sense`.
 //!
 //! Frames and signs follow DESIGN.md: the sensor frame is parallel to the world (x
@@ -54,6 +56,7 @@ pub mod error;
 pub mod observation;
 pub mod observer;
 pub mod sample;
+pub mod segment;
 pub mod sensitivity;
 pub mod sensor;
 pub mod trace;
@@ -66,5 +69,6 @@ pub use fo_geom::Rotation;
 pub use observation::{Anomaly, Observation, Step};
 pub use observer::{PushObserver, observe};
 pub use sample::WrenchSample;
+pub use segment::{Push, SegmentConfig, Segmenter};
 pub use sensitivity::{EdgeCheck, EdgeLoad, RulesOfThumb, SensorCheck, SensorResolution};
 pub use sensor::FtSensor;

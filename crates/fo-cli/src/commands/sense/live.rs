@@ -11,9 +11,8 @@ use std::time::Instant;
 use anyhow::{Result, anyhow, bail};
 use fo_netft::{
     Calibration, ClientConfig, LivePush, LiveSensor, NetFtClient, NetFtError, PacketCounts,
-    SegmentConfig,
 };
-use fo_sense::{FtSensor, SenseConfig, WrenchSample, trace};
+use fo_sense::{FtSensor, SegmentConfig, SenseConfig, WrenchSample, trace};
 use serde::Serialize;
 
 use super::{Args, ObservationJson, positive, print_observation, to_json};

@@ -1,6 +1,8 @@
 //! Splitting a continuous wrench stream into pushes: a push starts when the part presses on the
-//! fence and ends when it has let go for a while; each push's samples (with a short pre-roll)
-//! go to a fresh [`PushObserver`], whose [`Observation`] is handed out when the push completes.
+//! fence and ends when it has let go for a while, or when the stream stops for that long (a
+//! recording of a cell holds no samples while the manipulator turns the part); each push's
+//! samples (with a short pre-roll) go to a fresh [`PushObserver`], whose [`Observation`] is
+//! handed out when the push completes.
 //!
 //! The contact thresholds are fo-sense's own ([`SenseConfig::contact_on_n`], and half of it
 //! for the end of contact), so a push starts on the sample where the observer confirms
@@ -8,10 +10,7 @@
 
 use std::collections::VecDeque;
 
-use fo_sense::{Anomaly, Observation, PushObserver, SenseConfig, WrenchSample};
-
-use crate::NetFtError;
-use crate::error::{at_most, non_negative, positive};
+use crate::{Anomaly, Observation, PushObserver, SenseConfig, SenseError, WrenchSample};
 
 /// How to split a stream into pushes. Every field has a default ([`SegmentConfig::default`]).
 #[derive(Debug, Clone, PartialEq)]
@@ -21,7 +20,8 @@ pub struct SegmentConfig {
     pub sense: SenseConfig,
     /// A push ends when f_x has stayed below half of `contact_on_n` for this long (s), so
     /// that a bounce or a moment of lost contact stays inside the push (and is reported by
-    /// the observer as a contact loss). Default 0.2.
+    /// the observer as a contact loss), or when no sample came for this long (the push
+    /// ends at its last sample). Default 0.2.
     pub hold_s: f64,
     /// Samples from this long before the contact began are given to the observer too (s),
     /// so that it sees the stream before the push as a whole-trace observer does. Default 0.02.
@@ -83,7 +83,7 @@ struct Current {
 /// observer is cloned per push).
 ///
 /// ```
-/// use fo_netft::{SegmentConfig, Segmenter};
+/// use fo_sense::segment::{SegmentConfig, Segmenter};
 /// use fo_sense::{FtSensor, Rotation, SenseConfig, WrenchSample};
 ///
 /// let sense = SenseConfig::for_sensor(FtSensor::ideal().with_fence_sensor_x_m(-0.05));
@@ -106,7 +106,7 @@ struct Current {
 /// assert_eq!(pushes.len(), 2);
 /// assert!(pushes.iter().all(|p| p.observation.direction == Some(Rotation::Cw)));
 /// assert!((pushes[1].start_t_s - 1.5).abs() < 0.01);
-/// # Ok::<(), fo_netft::NetFtError>(())
+/// # Ok::<(), fo_sense::SenseError>(())
 /// ```
 #[derive(Debug, Clone)]
 pub struct Segmenter {
@@ -121,22 +121,33 @@ pub struct Segmenter {
     current: Option<Current>,
     pushes: usize,
     blips: u64,
+    last_t_s: Option<f64>,
 }
 
 impl Segmenter {
     /// A segmenter with this configuration (checked here, the observer's with it).
-    pub fn new(config: &SegmentConfig) -> Result<Self, NetFtError> {
+    pub fn new(config: &SegmentConfig) -> Result<Self, SenseError> {
         let fresh = PushObserver::new(&config.sense)?;
-        positive("hold_s", config.hold_s)?;
-        non_negative("pre_roll_s", config.pre_roll_s)?;
+        if !(config.hold_s.is_finite() && config.hold_s > 0.0) {
+            return Err(SenseError::config(
+                "hold_s",
+                format!("{} s is not a finite number > 0", config.hold_s),
+            ));
+        }
+        if !(config.pre_roll_s.is_finite() && config.pre_roll_s >= 0.0) {
+            return Err(SenseError::config(
+                "pre_roll_s",
+                format!("{} s is not a finite number ≥ 0", config.pre_roll_s),
+            ));
+        }
         let rate = config.sense.sensor.sample_rate_hz;
         let pre_roll = (config.pre_roll_s * rate).ceil();
-        at_most(
-            "pre_roll_s",
-            pre_roll,
-            MAX_PRE_ROLL_SAMPLES,
-            "at most 1e6 samples",
-        )?;
+        if pre_roll > MAX_PRE_ROLL_SAMPLES {
+            return Err(SenseError::config(
+                "pre_roll_s",
+                format!("{} s is more than 1e6 samples", config.pre_roll_s),
+            ));
+        }
         // As the observer confirms a contact.
         let confirm = config.sense.contact_confirm_samples()?;
         let capacity = pre_roll as usize + confirm;
@@ -153,25 +164,28 @@ impl Segmenter {
             current: None,
             pushes: 0,
             blips: 0,
+            last_t_s: None,
         })
     }
 
     /// Takes the next sample; the push that it completes, if any.
     pub fn push(&mut self, sample: &WrenchSample) -> Option<Push> {
         let fx = sample.force_n.x;
+        let gap = self
+            .last_t_s
+            .is_some_and(|last| sample.t_s - last > self.hold_s);
+        self.last_t_s = Some(sample.t_s);
+        if gap {
+            // The stream stopped: the push in progress ends at its last sample, and nothing
+            // from before the gap is pre-roll of the next.
+            self.ring.clear();
+            self.streak = 0;
+            let ended = self.end(true);
+            self.idle(sample, fx);
+            return ended;
+        }
         let Some(cur) = self.current.as_mut() else {
-            if self.ring.len() == self.capacity {
-                self.ring.pop_front();
-            }
-            self.ring.push_back(*sample);
-            if fx >= self.on_n {
-                self.streak += 1;
-            } else {
-                self.streak = 0;
-            }
-            if self.streak >= self.confirm {
-                self.begin();
-            }
+            self.idle(sample, fx);
             return None;
         };
         cur.observer.push(sample);
@@ -186,6 +200,23 @@ impl Segmenter {
             cur.last_contact_t_s = sample.t_s;
         }
         None
+    }
+
+    /// A sample while no push is in progress: kept as pre-roll, and a push begins once the
+    /// contact is confirmed.
+    fn idle(&mut self, sample: &WrenchSample, fx: f64) {
+        if self.ring.len() == self.capacity {
+            self.ring.pop_front();
+        }
+        self.ring.push_back(*sample);
+        if fx >= self.on_n {
+            self.streak += 1;
+        } else {
+            self.streak = 0;
+        }
+        if self.streak >= self.confirm {
+            self.begin();
+        }
     }
 
     /// Ends the stream: the push in progress, if any (marked incomplete).
@@ -254,7 +285,7 @@ impl Segmenter {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use fo_sense::{FtSensor, Rotation, observe};
+    use crate::{FtSensor, Rotation, observe};
 
     const XF: f64 = -0.05;
 
@@ -393,6 +424,31 @@ mod tests {
                 .iter()
                 .any(|a| matches!(a, Anomaly::TimeGap { .. }))
         );
+    }
+
+    #[test]
+    fn a_pause_in_the_stream_ends_the_push_in_contact() {
+        // A recording holds only the pushes: each ends pressing on the fence, the next begins
+        // 1 s later. Each is one push, observed as the trace of that push alone.
+        let mut first = Vec::new();
+        push_at(0, 100, 0.015, &mut first);
+        first.truncate(100 + 300);
+        let mut second = Vec::new();
+        push_at(1400, 100, -0.015, &mut second);
+        second.truncate(100 + 300);
+        let c = config();
+        let mut seg = Segmenter::new(&c).unwrap();
+        let mut pushes = run(&mut seg, &first);
+        pushes.extend(run(&mut seg, &second));
+        pushes.extend(seg.finish());
+        assert_eq!(pushes.len(), 2);
+        assert!(pushes[0].complete && !pushes[1].complete);
+        assert_eq!(pushes[0].end_t_s, 0.399);
+        assert_eq!(pushes[1].start_t_s, 1.5);
+        for (p, alone) in pushes.iter().zip([&first, &second]) {
+            assert_eq!(p.observation, observe(alone, &c.sense).unwrap());
+            assert!(p.observation.anomalies.is_empty(), "{:?}", p.observation);
+        }
     }
 
     #[test]
