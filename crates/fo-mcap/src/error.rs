@@ -1,0 +1,78 @@
+//! Typed errors of fo-mcap: the file, the MCAP records, or a message in them.
+
+use crate::cdr::CdrError;
+
+/// Why a log could not be written or read. Displays as one line.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum LogError {
+    /// Reading or writing the file failed.
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+    /// The MCAP library refused a record.
+    #[error("MCAP: {0}")]
+    Mcap(#[from] mcap::McapError),
+    /// The file does not start with the MCAP magic.
+    #[error("not an MCAP file (it does not start with the MCAP magic bytes)")]
+    NotMcap,
+    /// fo has no schema for this message type.
+    #[error("no schema for message type {0}")]
+    UnknownType(&'static str),
+    /// The file has no `geometry_msgs/msg/WrenchStamped` channel.
+    #[error("no geometry_msgs/msg/WrenchStamped topic (topics: {})", list(.topics))]
+    NoWrench {
+        /// The topics the file has, with their types.
+        topics: Vec<String>,
+    },
+    /// More than one WrenchStamped topic and none chosen.
+    #[error("several WrenchStamped topics ({}): choose one with --topic", list(.topics))]
+    SeveralWrench {
+        /// The WrenchStamped topics.
+        topics: Vec<String>,
+    },
+    /// The topic asked for is not in the file.
+    #[error("no topic {topic} (topics: {})", list(.topics))]
+    NoTopic {
+        /// The topic asked for.
+        topic: String,
+        /// The topics the file has, with their types.
+        topics: Vec<String>,
+    },
+    /// The topic asked for does not carry WrenchStamped.
+    #[error("topic {topic} carries {schema}, not geometry_msgs/msg/WrenchStamped")]
+    NotWrench {
+        /// The topic.
+        topic: String,
+        /// Its schema name and encoding.
+        schema: String,
+    },
+    /// A message could not be decoded.
+    #[error("topic {topic}, message {index}: {source}")]
+    Decode {
+        /// The topic.
+        topic: String,
+        /// 1-based index of the message on the topic.
+        index: u64,
+        /// What is wrong with its bytes.
+        #[source]
+        source: CdrError,
+    },
+    /// A WrenchStamped holds a value that is not finite.
+    #[error("topic {topic}, message {index} (t = {t_s} s): a force or torque is not finite")]
+    NonFinite {
+        /// The topic.
+        topic: String,
+        /// 1-based index of the message on the topic.
+        index: u64,
+        /// Its time since the first message (s).
+        t_s: f64,
+    },
+}
+
+fn list(items: &[String]) -> String {
+    if items.is_empty() {
+        "none".to_owned()
+    } else {
+        items.join(", ")
+    }
+}
