@@ -454,10 +454,7 @@ mod tests {
     fn wrench_stamped_bytes_by_hand() {
         let m = WrenchStamped {
             header: Header {
-                stamp: Time {
-                    sec: 1,
-                    nanosec: 2,
-                },
+                stamp: Time { sec: 1, nanosec: 2 },
                 frame_id: "ft".to_owned(),
             },
             force_n: Vector3::new(1.5, -2.0, 0.0),
@@ -525,14 +522,8 @@ mod tests {
         let d = PushEvent::from_cdr(&e.to_cdr()).unwrap();
         assert!(d.width_mm.is_nan());
         assert_eq!(
-            PushEvent {
-                width_mm: 0.0,
-                ..d
-            },
-            PushEvent {
-                width_mm: 0.0,
-                ..e
-            }
+            PushEvent { width_mm: 0.0, ..d },
+            PushEvent { width_mm: 0.0, ..e }
         );
     }
 
@@ -541,6 +532,13 @@ mod tests {
         let t = Time::from_ns(12_345_678_901);
         assert_eq!((t.sec, t.nanosec), (12, 345_678_901));
         assert_eq!(t.to_ns(), Some(12_345_678_901));
-        assert_eq!(Time { sec: -1, nanosec: 0 }.to_ns(), None);
+        assert_eq!(
+            Time {
+                sec: -1,
+                nanosec: 0
+            }
+            .to_ns(),
+            None
+        );
     }
 }

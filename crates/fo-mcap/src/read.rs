@@ -321,7 +321,9 @@ impl<R: Read> WrenchReader<R> {
                         Record::Metadata(m) => {
                             self.metadata.insert(m.name, m.metadata);
                         }
-                        Record::Message { header, data } if Some(header.channel_id) == self.chosen => {
+                        Record::Message { header, data }
+                            if Some(header.channel_id) == self.chosen =>
+                        {
                             let index = self.messages + 1;
                             let topic = || self.topic.clone().unwrap_or_default();
                             let message = WrenchStamped::from_cdr(&data).map_err(|source| {
@@ -358,7 +360,10 @@ impl<R: Read> WrenchReader<R> {
                 .channels
                 .values()
                 .map(|c| {
-                    let schema = self.schemas.get(&c.schema_id).map_or("(no schema)", |(n, _)| n);
+                    let schema = self
+                        .schemas
+                        .get(&c.schema_id)
+                        .map_or("(no schema)", |(n, _)| n);
                     format!("{} [{schema}]", c.topic)
                 })
                 .collect();

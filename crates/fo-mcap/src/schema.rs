@@ -10,20 +10,38 @@ pub const SEPARATOR: &str =
 /// Every interface definition fo writes, by full name (`pkg/msg/Type`).
 const DEFINITIONS: &[(&str, &str)] = &[
     ("builtin_interfaces/msg/Time", "int32 sec\nuint32 nanosec\n"),
-    ("builtin_interfaces/msg/Duration", "int32 sec\nuint32 nanosec\n"),
+    (
+        "builtin_interfaces/msg/Duration",
+        "int32 sec\nuint32 nanosec\n",
+    ),
     (
         "std_msgs/msg/Header",
         "builtin_interfaces/Time stamp\nstring frame_id\n",
     ),
-    ("geometry_msgs/msg/Vector3", "float64 x\nfloat64 y\nfloat64 z\n"),
-    ("geometry_msgs/msg/Point", "float64 x\nfloat64 y\nfloat64 z\n"),
+    (
+        "geometry_msgs/msg/Vector3",
+        "float64 x\nfloat64 y\nfloat64 z\n",
+    ),
+    (
+        "geometry_msgs/msg/Point",
+        "float64 x\nfloat64 y\nfloat64 z\n",
+    ),
     (
         "geometry_msgs/msg/Quaternion",
         "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n",
     ),
-    ("geometry_msgs/msg/Pose", "Point position\nQuaternion orientation\n"),
-    ("geometry_msgs/msg/PoseStamped", "std_msgs/Header header\nPose pose\n"),
-    ("geometry_msgs/msg/Wrench", "Vector3 force\nVector3 torque\n"),
+    (
+        "geometry_msgs/msg/Pose",
+        "Point position\nQuaternion orientation\n",
+    ),
+    (
+        "geometry_msgs/msg/PoseStamped",
+        "std_msgs/Header header\nPose pose\n",
+    ),
+    (
+        "geometry_msgs/msg/Wrench",
+        "Vector3 force\nVector3 torque\n",
+    ),
     (
         "geometry_msgs/msg/WrenchStamped",
         "std_msgs/Header header\nWrench wrench\n",
@@ -44,7 +62,10 @@ const DEFINITIONS: &[(&str, &str)] = &[
         "foxglove_msgs/msg/Color",
         "float64 r\nfloat64 g\nfloat64 b\nfloat64 a\n",
     ),
-    ("foxglove_msgs/msg/KeyValuePair", "string key\nstring value\n"),
+    (
+        "foxglove_msgs/msg/KeyValuePair",
+        "string key\nstring value\n",
+    ),
     (
         "foxglove_msgs/msg/ArrowPrimitive",
         "geometry_msgs/Pose pose\nfloat64 shaft_length\nfloat64 shaft_diameter\n\

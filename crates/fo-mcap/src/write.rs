@@ -122,9 +122,7 @@ impl<W: Write + Seek> LogWriter<W> {
             Some(&id) => id,
             None => {
                 let text = schema::concatenated(M::NAME).ok_or(LogError::UnknownType(M::NAME))?;
-                let id = self
-                    .inner
-                    .add_schema(M::NAME, "ros2msg", text.as_bytes())?;
+                let id = self.inner.add_schema(M::NAME, "ros2msg", text.as_bytes())?;
                 self.schemas.insert(M::NAME, id);
                 id
             }

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{BeltSurface, SimConfig};
 use crate::error::SimError;
-use crate::push::Pusher;
+use crate::push::{Pusher, TimedPose};
 use crate::rng::Rng;
 
 /// A named cell: `ideal` (nothing imperfect) or `paper` (the §8 testbed).
@@ -285,6 +285,15 @@ impl CellConfig {
         )
     }
 
+    /// The nominal simulated world of this cell (its belt speed and sensor; each push varies
+    /// the belt's surface, the start and the noise around it).
+    #[must_use]
+    pub fn sim_config(&self) -> SimConfig {
+        SimConfig::default()
+            .belt_speed_m_s(self.belt_speed_m_s)
+            .sensor(self.sensor.clone())
+    }
+
     /// The part as the cell carries it: with the added mass (same outline, centre of mass and
     /// friction; its support pressure and inertia scale with the total mass).
     pub fn loaded_part(&self, part: &Part) -> Result<Part, SimError> {
@@ -364,6 +373,19 @@ pub struct PushTruth {
     pub jerked: bool,
     /// Simulated time of the push (s).
     pub sim_time_s: f64,
+    /// The sensor stream and the part's poses, when the cell records
+    /// ([`SimulatedCell::recording`]; `None` otherwise, or when the push failed before).
+    pub recording: Option<PushRecording>,
+}
+
+/// What a recording cell keeps of one push: what its sensor reported and where the part was.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PushRecording {
+    /// The sensor samples as the sensor reported them (noise, bias, quantisation and a jerk's
+    /// ringing included), time since the push began: the stream the reading came from.
+    pub samples: Vec<fo_sense::WrenchSample>,
+    /// The part's true pose over the push ([`crate::push::POSE_PERIOD_S`] apart).
+    pub poses: Vec<TimedPose>,
 }
 
 /// The rapier cell: one part, pushed again and again as a plan says.
@@ -375,6 +397,7 @@ pub struct SimulatedCell {
     reads: SensorKind,
     rng: Rng,
     facing_rad: f64,
+    record: bool,
     /// The truth of every push so far, in order.
     pub truth: Vec<PushTruth>,
 }
@@ -391,17 +414,23 @@ impl SimulatedCell {
         seed: u64,
     ) -> Result<Self, SimError> {
         cell.validate()?;
-        let base = SimConfig::default()
-            .belt_speed_m_s(cell.belt_speed_m_s)
-            .sensor(cell.sensor.clone());
         Ok(Self {
-            pusher: Pusher::new(mechanics, &base)?,
+            pusher: Pusher::new(mechanics, &cell.sim_config())?,
             cell: cell.clone(),
             reads,
             rng: Rng::new(seed),
             facing_rad: wrap_2pi(facing_rad),
+            record: false,
             truth: Vec::new(),
         })
+    }
+
+    /// This cell, keeping each push's sensor stream and poses in its truth
+    /// ([`PushTruth::recording`]) for a log.
+    #[must_use]
+    pub fn recording(mut self) -> Self {
+        self.record = true;
+        self
     }
 
     /// The part's facing angle now (rad).
@@ -445,15 +474,21 @@ impl SimulatedCell {
         // penetration over a short edge; a rigid fence leaves none, and plans of parts with
         // many small facets have margins below a tenth of a degree.)
         self.facing_rad = report.psi_rad;
+        let mut samples = report.samples;
         let observation = if jerk {
             truth.jerked = true;
-            let mut samples = report.samples;
             let sense = self.pusher.sense_config();
             ring(&mut samples, jerk_at, c.jerk_force_n, sense);
             observe(&samples, sense).map_err(|e| CellFailure::Sim(SimError::Sense(e.into())))?
         } else {
             report.observation
         };
+        if self.record {
+            truth.recording = Some(PushRecording {
+                samples,
+                poses: report.poses,
+            });
+        }
         truth.observation = Some(observation.clone());
         let untrusted = observation.anomalies.iter().any(|a| {
             matches!(
@@ -508,6 +543,7 @@ impl Cell for SimulatedCell {
             observation: None,
             jerked: false,
             sim_time_s: 0.0,
+            recording: None,
         };
         let pick_fails = self.rng.uniform() < self.cell.pick_failure_probability;
         let result = if handled && pick_fails {

@@ -56,4 +56,7 @@ pub enum SimError {
     /// The push model or limit surface could not answer.
     #[error(transparent)]
     Geom(#[from] fo_geom::GeomError),
+    /// Writing the MCAP log failed.
+    #[error("writing the log")]
+    Log(#[source] std::sync::Arc<fo_mcap::LogError>),
 }

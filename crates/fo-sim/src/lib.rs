@@ -57,19 +57,22 @@ pub mod config;
 pub mod conveyor;
 pub mod error;
 pub mod friction;
+pub mod log;
 pub mod mass;
 pub mod push;
 mod rng;
 pub mod sensor;
 pub mod trials;
 
-pub use cell::{CellConfig, CellFailure, CellPreset, PushTruth, SimulatedCell};
+pub use cell::{CellConfig, CellFailure, CellPreset, PushRecording, PushTruth, SimulatedCell};
 pub use check::{CheckReport, CheckRow, ForceRatioStats, check_angles, run_check};
 pub use config::{BeltSurface, SimConfig, fine_sensor};
 pub use conveyor::{ConveyorSim, PartPose};
 pub use error::SimError;
 pub use fo_sense::{self, WrenchSample};
-pub use push::{PushReport, Pusher};
+pub use log::{CellLog, LoggedPush};
+pub use push::{PushReport, Pusher, TimedPose};
 pub use trials::{
-    FailureCause, TrialConfig, TrialOutcome, TrialPush, TrialRun, TrialsReport, run_trials,
+    FailureCause, TrialConfig, TrialHooks, TrialOutcome, TrialPush, TrialRun, TrialsReport,
+    run_trials, run_trials_with,
 };

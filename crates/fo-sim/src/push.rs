@@ -12,7 +12,7 @@ use nalgebra::Point2;
 use fo_sense::{FtSensor, Observation, SenseConfig, WrenchSample, observe};
 
 use crate::config::SimConfig;
-use crate::conveyor::ConveyorSim;
+use crate::conveyor::{ConveyorSim, PartPose};
 use crate::error::SimError;
 
 /// The part lies flat when its facing angle is this close to a stable angle ψ (rad): 0.5°.
@@ -26,6 +26,17 @@ pub const NO_ROTATION_RAD: f64 = 0.2 * std::f64::consts::PI / 180.0;
 const BEFORE_WINDOW_S: f64 = 0.01;
 /// … ending this long before the landing step (s), clear of the impact.
 const BEFORE_GUARD_S: f64 = 0.001;
+/// The part's pose is kept this often (s): 100 Hz, for logs and figures.
+pub const POSE_PERIOD_S: f64 = 0.01;
+
+/// The part's true pose at one time of a push.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimedPose {
+    /// Time since the push began (s).
+    pub t_s: f64,
+    /// The pose then (world frame).
+    pub pose: PartPose,
+}
 
 /// The outcome of one simulated push and how it compares with the model.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,6 +78,8 @@ pub struct PushReport {
     /// The noise-free fence wrench of every physics step (sensor frame, time = the step's
     /// end): what [`crate::sensor::resample`] turns into the stream of any other sensor.
     pub true_wrench: Vec<WrenchSample>,
+    /// The part's true pose every [`POSE_PERIOD_S`] from the start, and at the end.
+    pub poses: Vec<TimedPose>,
     /// Simulated time (s).
     pub sim_time_s: f64,
     /// Wall-clock time of the simulation and the observation (s).
@@ -225,9 +238,20 @@ impl Pusher {
         let mut contact: Vec<[Option<Point2<f64>>; 2]> = Vec::new();
         let mut steady = 0usize;
         let mut settled_on = None;
+        let pose_every = (POSE_PERIOD_S / dt).round().max(1.0) as u64;
+        let mut poses = vec![TimedPose {
+            t_s: 0.0,
+            pose: sim.pose(),
+        }];
         while sim.steps() < max_steps {
             if let Some(s) = sim.step()? {
                 samples.push(s);
+            }
+            if sim.steps() % pose_every == 0 {
+                poses.push(TimedPose {
+                    t_s: sim.time_s(),
+                    pose: sim.pose(),
+                });
             }
             true_wrench.push(sim.true_wrench());
             let f = sim.fence_force_n().x;
@@ -259,6 +283,12 @@ impl Pusher {
             });
         };
         let pose = sim.pose();
+        if poses.last().is_some_and(|p| p.t_s < sim.time_s()) {
+            poses.push(TimedPose {
+                t_s: sim.time_s(),
+                pose,
+            });
+        }
         let rotation = pose.angle_rad - start_angle;
         let direction_true = if rotation.abs() < NO_ROTATION_RAD {
             None
@@ -331,6 +361,7 @@ impl Pusher {
             sliding_friction_n: weight,
             samples,
             true_wrench,
+            poses,
             sim_time_s: sim.time_s(),
             wall_time_s,
             steps: sim.steps(),

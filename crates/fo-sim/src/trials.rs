@@ -6,6 +6,7 @@
 
 use std::collections::BTreeMap;
 use std::f64::consts::TAU;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use fo_geom::{Mechanics, Rotation};
@@ -18,6 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cell::{CellConfig, CellFailure, SimulatedCell};
 use crate::error::SimError;
+use crate::log::{CellLog, LoggedPush};
 use crate::rng::Rng;
 
 /// Most trials of one batch: every trial's record is kept for the report.
@@ -191,6 +193,45 @@ pub struct TrialsReport {
     pub runs: Vec<TrialRun>,
     /// Wall-clock time of all trials (s).
     pub wall_time_s: f64,
+    /// Whether the run was stopped ([`TrialHooks::stop`]) before every trial had run: `runs`
+    /// then holds the trials that finished.
+    pub stopped: bool,
+}
+
+/// What a caller does while the trials run.
+pub struct TrialHooks<'a> {
+    /// Called once per finished trial (from any thread).
+    pub progress: &'a (dyn Fn() + Sync),
+    /// Once set (by Ctrl-C, say), trials not yet started are not started; those running
+    /// finish.
+    pub stop: Option<&'a AtomicBool>,
+    /// A log of the first [`TrialHooks::log_trials`] trials, written in trial order.
+    pub log: Option<&'a mut CellLog>,
+    /// How many trials go into the log (from the first). Default all.
+    pub log_trials: usize,
+}
+
+impl<'a> TrialHooks<'a> {
+    /// Only a progress callback.
+    #[must_use]
+    pub fn progress(progress: &'a (dyn Fn() + Sync)) -> Self {
+        Self {
+            progress,
+            stop: None,
+            log: None,
+            log_trials: usize::MAX,
+        }
+    }
+}
+
+impl std::fmt::Debug for TrialHooks<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TrialHooks")
+            .field("stop", &self.stop)
+            .field("log", &self.log)
+            .field("log_trials", &self.log_trials)
+            .finish_non_exhaustive()
+    }
 }
 
 impl TrialsReport {
@@ -259,6 +300,27 @@ pub fn run_trials(
     config: &TrialConfig,
     progress: &(dyn Fn() + Sync),
 ) -> Result<TrialsReport, SimError> {
+    run_trials_with(
+        mechanics,
+        plan,
+        planner,
+        cell,
+        config,
+        TrialHooks::progress(progress),
+    )
+}
+
+/// [`run_trials`] with a way to stop and a log ([`TrialHooks`]). Trials run in parallel in
+/// batches of a few per thread; after each batch its logged trials are written in order
+/// (so the log's memory is that of one batch) and the stop flag is looked at.
+pub fn run_trials_with(
+    mechanics: &Mechanics,
+    plan: &Plan,
+    planner: &Planner,
+    cell: &CellConfig,
+    config: &TrialConfig,
+    mut hooks: TrialHooks<'_>,
+) -> Result<TrialsReport, SimError> {
     if config.trials == 0 || config.trials > MAX_TRIALS {
         return Err(SimError::InvalidConfig {
             field: "trials",
@@ -272,20 +334,54 @@ pub fn run_trials(
     let executor = Executor::new(plan.clone()).map_err(SimError::Plan)?;
     let algorithm = plan.planner;
     let started = Instant::now();
-    let runs = (0..config.trials)
-        .into_par_iter()
-        .map(|k| {
-            let run = trial(mechanics, &executor, planner, algorithm, cell, config, k);
-            progress();
-            run
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let stopped = || hooks.stop.is_some_and(|s| s.load(Ordering::SeqCst));
+    let batch = (4 * rayon::current_num_threads()).max(8);
+    let log_trials = if hooks.log.is_some() {
+        hooks.log_trials
+    } else {
+        0
+    };
+    let mut runs = Vec::with_capacity(config.trials);
+    let mut start = 0;
+    while start < config.trials && !stopped() {
+        let end = (start + batch).min(config.trials);
+        let done = (start..end)
+            .into_par_iter()
+            .map(|k| {
+                if stopped() {
+                    return Ok(None);
+                }
+                let run = trial(
+                    mechanics,
+                    &executor,
+                    planner,
+                    algorithm,
+                    cell,
+                    config,
+                    k,
+                    k < log_trials,
+                );
+                (hooks.progress)();
+                run.map(Some)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        for (run, logged) in done.into_iter().flatten() {
+            if let (Some(log), Some(pushes)) = (hooks.log.as_deref_mut(), logged) {
+                log.write_trial(&run, &pushes)?;
+            }
+            runs.push(run);
+        }
+        start = end;
+    }
     Ok(TrialsReport {
+        stopped: runs.len() < config.trials,
         runs,
         wall_time_s: started.elapsed().as_secs_f64(),
     })
 }
 
+/// One trial; with `record`, its pushes as the log writes them too.
+#[allow(clippy::too_many_arguments)]
 fn trial(
     mechanics: &Mechanics,
     executor: &Executor,
@@ -294,7 +390,8 @@ fn trial(
     cell_config: &CellConfig,
     config: &TrialConfig,
     k: usize,
-) -> Result<TrialRun, SimError> {
+    record: bool,
+) -> Result<(TrialRun, Option<Vec<LoggedPush>>), SimError> {
     // The part's content hash enters the seed: trials of different parts with one seed draw
     // independent imperfections.
     let part_bits = u64::from_str_radix(&mechanics.part().content_hash(), 16).unwrap_or(0);
@@ -302,6 +399,9 @@ fn trial(
     let facing = TAU * rng.uniform();
     let reads = executor.plan().sensor.kind;
     let mut cell = SimulatedCell::new(mechanics, cell_config, reads, facing, rng.next_u64())?;
+    if record {
+        cell = cell.recording();
+    }
     let mut executor = executor.clone();
     let run = run_plan(
         &mut executor,
@@ -354,12 +454,26 @@ fn trial(
             sim_time_s: truth.sim_time_s,
         })
         .collect();
-    Ok(TrialRun {
+    let logged = record.then(|| {
+        run.pushes
+            .iter()
+            .zip(&cell.truth)
+            .map(|(record, truth)| LoggedPush {
+                command: record.command.clone(),
+                reading: record.reading,
+                branch: record.branch,
+                states_after: record.states_after.clone(),
+                truth: truth.clone(),
+            })
+            .collect()
+    });
+    let run = TrialRun {
         trial: k,
         initial_facing_deg: facing.to_degrees(),
         outcome,
         true_final_state,
         plan_final_states,
         pushes,
-    })
+    };
+    Ok((run, logged))
 }

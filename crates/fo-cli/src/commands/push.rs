@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
 use fo_geom::{Mechanics, Rotation};
-use fo_sim::{PushReport, Pusher, SimConfig};
+use fo_sim::{CellLog, PushReport, Pusher, SimConfig};
 use serde::Serialize;
 
 use crate::load;
@@ -24,6 +24,10 @@ pub struct Args {
     /// Write the simulated wrench samples to this CSV file (the format `fo sense` reads).
     #[arg(long, value_name = "FILE.csv")]
     pub trace: Option<PathBuf>,
+    /// Write a ROS 2 MCAP log of the push (sensor samples, the part's pose, frames, the
+    /// scene, the push event) to this file.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub mcap: Option<PathBuf>,
     /// Seed of the simulated sensor's noise.
     #[arg(long, value_name = "S", default_value_t = 1)]
     pub seed: u64,
@@ -113,6 +117,12 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         let sensor = &pusher.config().sensor;
         fo_sim::fo_sense::trace::write_trace_path(path, &report.samples, Some(sensor))
             .with_context(|| format!("--trace {}", path.display()))?;
+    }
+    if let Some(path) = &args.mcap {
+        let name = || format!("--mcap {}", path.display());
+        let mut log = CellLog::for_pusher(path, &pusher).with_context(name)?;
+        log.write_report(&report).with_context(name)?;
+        log.finish().with_context(name)?;
     }
     if args.json {
         crate::outln!(

@@ -9,12 +9,15 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, bail};
 use fo_geom::{Mechanics, Rotation};
 use fo_plan::{Algorithm, Plan, Planner, Reading};
-use fo_sim::{CellConfig, CellPreset, TrialConfig, TrialOutcome, TrialsReport, run_trials};
+use fo_sim::{
+    CellConfig, CellLog, CellPreset, TrialConfig, TrialHooks, TrialOutcome, TrialsReport,
+    run_trials_with,
+};
 use serde::Serialize;
 
 use crate::cli::SensorArg;
 use crate::commands::plan::{degrees, min_margin_deg, planner, sensor_model};
-use crate::load;
+use crate::{interrupt, load};
 
 /// Flags of `fo sim`.
 #[derive(Debug, clap::Args, PartialEq)]
@@ -53,6 +56,14 @@ pub struct Args {
     /// Print the JSON report (`fo-sim-report/1`) instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Write a ROS 2 MCAP log of the trials (every sensor sample, the part's pose, frames,
+    /// the scene, one event per push) to this file; open it in Foxglove, read it with
+    /// `fo sense`.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub mcap: Option<PathBuf>,
+    /// Log only the first K trials (default: all).
+    #[arg(long, value_name = "K", requires = "mcap")]
+    pub mcap_trials: Option<usize>,
 }
 
 /// The cell named by `--cell`: a preset, or a file.
@@ -79,6 +90,8 @@ struct Report<'a> {
     min_margin_deg: f64,
     smallest_margin_deg: f64,
     trials: usize,
+    /// Whether Ctrl-C stopped the run early (`trials` then counts those that finished).
+    stopped: bool,
     seed: u64,
     cell: CellJson<'a>,
     successes: usize,
@@ -216,11 +229,43 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             b.inc(1);
         }
     };
-    let report = run_trials(&mechanics, &plan, &planner, &cell, &config, &tick)
+    if args.mcap_trials == Some(0) {
+        bail!("--mcap-trials 0: log at least one trial (or leave out --mcap)");
+    }
+    let mut log = match &args.mcap {
+        Some(path) => Some(
+            CellLog::for_cell(path, &mechanics, &cell)
+                .with_context(|| format!("--mcap {}", path.display()))?,
+        ),
+        None => None,
+    };
+    // Ctrl-C stops after the trials running: the log and the report still come out whole.
+    interrupt::install()?;
+    let hooks = TrialHooks {
+        progress: &tick,
+        stop: Some(&interrupt::REQUESTED),
+        log: log.as_mut(),
+        log_trials: args.mcap_trials.unwrap_or(usize::MAX),
+    };
+    let report = run_trials_with(&mechanics, &plan, &planner, &cell, &config, hooks)
         .with_context(|| format!("trials of {}", part.name()))?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
+    if let (Some(log), Some(path)) = (log, &args.mcap) {
+        log.finish()
+            .with_context(|| format!("--mcap {}", path.display()))?;
+    }
+    let status = if report.stopped {
+        eprintln!(
+            "fo: interrupted after {} of {} trials",
+            report.runs.len(),
+            args.trials
+        );
+        ExitCode::from(interrupt::EXIT_INTERRUPTED)
+    } else {
+        ExitCode::SUCCESS
+    };
     let (mean, max) = report.pushes();
     if args.json {
         let json = Report {
@@ -230,7 +275,8 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             plan_length: plan.length,
             min_margin_deg: plan.min_margin_deg,
             smallest_margin_deg: plan.smallest_margin_deg,
-            trials: args.trials,
+            trials: report.runs.len(),
+            stopped: report.stopped,
             seed: args.seed,
             cell: CellJson {
                 name: &cell_name,
@@ -285,12 +331,12 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                 .collect(),
         };
         crate::outln!("{}", serde_json::to_string_pretty(&json)?);
-        return Ok(ExitCode::SUCCESS);
+        return Ok(status);
     }
     crate::outln!(
         "{}: {} trials of the {} plan ({} pushes worst case, smallest margin ±{}) in the {} cell, seed {}",
         part.name(),
-        args.trials,
+        report.runs.len(),
         plan.sensor.kind,
         plan.length,
         degrees(plan.smallest_margin_deg),
@@ -345,7 +391,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         report.sim_time_s(),
         report.wall_time_s
     );
-    Ok(ExitCode::SUCCESS)
+    Ok(status)
 }
 
 /// Loads `--plan` and checks it was made for this part: the part as the cell carries it
