@@ -366,32 +366,60 @@ fn faults_are_counted_and_the_direction_survives() {
 fn a_recorded_stream_reads_back_as_the_live_observation() {
     let dir = TempDir::new("record");
     let (trace, noise) = l_bracket_trace(&dir);
-    let sim = Sim::start(&trace, &["--speed", "3", "--duration", "1.6"]);
-    let record = dir.path("rec.csv");
-    let lines = sense_live(&sim.addr(), &noise, "1.0", &["--record", &record, "--tare"]);
-    let (_, rest) = sim.finish();
-    assert!(rest.contains("1 start, 1 stop, 1 bias"), "{rest}");
-    let push = lines
-        .iter()
-        .find(|l| l["kind"] == "push")
-        .unwrap_or_else(|| panic!("no push in {lines:?}"));
-    // The file carries the sensor of the flags: `fo sense` needs none.
-    let o = fo(&["sense", &record, "--json"]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let back: Value = serde_json::from_slice(&o.stdout).expect("JSON");
-    for key in [
-        "direction",
-        "force_before_step_n",
-        "force_after_n",
-        "steps",
-        "anomalies",
-    ] {
-        assert_eq!(push[key], back[key], "{key}");
+    for name in ["rec.csv", "rec.mcap"] {
+        let sim = Sim::start(&trace, &["--speed", "3", "--duration", "1.6"]);
+        let record = dir.path(name);
+        let lines = sense_live(&sim.addr(), &noise, "1.0", &["--record", &record, "--tare"]);
+        let (_, rest) = sim.finish();
+        assert!(rest.contains("1 start, 1 stop, 1 bias"), "{rest}");
+        let push = lines
+            .iter()
+            .find(|l| l["kind"] == "push")
+            .unwrap_or_else(|| panic!("no push in {lines:?}"));
+        // The file carries the sensor of the flags: `fo sense` needs none.
+        let o = fo(&["sense", &record, "--json"]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let back: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+        let stream = lines.last().expect("a stream line");
+        let samples = stream["packets"]["samples"].as_u64();
+        if name.ends_with(".mcap") {
+            // A log holds every push of the stream; its times are nanoseconds, so step times
+            // agree to a nanosecond, the forces exactly.
+            let pushes = back.as_array().expect("an array of pushes");
+            assert_eq!(pushes.len(), 1, "{back}");
+            let p = &pushes[0];
+            for key in [
+                "direction",
+                "force_before_step_n",
+                "force_after_n",
+                "anomalies",
+            ] {
+                assert_eq!(push[key], p[key], "{key}");
+            }
+            let (a, b) = (
+                push["steps"].as_array().unwrap(),
+                p["steps"].as_array().unwrap(),
+            );
+            assert_eq!(a.len(), b.len());
+            for (a, b) in a.iter().zip(b) {
+                assert!((f(&a["t_s"]) - f(&b["t_s"])).abs() < 2e-9, "{a} {b}");
+                assert_eq!(a["direction"], b["direction"]);
+            }
+            continue;
+        }
+        for key in [
+            "direction",
+            "force_before_step_n",
+            "force_after_n",
+            "steps",
+            "anomalies",
+        ] {
+            assert_eq!(push[key], back[key], "{key}");
+        }
+        let text = std::fs::read_to_string(&record).expect("reads");
+        let rows = text.lines().count() as u64 - 2;
+        assert_eq!(Some(rows), samples);
     }
-    let text = std::fs::read_to_string(&record).expect("reads");
-    let rows = text.lines().count() as u64 - 2;
-    let stream = lines.last().expect("a stream line");
-    assert_eq!(Some(rows), stream["packets"]["samples"].as_u64());
 }
 
 #[test]
@@ -530,9 +558,9 @@ fn bad_input_gets_one_line_and_exit_1() {
         "--counts-per-force",
     );
     run(
-        with(&closed, &["--record", "x.mcap"]),
+        with(&closed, &["--record", "/no/such/dir/x.mcap"]),
         1,
-        "--record x.mcap: MCAP recording is not available yet",
+        "--record /no/such/dir/x.mcap: cannot create",
     );
     fails_with(
         &["sense", "--netft", &closed],

@@ -57,5 +57,5 @@ pub use msg::{
     Color, Cube, EventDirection, Header, PoseStamped, PushEvent, RosDecode, RosMessage,
     SceneEntity, SceneUpdate, TfMessage, Time, TransformStamped, TriangleList, WrenchStamped,
 };
-pub use read::{Truncation, WrenchMessage, WrenchReader};
+pub use read::{Truncation, WrenchMessage, WrenchReader, is_mcap_magic};
 pub use write::{Channel, Durability, LogSummary, LogWriter};

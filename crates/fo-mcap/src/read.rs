@@ -20,6 +20,12 @@ const MAX_RECORD_BYTES: usize = 256 << 20;
 /// Footer record (opcode, length, two offsets, CRC) and the closing magic.
 const FOOTER_TAIL: u64 = 1 + 8 + 8 + 8 + 4 + 8;
 
+/// Whether `bytes` (a file's first eight bytes, or more) start with the MCAP magic.
+#[must_use]
+pub fn is_mcap_magic(bytes: &[u8]) -> bool {
+    bytes.starts_with(mcap::MAGIC)
+}
+
 /// One WrenchStamped message with its place in the file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WrenchMessage {

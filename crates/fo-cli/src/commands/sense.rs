@@ -1,5 +1,6 @@
 //! `fo sense`: the observation of one push from a force/torque trace (CSV), as text or JSON;
-//! or, with `--netft`, of every push in the live stream of an ATI Net F/T ([`live`]).
+//! of every push in an MCAP recording ([`recording`]); or, with `--netft`, of every push in
+//! the live stream of an ATI Net F/T ([`live`]).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -9,14 +10,19 @@ use fo_sense::{FtSensor, NoiseModel, Observation, SenseConfig, observe, trace};
 use serde::Serialize;
 
 mod live;
+mod recording;
 
 /// Flags of `fo sense`.
 #[derive(Debug, clap::Args, PartialEq)]
 #[command(group(clap::ArgGroup::new("input").required(true).args(["trace", "netft"])))]
 pub struct Args {
-    /// Trace file: CSV with header t_s,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm (sensor frame, one push).
-    /// Give it or --netft.
+    /// Trace file: CSV with header t_s,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm (sensor frame, one
+    /// push), or an MCAP log with a geometry_msgs/msg/WrenchStamped topic (`fo sim --mcap`, a
+    /// rosbag2 recording; every push in it is read). Give it or --netft.
     pub trace: Option<PathBuf>,
+    /// With an MCAP log: the WrenchStamped topic to read (default: the log's only one).
+    #[arg(long, value_name = "TOPIC", conflicts_with = "netft")]
+    pub topic: Option<String>,
     /// Read the live stream of an ATI Net F/T (RDT over UDP) at HOST[:PORT] (port 49152 by
     /// default) instead of a trace: every push is printed as it ends. Stops at Ctrl-C (exit
     /// status 130) or after --duration.
@@ -55,9 +61,10 @@ pub struct Args {
     /// With --netft: stop after this many seconds (default: at Ctrl-C).
     #[arg(long, value_name = "S", conflicts_with = "trace")]
     pub duration: Option<f64>,
-    /// With --netft: keep the raw stream in this trace file (CSV with a `# sensor:` line;
-    /// `fo netft-sim` replays it).
-    #[arg(long, value_name = "FILE.csv", conflicts_with = "trace")]
+    /// With --netft: keep the raw stream in this file: a CSV trace with a `# sensor:` line
+    /// (`fo netft-sim` replays it), or, for a name ending in .mcap, a ROS 2 MCAP log
+    /// (`/fo/wrench`; `fo sense` reads it back).
+    #[arg(long, value_name = "FILE.csv|FILE.mcap", conflicts_with = "trace")]
     pub record: Option<PathBuf>,
     /// With --netft: a device that sends no record for this long is an error (s; default 2).
     #[arg(long, value_name = "S", conflicts_with = "trace")]
@@ -205,35 +212,29 @@ fn check_sensor_flags(args: &Args) -> Result<()> {
     Ok(())
 }
 
-/// Runs `fo sense`.
-pub fn run(args: &Args) -> Result<ExitCode> {
-    check_sensor_flags(args)?;
-    let (Some(path), None) = (&args.trace, &args.netft) else {
-        return live::run(args);
-    };
-    let name = || path.display().to_string();
-    let recorded = trace::read_trace_path(path).with_context(name)?;
-    let samples = recorded.samples;
-    // The trace's own sensor description, overridden flag by flag.
-    let described = recorded.sensor.is_some();
-    let mut sensor = recorded.sensor.unwrap_or_default();
+/// The detector configuration for a recording: the sensor it describes (`described`, from
+/// a trace's `# sensor:` line or a log's metadata), else the flags, with the rate estimated
+/// from the time stamps (`estimate`) if neither gives it. `name` is the file, for errors.
+pub(crate) fn configure(
+    args: &Args,
+    described: Option<FtSensor>,
+    estimate: impl FnOnce() -> Option<f64>,
+    name: &str,
+) -> Result<SenseConfig> {
+    // The recording's own sensor description, overridden flag by flag.
+    let is_described = described.is_some();
+    let mut sensor = described.unwrap_or_default();
     match args.fence_x_mm {
         Some(x) => sensor.fence_sensor_x_m = x * 1e-3,
-        None if described => {}
-        None => bail!(
-            "{}: the trace does not say where the fence is: give --fence-x-mm",
-            name()
-        ),
+        None if is_described => {}
+        None => bail!("{name}: the recording does not say where the fence is: give --fence-x-mm"),
     }
     match args.rate_hz {
         Some(r) => sensor.sample_rate_hz = r,
-        None if described => {}
+        None if is_described => {}
         None => {
-            sensor.sample_rate_hz = trace::estimate_rate_hz(&samples).with_context(|| {
-                format!(
-                    "{}: no two samples with increasing time: give --rate-hz",
-                    name()
-                )
+            sensor.sample_rate_hz = estimate().with_context(|| {
+                format!("{name}: no two samples with increasing time: give --rate-hz")
             })?;
         }
     }
@@ -246,23 +247,49 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     // A rate estimated from the timestamps is checked as a flag would be.
     sensor
         .validate()
-        .with_context(|| format!("{}: the sensor", name()))?;
-    // Without a sensor line or noise flags the noise is a guess: the stream's own noise,
+        .with_context(|| format!("{name}: the sensor"))?;
+    // Without a description or noise flags the noise is a guess: the stream's own noise,
     // once measured, replaces it.
-    let guessed = !described && args.force_noise_n.is_none() && args.torque_noise_nm.is_none();
-    let config = SenseConfig {
+    let guessed = !is_described && args.force_noise_n.is_none() && args.torque_noise_nm.is_none();
+    Ok(SenseConfig {
         noise_model: if guessed {
             NoiseModel::Stream
         } else {
             NoiseModel::Sensor
         },
         ..SenseConfig::for_sensor(sensor)
+    })
+}
+
+/// Runs `fo sense`.
+pub fn run(args: &Args) -> Result<ExitCode> {
+    check_sensor_flags(args)?;
+    let (Some(path), None) = (&args.trace, &args.netft) else {
+        return live::run(args);
     };
+    if recording::is_mcap(path)? {
+        return recording::run(args, path);
+    }
+    if args.topic.is_some() {
+        bail!(
+            "--topic: only for an MCAP log ({} is a CSV trace)",
+            path.display()
+        );
+    }
+    let name = path.display().to_string();
+    let recorded = trace::read_trace_path(path).with_context(|| name.clone())?;
+    let samples = recorded.samples;
+    let config = configure(
+        args,
+        recorded.sensor,
+        || trace::estimate_rate_hz(&samples),
+        &name,
+    )?;
     let obs = observe(&samples, &config)?;
     if args.json {
         crate::outln!("{}", serde_json::to_string_pretty(&to_json(&obs))?);
     } else {
-        print_text(&name(), samples.len(), &config.sensor, &obs);
+        print_text(&name, samples.len(), &config.sensor, &obs);
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -58,54 +58,106 @@ fn sensor_of(args: &Args) -> Result<FtSensor> {
     Ok(sensor)
 }
 
-/// The raw stream written as a trace file, one line per sample as it arrives.
+/// The raw stream kept as it arrives: a CSV trace (one line per sample), or a ROS 2 MCAP log
+/// (`/fo/wrench`, stamped from the wall clock at the stream's start, the sensor in its `fo`
+/// metadata as fo's own logs have it).
 struct Recorder {
     path: PathBuf,
-    out: BufWriter<File>,
+    out: RecorderOut,
+}
+
+enum RecorderOut {
+    Csv(BufWriter<File>),
+    Mcap {
+        log: Box<fo_mcap::LogWriter<BufWriter<File>>>,
+        wrench: fo_mcap::Channel<fo_mcap::WrenchStamped>,
+        start_ns: u64,
+    },
 }
 
 impl Recorder {
     fn create(path: &Path, sensor: &FtSensor) -> Result<Self> {
+        let json = serde_json::to_string(sensor)?;
+        let cannot =
+            |e: &dyn std::fmt::Display| anyhow!("--record {}: cannot create: {e}", path.display());
         if path
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("mcap"))
         {
-            bail!(
-                "--record {}: MCAP recording is not available yet: give a .csv file",
-                path.display()
-            );
+            let mut log = fo_mcap::LogWriter::create(path).map_err(|e| cannot(&e))?;
+            log.metadata(
+                "fo",
+                std::collections::BTreeMap::from([("sensor".to_owned(), json)]),
+            )
+            .map_err(|e| cannot(&e))?;
+            let wrench = log
+                .channel("/fo/wrench", fo_mcap::Durability::Volatile)
+                .map_err(|e| cannot(&e))?;
+            let start_ns = std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX));
+            return Ok(Self {
+                path: path.to_owned(),
+                out: RecorderOut::Mcap {
+                    log: Box::new(log),
+                    wrench,
+                    start_ns,
+                },
+            });
         }
-        let file = File::create(path)
-            .map_err(|e| anyhow!("--record {}: cannot create: {e}", path.display()))?;
-        let mut recorder = Self {
-            path: path.to_owned(),
-            out: BufWriter::new(file),
-        };
-        let json = serde_json::to_string(sensor)?;
+        let file = File::create(path).map_err(|e| cannot(&e))?;
+        let mut out = BufWriter::new(file);
         let header = trace::COLUMNS.join(",");
-        let written = writeln!(recorder.out, "{} {json}\n{header}", trace::SENSOR_PREFIX);
+        let written = writeln!(out, "{} {json}\n{header}", trace::SENSOR_PREFIX);
+        let recorder = Self {
+            path: path.to_owned(),
+            out: RecorderOut::Csv(out),
+        };
         recorder.check(written)?;
         Ok(recorder)
     }
 
-    fn check(&self, result: std::io::Result<()>) -> Result<()> {
+    fn check<E: std::fmt::Display>(&self, result: Result<(), E>) -> Result<()> {
         result.map_err(|e| anyhow!("--record {}: cannot write: {e}", self.path.display()))
     }
 
-    /// One row, in the number format of [`trace::write_trace`] (shortest round trip).
+    /// One sample: a CSV row in the number format of [`trace::write_trace`] (shortest round
+    /// trip), or a WrenchStamped message.
     fn write(&mut self, s: &WrenchSample) -> Result<()> {
         let (f, m) = (s.force_n, s.torque_nm);
-        let written = writeln!(
-            self.out,
-            "{},{},{},{},{},{},{}",
-            s.t_s, f.x, f.y, f.z, m.x, m.y, m.z
-        );
-        self.check(written)
+        match &mut self.out {
+            RecorderOut::Csv(out) => {
+                let written = writeln!(
+                    out,
+                    "{},{},{},{},{},{},{}",
+                    s.t_s, f.x, f.y, f.z, m.x, m.y, m.z
+                );
+                self.check(written)
+            }
+            RecorderOut::Mcap {
+                log,
+                wrench,
+                start_ns,
+            } => {
+                let ns = *start_ns + (s.t_s.max(0.0) * 1e9).round() as u64;
+                let message = fo_mcap::WrenchStamped {
+                    header: fo_mcap::Header::at_ns(ns, "ft_sensor"),
+                    force_n: f,
+                    torque_nm: m,
+                };
+                let written = log.write(wrench, ns, &message);
+                self.check(written)
+            }
+        }
     }
 
-    fn finish(mut self) -> Result<()> {
-        let flushed = self.out.flush();
-        self.check(flushed)
+    fn finish(self) -> Result<()> {
+        let path = self.path.clone();
+        let done = match self.out {
+            RecorderOut::Csv(mut out) => out.flush().map_err(|e| e.to_string()),
+            RecorderOut::Mcap { log, .. } => log.finish().map(|_| ()).map_err(|e| e.to_string()),
+        };
+        done.map_err(|e| anyhow!("--record {}: cannot write: {e}", path.display()))
     }
 }
 
