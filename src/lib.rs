@@ -15,7 +15,9 @@
 //! - [`netft`] (`fo-netft`): live input from an ATI Net F/T over its RDT protocol, split into
 //!   pushes as they happen; a stand-in device that replays a trace.
 //! - [`sim`] (`fo-sim`): the same cell simulated in rapier2d, with a simulated F/T sensor, for
-//!   checking the push model and rehearsing plans.
+//!   checking the push model and rehearsing plans; MCAP logs of its runs.
+//! - [`mcap`] (`fo-mcap`): ROS 2 MCAP logs: writing the messages fo logs, reading the
+//!   WrenchStamped stream of any recording (fo's, or a real cell's rosbag2).
 //!
 //! The `fo` command is built from this package too, behind the default feature `cli`; a
 //! controller that needs only the library turns it off (`default-features = false`) and does
@@ -91,6 +93,8 @@
 
 #[doc(inline)]
 pub use fo_geom as geom;
+#[doc(inline)]
+pub use fo_mcap as mcap;
 #[doc(inline)]
 pub use fo_netft as netft;
 #[doc(inline)]
