@@ -67,6 +67,9 @@ pub struct DetectedStep {
     /// (paper §8.4: before the landing transient), or `None` when the contact began too
     /// shortly before it to have one sample there (N).
     pub force_before_n: Option<f64>,
+    /// Times of the first and the last sample of that force window (s), `None` with
+    /// `force_before_n`.
+    pub force_window_s: Option<[f64; 2]>,
     /// Time the contact location began to move: the first of the samples joined to the peak
     /// (across single samples) that are a quarter of the jump or more from the level before
     /// (s).
@@ -633,7 +636,7 @@ impl StepDetector {
         } else {
             (start, self.barrier)
         };
-        let force_before_n = end_at
+        let window = end_at
             .checked_sub(self.guard + 1)
             .filter(|&b| b >= floor)
             .map(|b| {
@@ -641,8 +644,10 @@ impl StepDetector {
                     .saturating_sub(self.force_window)
                     .max(floor)
                     .max((self.n).saturating_sub(self.ring.len() - 1));
-                self.mean_fx(lo.min(b), b)
+                (lo.min(b), b)
             });
+        let force_before_n = window.map(|(lo, b)| self.mean_fx(lo, b));
+        let force_window_s = window.map(|(lo, b)| [self.slot(lo).t_s, self.slot(b).t_s]);
         DetectedStep {
             t_s: self.slot(a.peak_c).t_s,
             jump_m,
@@ -652,6 +657,7 @@ impl StepDetector {
                 Rotation::Ccw
             },
             force_before_n,
+            force_window_s,
             onset_t_s: self.slot(start).t_s,
             threshold_m: a.threshold_m,
             location_sigma_m: a.location_sigma_m,

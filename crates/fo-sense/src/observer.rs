@@ -96,6 +96,8 @@ pub struct PushObserver {
     cw_steps: usize,
     ccw_steps: usize,
     last_force_before_n: Option<f64>,
+    /// The time span of the window `last_force_before_n` was averaged over (s).
+    last_force_window_s: Option<[f64; 2]>,
     rebound_s: f64,
     confident_jump_m: f64,
     smallest_jump_m: Option<f64>,
@@ -153,6 +155,7 @@ impl PushObserver {
             cw_steps: 0,
             ccw_steps: 0,
             last_force_before_n: None,
+            last_force_window_s: None,
             rebound_s: config.rebound_s,
             confident_jump_m: config.confident_jump_m,
             smallest_jump_m: config.smallest_jump_m,
@@ -246,6 +249,7 @@ impl PushObserver {
                     s.jump_m
                 };
                 self.last_force_before_n = s.force_before_n;
+                self.last_force_window_s = s.force_window_s;
                 self.landing = Some((s, false));
                 self.rebound_m = 0.0;
             }
@@ -389,6 +393,20 @@ impl PushObserver {
     /// The observation of the push so far; call it at the end of the push.
     #[must_use]
     pub fn observation(&self) -> Observation {
+        self.observation_and_window().0
+    }
+
+    /// The time span of the samples the observation's `force_before_step_n` was averaged over:
+    /// the first and the last sample's time (s), or `None` when the observation has no force
+    /// before the step. The window ends a guard time before the landing began (paper §8.4),
+    /// so a figure of the push can show where the force was read.
+    #[must_use]
+    pub fn force_before_window_s(&self) -> Option<[f64; 2]> {
+        self.observation_and_window().1
+    }
+
+    /// The observation and the span of its force window.
+    fn observation_and_window(&self) -> (Observation, Option<[f64; 2]>) {
         // A step still in progress counts as if it had ended now.
         let pending = self.detector.pending();
         let mut this = std::borrow::Cow::Borrowed(self);
@@ -399,6 +417,7 @@ impl PushObserver {
         let steps = this.steps.clone();
         let (mut cw, mut ccw, dropped) = (this.cw_steps, this.ccw_steps, this.dropped_steps);
         let mut force_before = this.last_force_before_n;
+        let mut force_window = this.last_force_window_s;
         // A jump at contact start, then a step back measured from those samples, no larger: the
         // part landed as it met the fence and rocked back (or overshot and settled); the step
         // is a rebound of that landing, and the push reads as one that landed at contact.
@@ -414,6 +433,7 @@ impl PushObserver {
                 Rotation::Ccw => ccw -= 1,
             }
             force_before = None;
+            force_window = None;
             landing = None;
             anomalies.push(Anomaly::Rebound {
                 t_s: l.t_s,
@@ -509,13 +529,14 @@ impl PushObserver {
         };
         let force_after = (pending.is_none() && self.steady_count > 0)
             .then(|| self.steady_sum_n / self.steady_count as f64);
-        Observation {
+        let observation = Observation {
             direction,
             force_before_step_n: force_before,
             force_after_n: force_after,
             steps,
             anomalies,
-        }
+        };
+        (observation, force_window.filter(|_| force_before.is_some()))
     }
 }
 
