@@ -37,6 +37,9 @@ pub enum Command {
     Plan(commands::plan::Args),
     /// Compare plan lengths across sensor models and parts (Markdown table).
     Compare(commands::compare::Args),
+    /// Draw figures as SVG: a part's outline and push mechanics, a plan tree, a push trace,
+    /// a `fo sim --json` report.
+    Show(commands::show::Args),
 }
 
 /// A sensor model, as `--sensor` names it.

@@ -155,8 +155,14 @@ mod tests {
     #[test]
     fn spans_split_at_360() {
         assert_eq!(wrapped_spans_deg(10.0, 50.0), vec![(10.0, 50.0)]);
-        assert_eq!(wrapped_spans_deg(-20.0, 30.0), vec![(340.0, 360.0), (0.0, 30.0)]);
-        assert_eq!(wrapped_spans_deg(350.0, 370.0), vec![(350.0, 360.0), (0.0, 10.0)]);
+        assert_eq!(
+            wrapped_spans_deg(-20.0, 30.0),
+            vec![(340.0, 360.0), (0.0, 30.0)]
+        );
+        assert_eq!(
+            wrapped_spans_deg(350.0, 370.0),
+            vec![(350.0, 360.0), (0.0, 10.0)]
+        );
         assert_eq!(wrapped_spans_deg(0.0, 360.0), vec![(0.0, 360.0)]);
     }
 }

@@ -118,6 +118,23 @@ pub enum ShowError {
         /// The report's sensor model.
         report_sensor: fo_plan::SensorKind,
     },
+    /// A file that is not a `fo sim --json` report.
+    #[error("{figure}: not a fo sim report: {source}")]
+    BadReport {
+        /// The figure.
+        figure: Figure,
+        /// What the JSON reader said.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// A report in a format this version does not read.
+    #[error("{figure}: report format \"{format}\", expected \"{expected}\"", expected = crate::report::REPORT_FORMAT)]
+    UnsupportedReportFormat {
+        /// The figure.
+        figure: Figure,
+        /// The report's `format`.
+        format: String,
+    },
     /// The drawing backend failed.
     #[error("{figure}: drawing failed: {source}")]
     Draw {

@@ -109,7 +109,10 @@ fn draw(
             .legend(legend_box(colour.mix(0.3)));
         chart
             .draw_series((0..n).map(|k| Circle::new((k as f64 + dx, f(k)), 5, colour.filled())))?
-            .label(format!("ideal force, arriving {}", d.as_str().to_uppercase()))
+            .label(format!(
+                "ideal force, arriving {}",
+                d.as_str().to_uppercase()
+            ))
             .legend(legend_dot(colour));
     }
     legend(&mut chart)

@@ -63,4 +63,4 @@ pub mod tree;
 
 pub use error::{Figure, ShowError};
 pub use part::PartLayout;
-// pub use report::SimReport;
+pub use report::SimReport;

@@ -54,10 +54,7 @@ fn draw(
         let next = &model.states()[(s.id + 1) % n];
         let x = s.basin.hi_rad.to_degrees().rem_euclid(360.0);
         chart.draw_series(LineSeries::new(
-            [
-                (x, s.psi_rad.to_degrees()),
-                (x, next.psi_rad.to_degrees()),
-            ],
+            [(x, s.psi_rad.to_degrees()), (x, next.psi_rad.to_degrees())],
             GREY.stroke_width(1),
         ))?;
     }
@@ -68,8 +65,10 @@ fn draw(
             let (lo, hi) = s.resting_range(d);
             let psi = s.psi_rad.to_degrees();
             for (a, b) in wrapped_spans_deg(lo.to_degrees(), hi.to_degrees()) {
-                let series =
-                    chart.draw_series(LineSeries::new([(a, psi), (b, psi)], colour.stroke_width(4)))?;
+                let series = chart.draw_series(LineSeries::new(
+                    [(a, psi), (b, psi)],
+                    colour.stroke_width(4),
+                ))?;
                 if first {
                     series
                         .label(match d {

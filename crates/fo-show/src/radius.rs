@@ -86,9 +86,11 @@ fn draw(
             )
         })
         .collect();
-    top.draw_series(maxima.iter().map(|&p| {
-        TriangleMarker::new(p, 6, RGBColor(214, 39, 40).filled())
-    }))?
+    top.draw_series(
+        maxima
+            .iter()
+            .map(|&p| TriangleMarker::new(p, 6, RGBColor(214, 39, 40).filled())),
+    )?
     .label("maximum (basin boundary)")
     .legend(|(x, y)| TriangleMarker::new((x + 7, y), 6, RGBColor(214, 39, 40).filled()));
     top.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?

@@ -159,7 +159,11 @@ fn draw_key(
     ))?;
     key.draw(&Text::new("arrives CCW (light)", (42, y - 6), font.clone()))?;
     y += 20;
-    key.draw(&Text::new("label: state, direction", (14, y - 6), font.clone()))?;
+    key.draw(&Text::new(
+        "label: state, direction",
+        (14, y - 6),
+        font.clone(),
+    ))?;
     y += 26;
     key.draw(&PathElement::new(
         vec![(24, y - 10), (24, y + 10)],

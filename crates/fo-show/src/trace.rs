@@ -111,14 +111,16 @@ fn draw(
     let (y_lo, y_hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
         (a.min(y), b.max(y))
     });
-    let (y_lo, y_hi) = if y_lo.is_finite() {
-        let pad = 0.15 * (y_hi - y_lo).max(2.0);
-        (y_lo - pad, y_hi + pad)
+    let (y_lo, y_data, y_hi) = if y_lo.is_finite() {
+        // Room above the data for the step labels and the legend.
+        let span = (y_hi - y_lo).max(2.0);
+        (y_lo - 0.1 * span, y_hi + 0.08 * span, y_hi + 0.7 * span)
     } else {
-        (-10.0, 10.0)
+        (-10.0, 8.0, 10.0)
     };
     let fx: Vec<(f64, f64)> = finite.iter().map(|s| (s.t_s, s.force_n.x)).collect();
-    let f_hi = fx.iter().map(|p| p.1).fold(0.0, f64::max).max(1e-3) * 1.2;
+    // Room above the data for the legend.
+    let f_hi = fx.iter().map(|p| p.1).fold(0.0, f64::max).max(1e-3) * 1.75;
     let f_lo = fx.iter().map(|p| p.1).fold(0.0, f64::min) * 1.2;
 
     let area = root.titled(
@@ -191,12 +193,12 @@ fn draw(
         }
         top.draw_series(std::iter::once(Text::new(
             format!("{} {:+.1} mm", step.direction, step.jump_m * 1e3),
-            (step.t_s, y_hi - 0.04 * (y_hi - y_lo)),
+            (step.t_s, y_data),
             tick_font().color(&colour),
         )))?;
     }
     mark_anomalies(&mut top, obs, y_lo, y_hi, true)?;
-    legend_at(&mut top, SeriesLabelPosition::LowerRight)?;
+    legend_at(&mut top, SeriesLabelPosition::UpperRight)?;
 
     let mut bottom = ChartBuilder::on(&lower)
         .margin(20)
@@ -253,7 +255,7 @@ fn draw(
             .legend(legend_line(RGBColor(148, 103, 189)));
     }
     mark_anomalies(&mut bottom, obs, f_lo, f_hi, false)?;
-    legend_at(&mut bottom, SeriesLabelPosition::LowerRight)?;
+    legend_at(&mut bottom, SeriesLabelPosition::UpperRight)?;
 
     // The anomalies in words.
     let font = tick_font();

@@ -176,12 +176,7 @@ pub fn plan_svg(plan: &Plan) -> Result<String, ShowError> {
     let height = HEADER_PX + depth as f64 * LEVEL_PX + BOX_PX + 30.0;
     // The tree centred in the width.
     let left = 0.5 * (width - slots as f64 * slot_px) + 0.5 * slot_px;
-    let at = |l: &Laid| {
-        (
-            left + l.x * slot_px,
-            HEADER_PX + l.depth as f64 * LEVEL_PX,
-        )
-    };
+    let at = |l: &Laid| (left + l.x * slot_px, HEADER_PX + l.depth as f64 * LEVEL_PX);
     let mut svg = Svg::new(
         width,
         height,

@@ -14,6 +14,7 @@ pub mod plan;
 pub mod push;
 pub mod sense;
 pub mod sensor_check;
+pub mod show;
 pub mod sim;
 
 /// Runs one subcommand; only `main` turns the result into an exit code.
@@ -28,5 +29,6 @@ pub fn run(command: Command) -> Result<ExitCode> {
         Command::NetftSim(args) => netft_sim::run(&args),
         Command::SensorCheck(args) => sensor_check::run(&args),
         Command::Sim(args) => sim::run(&args),
+        Command::Show(args) => show::run(&args),
     }
 }
