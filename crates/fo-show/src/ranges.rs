@@ -140,7 +140,7 @@ fn draw_key(
     }
     if n > shown {
         key.draw(&Text::new(
-            format!("… (colours repeat every 10)"),
+            "… (colours repeat every 10)",
             (14, y - 6),
             font.clone(),
         ))?;

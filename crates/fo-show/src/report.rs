@@ -144,8 +144,11 @@ struct Category {
     readings: Vec<(f64, Option<Rotation>)>,
 }
 
-/// What the third panel compares: force or width.
-fn quantity(sensor: SensorKind) -> Option<(&'static str, fn(&TrialReading) -> Option<f64>)> {
+/// The value of a reading that the third panel compares.
+type ReadingValue = fn(&TrialReading) -> Option<f64>;
+
+/// What the third panel compares: force or width (its axis label and value).
+fn quantity(sensor: SensorKind) -> Option<(&'static str, ReadingValue)> {
     match sensor {
         SensorKind::Force => Some(("force before the step (N)", |r| r.force_n)),
         SensorKind::Diameter => Some(("width across the fence (mm)", |r| r.width_mm)),
@@ -544,7 +547,7 @@ fn readings_by_push(
     area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
     report: &SimReport,
     what: &str,
-    value: fn(&TrialReading) -> Option<f64>,
+    value: ReadingValue,
 ) -> DrawResult {
     let points: Vec<(f64, f64, Option<Rotation>)> = report
         .runs
