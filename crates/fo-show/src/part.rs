@@ -213,14 +213,7 @@ pub fn part_svg(mechanics: &Mechanics) -> Result<String, ShowError> {
         );
         y += 8.0;
     }
-    svg.text(fence_x + 4.0, f0 - 8.0, 13.0, "middle", "fence");
-    svg.text(
-        LEFT_PX - 10.0,
-        f1 + 4.0,
-        13.0,
-        "start",
-        "belt motion → (+x)",
-    );
+    svg.text(fence_x + 4.0, f1 + 16.0, 13.0, "middle", "fence");
 
     // Unstable edges: dashed red, crossed at the middle.
     for e in model.unstable_edges() {
@@ -246,7 +239,10 @@ pub fn part_svg(mechanics: &Mechanics) -> Result<String, ShowError> {
     }
 
     // Stable edges: thick, in the state's colour, an arrow along the outward normal (the side
-    // the fence is on when the part lies on this edge) and "j: ψ = …°".
+    // the fence is on when the part lies on this edge) and "j: ψ = …°" (only j where there are
+    // so many states that the labels would run into each other; radius.svg gives their ψ).
+    let crowded = model.n() > 12;
+    let arrow = if crowded { 12.0 } else { 24.0 };
     for st in model.states() {
         let colour = colour_hex(st.id);
         let (a, b) = (map(&st.edge_m[0]), map(&st.edge_m[1]));
@@ -264,7 +260,7 @@ pub fn part_svg(mechanics: &Mechanics) -> Result<String, ShowError> {
         // Outward normal in picture coordinates (y down): (cos ψ, −sin ψ).
         let n = (st.psi_rad.cos(), -st.psi_rad.sin());
         let m = (0.5 * (a.0 + b.0), 0.5 * (a.1 + b.1));
-        let tip = (m.0 + 24.0 * n.0, m.1 + 24.0 * n.1);
+        let tip = (m.0 + arrow * n.0, m.1 + arrow * n.1);
         svg.line(
             (m.0 + 4.0 * n.0, m.1 + 4.0 * n.1),
             tip,
@@ -281,7 +277,11 @@ pub fn part_svg(mechanics: &Mechanics) -> Result<String, ShowError> {
             &[("points", Svg::points(&head)), ("fill", colour.clone())],
         );
         let (anchor, shift) = anchor_for(n);
-        let label = format!("{}: ψ = {:.1}°", st.id, st.psi_rad.to_degrees());
+        let label = if crowded {
+            st.id.to_string()
+        } else {
+            format!("{}: ψ = {:.1}°", st.id, st.psi_rad.to_degrees())
+        };
         // Kept inside the picture.
         let w = text_width(&label, 13.0);
         let x = tip.0 + 10.0 * n.0;
@@ -343,6 +343,13 @@ pub fn part_svg(mechanics: &Mechanics) -> Result<String, ShowError> {
         "middle",
         &format!("{bar_mm} mm"),
     );
+    svg.text(
+        bx + bar_px + 40.0,
+        by + 5.0,
+        13.0,
+        "start",
+        "belt motion → (+x, towards the fence)",
+    );
 
     legend(&mut svg, HEIGHT_PX - 36.0);
     Ok(svg.finish())
@@ -353,7 +360,7 @@ fn legend(svg: &mut Svg, y: f64) {
     let entries: [(&str, &str); 6] = [
         ("outline", "outline"),
         ("hull", "convex hull"),
-        ("stable", "stable edge j: ψ_j (arrow: fence side)"),
+        ("stable", "stable edge j: ψ_j (arrow: the fence's side)"),
         ("unstable", "unstable edge"),
         ("com", "centre of mass"),
         ("fence", "fence"),
