@@ -191,6 +191,18 @@ fn a_push_log_reads_as_the_push_and_a_cut_log_is_read_to_its_last_chunk() {
     );
     let wrench = &messages(&log)["/fo/wrench"];
     assert_eq!(wrench.len() as u64, push["samples"].as_u64().unwrap());
+    // fo show draws the log's push as it draws a trace.
+    let svg = dir.path("push.svg");
+    let o = fo(&["show", &log, "-o", &svg]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    let doc = roxmltree::Document::parse(&text).expect("XML");
+    assert_eq!(doc.root_element().tag_name().name(), "svg");
+    assert!(text.contains("Push 1 of push.mcap"), "the title");
+    let o = fo(&["show", &log, "--push", "2"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("--push 2: "), "{}", stderr(&o));
+    assert!(stderr(&o).contains(" has 1 push\n"), "{}", stderr(&o));
     // Cut in the middle of the summary: every sample is still there, with a warning.
     let bytes = std::fs::read(&log).unwrap();
     let cut = dir.path("cut.mcap");

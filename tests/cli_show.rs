@@ -259,7 +259,10 @@ fn bad_input_gets_one_line() {
     let mcap = dir.join("log.mcap");
     std::fs::write(&mcap, b"\x89MCAP0\r\n\x01").expect("write");
     let err = one_line_error(&fo(&["show", s(&mcap)]));
-    assert!(err.contains("does not read MCAP logs yet"), "{err}");
+    assert!(
+        err.contains("no geometry_msgs/msg/WrenchStamped topic"),
+        "{err}"
+    );
     let err = one_line_error(&fo(&["show", "parts/hammer.toml", "--plan", "p.json"]));
     assert!(err.contains("--plan applies to a report"), "{err}");
     let err = one_line_error(&fo(&["show", s(&dir.join("missing.toml"))]));

@@ -10,7 +10,7 @@ use fo_sense::{FtSensor, NoiseModel, Observation, SenseConfig, observe, trace};
 use serde::Serialize;
 
 mod live;
-mod recording;
+pub(crate) mod recording;
 
 /// Flags of `fo sense`.
 #[derive(Debug, clap::Args, PartialEq)]
@@ -212,11 +212,35 @@ fn check_sensor_flags(args: &Args) -> Result<()> {
     Ok(())
 }
 
+/// The sensor flags a recording can be read with (`fo sense`, `fo show`).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct SensorFlags {
+    /// `--fence-x-mm`.
+    pub fence_x_mm: Option<f64>,
+    /// `--rate-hz`.
+    pub rate_hz: Option<f64>,
+    /// `--force-noise-n`.
+    pub force_noise_n: Option<f64>,
+    /// `--torque-noise-nm`.
+    pub torque_noise_nm: Option<f64>,
+}
+
+impl Args {
+    fn sensor_flags(&self) -> SensorFlags {
+        SensorFlags {
+            fence_x_mm: self.fence_x_mm,
+            rate_hz: self.rate_hz,
+            force_noise_n: self.force_noise_n,
+            torque_noise_nm: self.torque_noise_nm,
+        }
+    }
+}
+
 /// The detector configuration for a recording: the sensor it describes (`described`, from
 /// a trace's `# sensor:` line or a log's metadata), else the flags, with the rate estimated
 /// from the time stamps (`estimate`) if neither gives it. `name` is the file, for errors.
 pub(crate) fn configure(
-    args: &Args,
+    args: &SensorFlags,
     described: Option<FtSensor>,
     estimate: impl FnOnce() -> Option<f64>,
     name: &str,
@@ -280,7 +304,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     let recorded = trace::read_trace_path(path).with_context(|| name.clone())?;
     let samples = recorded.samples;
     let config = configure(
-        args,
+        &args.sensor_flags(),
         recorded.sensor,
         || trace::estimate_rate_hz(&samples),
         &name,

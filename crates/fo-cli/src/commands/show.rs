@@ -1,6 +1,6 @@
-//! `fo show`: figures as SVG for a part (five figures), a plan, a push trace or a `fo sim
-//! --json` report; the kind of file is read from its content (the extension decides only
-//! where the content does not).
+//! `fo show`: figures as SVG for a part (five figures), a plan, a push trace (CSV, or one push
+//! of an MCAP log) or a `fo sim --json` report; the kind of file is read from its content (the
+//! extension decides only where the content does not).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -8,16 +8,17 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, bail};
 use fo_geom::{Mechanics, Part};
 use fo_plan::Plan;
-use fo_sense::{NoiseModel, SenseConfig, trace};
+use fo_sense::trace;
 use fo_show::{Figure, SimReport};
 
-use crate::commands::sense::{finite, positive};
+use crate::commands::sense::recording::Recording;
+use crate::commands::sense::{SensorFlags, configure, finite, positive};
 
 /// Flags of `fo show`.
 #[derive(Debug, clap::Args, PartialEq)]
 pub struct Args {
-    /// A part file (.toml or .json), a plan (`fo plan -o`), a trace (CSV, one push) or a
-    /// `fo sim --json` report.
+    /// A part file (.toml or .json), a plan (`fo plan -o`), a trace (CSV, one push), an MCAP
+    /// log (`fo sim --mcap`, a rosbag2 recording; one push of it) or a `fo sim --json` report.
     pub input: PathBuf,
     /// Where to write: for a part the directory of its five figures (part.svg, radius.svg,
     /// push.svg, ranges.svg, forces.svg; default: the current directory), else the SVG file
@@ -36,6 +37,12 @@ pub struct Args {
     /// step.
     #[arg(long, value_name = "HZ")]
     pub rate_hz: Option<f64>,
+    /// For an MCAP log: the push to draw (1 = the first in the log; default 1).
+    #[arg(long, value_name = "N")]
+    pub push: Option<usize>,
+    /// For an MCAP log: the WrenchStamped topic (default: the log's only one).
+    #[arg(long, value_name = "TOPIC")]
+    pub topic: Option<String>,
     /// For a report: the plan its trials ran (`fo plan -o`, the file given to `fo sim
     /// --plan`), to draw the readings against the plan's intervals.
     #[arg(long, value_name = "PLAN.json")]
@@ -130,10 +137,14 @@ fn check_flags(args: &Args, kind: Kind) -> Result<()> {
         ("--tolerance", args.tolerance.is_some(), Kind::Part),
         ("--fence-x-mm", args.fence_x_mm.is_some(), Kind::Trace),
         ("--rate-hz", args.rate_hz.is_some(), Kind::Trace),
+        ("--push", args.push.is_some(), Kind::Mcap),
+        ("--topic", args.topic.is_some(), Kind::Mcap),
         ("--plan", args.plan.is_some(), Kind::Report),
     ];
     for (flag, given, applies) in misplaced {
-        if given && kind != applies {
+        // The sensor flags serve a log as they serve a trace.
+        let serves = kind == applies || (applies == Kind::Trace && kind == Kind::Mcap);
+        if given && !serves {
             bail!(
                 "{flag} applies to {}; {} is {}",
                 applies.name(),
@@ -194,10 +205,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             let svg = fo_show::report::report_svg(&report, plan.as_ref()).with_context(name)?;
             write(&output_file(args), &svg)
         }
-        Kind::Mcap => bail!(
-            "{}: an MCAP log; fo show does not read MCAP logs yet: draw one push from a CSV trace (fo push --trace)",
-            name()
-        ),
+        Kind::Mcap => show_log(args),
     }?;
     Ok(ExitCode::SUCCESS)
 }
@@ -228,58 +236,73 @@ fn show_part(args: &Args) -> Result<()> {
     Ok(())
 }
 
-/// The sensor of a trace as `fo sense` reads it: the trace's own description, flag by flag
-/// overridden, else `--fence-x-mm` and the rate of its time stamps, the noise measured on the
-/// stream.
-fn show_trace(args: &Args) -> Result<()> {
-    let path = &args.input;
-    let name = || path.display().to_string();
+/// The sensor flags of `fo show`, checked.
+fn sensor_flags(args: &Args) -> Result<SensorFlags> {
     if let Some(x) = args.fence_x_mm {
         finite("fence-x-mm", x)?;
     }
     if let Some(r) = args.rate_hz {
         positive("rate-hz", r)?;
     }
-    let recorded = trace::read_trace_path(path).with_context(name)?;
-    let described = recorded.sensor.is_some();
-    let mut sensor = recorded.sensor.unwrap_or_default();
-    match args.fence_x_mm {
-        Some(x) => sensor.fence_sensor_x_m = x * 1e-3,
-        None if described => {}
-        None => bail!(
-            "{}: the trace does not say where the fence is: give --fence-x-mm",
-            name()
-        ),
+    Ok(SensorFlags {
+        fence_x_mm: args.fence_x_mm,
+        rate_hz: args.rate_hz,
+        ..SensorFlags::default()
+    })
+}
+
+fn title_of(path: &Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |f| f.to_string_lossy().into_owned(),
+    )
+}
+
+/// A trace read as `fo sense` reads it: its own sensor description, flag by flag
+/// overridden, else `--fence-x-mm` and the rate of its time stamps, the noise measured on the
+/// stream.
+fn show_trace(args: &Args) -> Result<()> {
+    let path = &args.input;
+    let name = path.display().to_string();
+    let flags = sensor_flags(args)?;
+    let recorded = trace::read_trace_path(path).with_context(|| name.clone())?;
+    let config = configure(
+        &flags,
+        recorded.sensor,
+        || trace::estimate_rate_hz(&recorded.samples),
+        &name,
+    )?;
+    let svg = fo_show::trace::trace_svg(&recorded.samples, &config, &title_of(path))
+        .with_context(|| name.clone())?;
+    write(&output_file(args), &svg)
+}
+
+/// One push of an MCAP log, split out of the stream as `fo sense` splits it.
+fn show_log(args: &Args) -> Result<()> {
+    let path = &args.input;
+    let want = args.push.unwrap_or(1);
+    if want == 0 {
+        bail!("--push 0: pushes are numbered from 1");
     }
-    match args.rate_hz {
-        Some(r) => sensor.sample_rate_hz = r,
-        None if described => {}
-        None => {
-            sensor.sample_rate_hz =
-                trace::estimate_rate_hz(&recorded.samples).with_context(|| {
-                    format!(
-                        "{}: no two samples with increasing time: give --rate-hz",
-                        name()
-                    )
-                })?;
+    let mut rec = Recording::open(path, args.topic.as_deref(), &sensor_flags(args)?)?;
+    let mut found = 0;
+    while let Some((p, samples)) = rec.next_push(true)? {
+        found = p.index;
+        if p.index == want {
+            let title = format!("{want} of {}", title_of(path));
+            let svg = fo_show::trace::trace_svg(&samples, &rec.config, &title)
+                .with_context(|| rec.name.clone())?;
+            return write(&output_file(args), &svg);
         }
     }
-    sensor
-        .validate()
-        .with_context(|| format!("{}: the sensor", name()))?;
-    let config = SenseConfig {
-        noise_model: if described {
-            NoiseModel::Sensor
-        } else {
-            NoiseModel::Stream
-        },
-        ..SenseConfig::for_sensor(sensor)
-    };
-    let title = path
-        .file_name()
-        .map_or_else(name, |f| f.to_string_lossy().into_owned());
-    let svg = fo_show::trace::trace_svg(&recorded.samples, &config, &title).with_context(name)?;
-    write(&output_file(args), &svg)
+    if let Some(warning) = rec.truncation_warning() {
+        eprintln!("{warning}");
+    }
+    bail!(
+        "--push {want}: {} has {found} push{}",
+        rec.name,
+        if found == 1 { "" } else { "es" }
+    )
 }
 
 #[cfg(test)]

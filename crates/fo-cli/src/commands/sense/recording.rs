@@ -4,33 +4,186 @@
 //! observed as a trace is. A log fo wrote describes its sensor in its metadata; another
 //! recording needs --fence-x-mm (and its rate comes from its time stamps unless given).
 
+use std::collections::VecDeque;
+use std::fs::File;
+use std::io::BufReader;
 use std::path::Path;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result, anyhow};
 use fo_mcap::{WrenchMessage, WrenchReader};
-use fo_sense::{FtSensor, Push, SegmentConfig, Segmenter, WrenchSample, trace};
+use fo_sense::{FtSensor, Push, SegmentConfig, Segmenter, SenseConfig, WrenchSample, trace};
 use serde::Serialize;
 
-use super::{Args, ObservationJson, configure, print_observation, to_json};
+use super::{Args, ObservationJson, SensorFlags, configure, print_observation, to_json};
 
 /// Samples read before the rate is estimated from their time stamps.
 const RATE_SAMPLES: usize = 2000;
 
 /// Whether `path` is an MCAP file: its name ends in `.mcap`, or it starts with the MCAP magic.
-pub(super) fn is_mcap(path: &Path) -> Result<bool> {
+pub(crate) fn is_mcap(path: &Path) -> Result<bool> {
     if path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("mcap"))
     {
         return Ok(true);
     }
-    let Ok(mut file) = std::fs::File::open(path) else {
+    let Ok(mut file) = File::open(path) else {
         // The trace reader names the file and the problem.
         return Ok(false);
     };
     let mut magic = [0u8; 8];
     Ok(std::io::Read::read_exact(&mut file, &mut magic).is_ok() && fo_mcap::is_mcap_magic(&magic))
+}
+
+/// An MCAP recording being split into pushes.
+pub(crate) struct Recording {
+    /// The file, as the user named it.
+    pub name: String,
+    /// The topic read.
+    pub topic: String,
+    /// How its pushes are observed.
+    pub config: SenseConfig,
+    reader: WrenchReader<BufReader<File>>,
+    head: VecDeque<WrenchSample>,
+    segmenter: Segmenter,
+    pre_roll_s: f64,
+    /// Samples of the push in progress (and the pre-roll before it), when kept.
+    kept: VecDeque<WrenchSample>,
+    ended: bool,
+}
+
+impl Recording {
+    /// Opens `path` (its `topic`, or its only WrenchStamped one) for reading with the sensor
+    /// of its metadata or of `flags`.
+    pub fn open(path: &Path, topic: Option<&str>, flags: &SensorFlags) -> Result<Self> {
+        let name = path.display().to_string();
+        let in_file = |e: fo_mcap::LogError| anyhow!("{name}: {e}");
+        let mut reader = WrenchReader::open(path, topic).map_err(in_file)?;
+        let mut head = VecDeque::new();
+        while head.len() < RATE_SAMPLES {
+            match reader.next_message().map_err(in_file)? {
+                Some(m) => head.push_back(sample_of(&reader, &m)),
+                None => break,
+            }
+        }
+        let topic = reader.topic().unwrap_or("?").to_owned();
+        // fo's logs describe their sensor and detector in the `fo` metadata record.
+        let meta = reader.metadata().get("fo");
+        let described = meta
+            .and_then(|m| m.get("sensor"))
+            .map(|json| {
+                serde_json::from_str::<FtSensor>(json)
+                    .with_context(|| format!("{name}: metadata fo.sensor"))
+            })
+            .transpose()?;
+        let smallest_jump_m = meta
+            .and_then(|m| m.get("smallest_jump_m"))
+            .and_then(|v| v.parse::<f64>().ok())
+            .filter(|j| j.is_finite() && *j > 0.0);
+        let samples: Vec<WrenchSample> = head.iter().copied().collect();
+        let mut config = configure(
+            flags,
+            described,
+            || trace::estimate_rate_hz(&samples),
+            &name,
+        )?;
+        config.smallest_jump_m = smallest_jump_m;
+        let segment = SegmentConfig::for_sense(config.clone());
+        let segmenter = Segmenter::new(&segment).with_context(|| name.clone())?;
+        Ok(Self {
+            name,
+            topic,
+            config,
+            reader,
+            head,
+            segmenter,
+            pre_roll_s: segment.pre_roll_s,
+            kept: VecDeque::new(),
+            ended: false,
+        })
+    }
+
+    /// The next push and, with `keep`, its samples (from its pre-roll to its last sample);
+    /// `None` at the end of the recording.
+    pub fn next_push(&mut self, keep: bool) -> Result<Option<(Push, Vec<WrenchSample>)>> {
+        loop {
+            let sample = match self.head.pop_front() {
+                Some(s) => s,
+                None if self.ended => return Ok(None),
+                None => match self
+                    .reader
+                    .next_message()
+                    .map_err(|e| anyhow!("{}: {e}", self.name))?
+                {
+                    Some(m) => sample_of(&self.reader, &m),
+                    None => {
+                        self.ended = true;
+                        let last = self.segmenter.finish();
+                        return Ok(last.map(|p| {
+                            let samples = self.take(&p, None);
+                            (p, samples)
+                        }));
+                    }
+                },
+            };
+            let ended = self.segmenter.push(&sample);
+            if let Some(p) = ended {
+                let samples = if keep {
+                    self.take(&p, Some(sample))
+                } else {
+                    Vec::new()
+                };
+                return Ok(Some((p, samples)));
+            }
+            if keep {
+                self.kept.push_back(sample);
+                if !self.segmenter.in_push() {
+                    // Only the pre-roll is kept between pushes.
+                    while self
+                        .kept
+                        .front()
+                        .is_some_and(|s| sample.t_s - s.t_s > self.pre_roll_s)
+                    {
+                        self.kept.pop_front();
+                    }
+                }
+            }
+        }
+    }
+
+    /// The samples of push `p` out of those kept; `next`, the sample that ended it, belongs
+    /// to it unless it came after a pause (then it starts what follows).
+    fn take(&mut self, p: &Push, next: Option<WrenchSample>) -> Vec<WrenchSample> {
+        let from = p.start_t_s - self.pre_roll_s - 1e-9;
+        let mut samples: Vec<WrenchSample> =
+            self.kept.drain(..).filter(|s| s.t_s >= from).collect();
+        if let Some(s) = next {
+            if s.t_s - samples.last().map_or(s.t_s, |l| l.t_s) <= SegmentConfig::default().hold_s {
+                samples.push(s);
+            } else {
+                self.kept.push_back(s);
+            }
+        }
+        samples
+    }
+
+    /// Samples read so far.
+    pub fn samples_read(&self) -> u64 {
+        self.reader.messages()
+    }
+
+    /// The warning for a file cut short, once the recording has ended.
+    pub fn truncation_warning(&self) -> Option<String> {
+        self.reader.truncation().map(|cut| {
+            format!(
+                "fo: warning: {}: the file is cut short ({}): read to its last complete chunk, {} samples",
+                self.name,
+                cut.reason,
+                self.reader.messages()
+            )
+        })
+    }
 }
 
 /// One push in JSON: the observation's fields and the push's place in the recording.
@@ -55,68 +208,25 @@ fn sample_of(reader: &WrenchReader<impl std::io::Read>, m: &WrenchMessage) -> Wr
 
 /// Runs `fo sense LOG.mcap`.
 pub(super) fn run(args: &Args, path: &Path) -> Result<ExitCode> {
-    let name = path.display().to_string();
-    let in_file = |e: fo_mcap::LogError| anyhow!("{name}: {e}");
-    let mut reader = WrenchReader::open(path, args.topic.as_deref()).map_err(in_file)?;
-    let mut head = Vec::new();
-    while head.len() < RATE_SAMPLES {
-        match reader.next_message().map_err(in_file)? {
-            Some(m) => head.push(sample_of(&reader, &m)),
-            None => break,
-        }
-    }
-    let topic = reader.topic().unwrap_or("?").to_owned();
-    // fo's logs describe their sensor and detector in the `fo` metadata record.
-    let meta = reader.metadata().get("fo");
-    let described = meta
-        .and_then(|m| m.get("sensor"))
-        .map(|json| {
-            serde_json::from_str::<FtSensor>(json)
-                .with_context(|| format!("{name}: metadata fo.sensor"))
-        })
-        .transpose()?;
-    let smallest_jump_m = meta
-        .and_then(|m| m.get("smallest_jump_m"))
-        .and_then(|v| v.parse::<f64>().ok())
-        .filter(|j| j.is_finite() && *j > 0.0);
-    let mut config = configure(args, described, || trace::estimate_rate_hz(&head), &name)?;
-    config.smallest_jump_m = smallest_jump_m;
-    let sensor = config.sensor.clone();
-    let mut segmenter =
-        Segmenter::new(&SegmentConfig::for_sense(config)).with_context(|| name.clone())?;
+    let mut rec = Recording::open(path, args.topic.as_deref(), &args.sensor_flags())?;
     if !args.json {
         crate::outln!(
-            "{name}: topic {topic}, {:.0} Hz, fence at x = {} mm",
-            sensor.sample_rate_hz,
-            sensor.fence_sensor_x_m * 1e3
+            "{}: topic {}, {:.0} Hz, fence at x = {} mm",
+            rec.name,
+            rec.topic,
+            rec.config.sensor.sample_rate_hz,
+            rec.config.sensor.fence_sensor_x_m * 1e3
         );
     }
     let mut pushes = Vec::new();
-    let mut emit = |p: Push| {
+    while let Some((p, _)) = rec.next_push(false)? {
         if !args.json {
             print_push(&p);
         }
         pushes.push(p);
-    };
-    for s in &head {
-        if let Some(p) = segmenter.push(s) {
-            emit(p);
-        }
     }
-    while let Some(m) = reader.next_message().map_err(in_file)? {
-        if let Some(p) = segmenter.push(&sample_of(&reader, &m)) {
-            emit(p);
-        }
-    }
-    if let Some(p) = segmenter.finish() {
-        emit(p);
-    }
-    if let Some(cut) = reader.truncation() {
-        eprintln!(
-            "fo: warning: {name}: the file is cut short ({}): read to its last complete chunk, {} samples",
-            cut.reason,
-            reader.messages()
-        );
+    if let Some(warning) = rec.truncation_warning() {
+        eprintln!("{warning}");
     }
     if args.json {
         let json: Vec<PushJson<'_>> = pushes
@@ -134,7 +244,7 @@ pub(super) fn run(args: &Args, path: &Path) -> Result<ExitCode> {
     } else if pushes.is_empty() {
         crate::outln!(
             "  no push: f_x never stayed above the contact threshold ({} samples)",
-            reader.messages()
+            rec.samples_read()
         );
     }
     Ok(ExitCode::SUCCESS)
