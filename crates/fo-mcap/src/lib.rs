@@ -8,7 +8,7 @@
 //! - [`schema`]: the interface definitions and [`schema::concatenated`].
 //! - [`msg`]: the messages ([`WrenchStamped`], [`PoseStamped`], [`TfMessage`],
 //!   [`SceneUpdate`], fo's [`PushEvent`]).
-//! - [`write`]: [`LogWriter`], channels with their QoS offer, messages, metadata.
+//! - [`write`](mod@write): [`LogWriter`], channels with their QoS offer, messages, metadata.
 //! - [`read`]: [`WrenchReader`], one topic's samples in file order, a cut-short file read to
 //!   its last complete chunk.
 //!
