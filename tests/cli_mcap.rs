@@ -171,6 +171,7 @@ fn fo_sense_reads_a_sim_log_push_by_push_as_the_cell_did() {
 fn a_push_log_reads_as_the_push_and_a_cut_log_is_read_to_its_last_chunk() {
     let dir = TempDir::new("push");
     let log = dir.path("push.mcap");
+    let csv = dir.path("push.csv");
     let o = fo(&[
         "push",
         &part("l-bracket"),
@@ -178,6 +179,8 @@ fn a_push_log_reads_as_the_push_and_a_cut_log_is_read_to_its_last_chunk() {
         "30",
         "--mcap",
         &log,
+        "--trace",
+        &csv,
         "--json",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -191,6 +194,33 @@ fn a_push_log_reads_as_the_push_and_a_cut_log_is_read_to_its_last_chunk() {
     );
     let wrench = &messages(&log)["/fo/wrench"];
     assert_eq!(wrench.len() as u64, push["samples"].as_u64().unwrap());
+    // Every sample as the trace has it (shortest round-trip decimals), bit for bit, stamped
+    // from the log's epoch.
+    let rows: Vec<Vec<f64>> = std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("t_s"))
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), wrench.len());
+    let epoch = 1_767_225_600_000_000_000u64;
+    for (row, (log_time, data)) in rows.iter().zip(wrench) {
+        let m = WrenchStamped::from_cdr(data).unwrap();
+        let values = [
+            m.force_n.x,
+            m.force_n.y,
+            m.force_n.z,
+            m.torque_nm.x,
+            m.torque_nm.y,
+            m.torque_nm.z,
+        ];
+        for (a, b) in values.iter().zip(&row[1..]) {
+            assert_eq!(a.to_bits(), b.to_bits());
+        }
+        assert_eq!(*log_time, epoch + (row[0] * 1e9).round() as u64);
+        assert_eq!(m.header.stamp.to_ns(), Some(*log_time));
+        assert_eq!(m.header.frame_id, "ft_sensor");
+    }
     // fo show draws the log's push as it draws a trace.
     let svg = dir.path("push.svg");
     let o = fo(&["show", &log, "-o", &svg]);
