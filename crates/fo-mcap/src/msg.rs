@@ -500,6 +500,109 @@ mod tests {
         assert_eq!(b, want);
     }
 
+    fn le(out: &mut Vec<u8>, values: &[f64]) {
+        for v in values {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+
+    #[test]
+    fn pose_stamped_bytes_by_hand() {
+        let m = PoseStamped {
+            header: Header::at_ns(7, "world"),
+            position_m: Point3::new(0.5, -0.25, 0.0),
+            orientation: UnitQuaternion::identity(),
+        };
+        let mut want = vec![0, 1, 0, 0, 0, 0, 0, 0, 7, 0, 0, 0, 6, 0, 0, 0];
+        want.extend_from_slice(b"world\0"); // offset 18
+        want.extend_from_slice(&[0; 6]); // pad to 24
+        le(&mut want, &[0.5, -0.25, 0.0, 0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(m.to_cdr(), want);
+    }
+
+    #[test]
+    fn scene_update_bytes_by_hand() {
+        let red = Color {
+            r: 1.0,
+            g: 0.0,
+            b: 0.0,
+            a: 1.0,
+        };
+        let m = SceneUpdate {
+            entities: vec![SceneEntity {
+                timestamp: Time { sec: 2, nanosec: 0 },
+                frame_id: "w".to_owned(),
+                id: "e".to_owned(),
+                frame_locked: true,
+                cubes: vec![Cube {
+                    position_m: Point3::new(1.0, 2.0, 3.0),
+                    orientation: UnitQuaternion::identity(),
+                    size_m: Vector3::new(4.0, 5.0, 6.0),
+                    color: red,
+                }],
+                triangles: vec![TriangleList {
+                    points_m: vec![Point3::new(7.0, 8.0, 9.0)],
+                    color: red,
+                }],
+            }],
+        };
+        let mut w = vec![0, 1, 0, 0];
+        w.extend_from_slice(&[0, 0, 0, 0, 1, 0, 0, 0]); // no deletions, one entity
+        w.extend_from_slice(&[2, 0, 0, 0, 0, 0, 0, 0]); // timestamp (offset 8..16)
+        w.extend_from_slice(&[2, 0, 0, 0, b'w', 0]); // frame_id, ends at 22
+        w.extend_from_slice(&[0, 0, 2, 0, 0, 0, b'e', 0]); // pad to 24, id, ends at 30
+        w.extend_from_slice(&[0, 0]); // pad to 32
+        w.extend_from_slice(&[0; 8]); // lifetime 0
+        w.push(1); // frame_locked, offset 40
+        w.extend_from_slice(&[0, 0, 0]); // pad to 44
+        w.extend_from_slice(&[0; 8]); // no metadata, no arrows (44..52)
+        w.extend_from_slice(&[1, 0, 0, 0]); // one cube, ends at 56: aligned for f64
+        le(&mut w, &[1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 1.0, 4.0, 5.0, 6.0, 1.0, 0.0, 0.0, 1.0]);
+        // 56 + 14·8 = 168: no spheres, cylinders, lines; one triangle list (168..184)
+        w.extend_from_slice(&[0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0]);
+        le(&mut w, &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]); // identity pose, to 240
+        w.extend_from_slice(&[1, 0, 0, 0, 0, 0, 0, 0]); // one point, pad to 248
+        le(&mut w, &[7.0, 8.0, 9.0, 1.0, 0.0, 0.0, 1.0]); // the point and the colour
+        w.extend_from_slice(&[0; 16]); // no colours, indices, texts, models
+        assert_eq!(m.to_cdr(), w);
+    }
+
+    #[test]
+    fn push_event_bytes_by_hand() {
+        let e = PushEvent {
+            header: Header::at_ns(0, ""),
+            trial: 1,
+            push: 2,
+            planned_rotation_deg: 3.0,
+            applied_rotation_deg: 4.0,
+            margin_deg: 5.0,
+            states_before: vec![6],
+            direction: EventDirection::Cw,
+            force_n: 7.0,
+            width_mm: 8.0,
+            anomalies: vec!["x".to_owned()],
+            branch: -1,
+            states_after: vec![],
+            true_state: 9,
+            true_direction: EventDirection::Ccw,
+        };
+        let mut w = vec![0, 1, 0, 0];
+        w.extend_from_slice(&[0; 8]); // stamp
+        w.extend_from_slice(&[1, 0, 0, 0, 0]); // "" is its NUL alone, ends at 13
+        w.extend_from_slice(&[0, 0, 0]); // pad to 16
+        w.extend_from_slice(&[1, 0, 0, 0, 2, 0, 0, 0]); // trial, push: to 24
+        le(&mut w, &[3.0, 4.0, 5.0]); // to 48
+        w.extend_from_slice(&[1, 0, 0, 0, 6, 1]); // states_before, direction: to 54
+        w.extend_from_slice(&[0, 0]); // pad to 56
+        le(&mut w, &[7.0, 8.0]); // to 72
+        w.extend_from_slice(&[1, 0, 0, 0, 2, 0, 0, 0, b'x', 0]); // anomalies: to 82
+        w.extend_from_slice(&[0, 0]); // pad to 84
+        w.extend_from_slice(&(-1i32).to_le_bytes()); // branch: to 88
+        w.extend_from_slice(&[0, 0, 0, 0, 9, 0, 0, 0, 2]); // no states after, true state
+        assert_eq!(e.to_cdr(), w);
+        assert_eq!(PushEvent::from_cdr(&w).unwrap(), e);
+    }
+
     #[test]
     fn push_events_round_trip() {
         let e = PushEvent {
