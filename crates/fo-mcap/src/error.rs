@@ -18,16 +18,20 @@ pub enum LogError {
     /// fo has no schema for this message type.
     #[error("no schema for message type {0}")]
     UnknownType(&'static str),
-    /// The file has no `geometry_msgs/msg/WrenchStamped` channel.
-    #[error("no geometry_msgs/msg/WrenchStamped topic (topics: {})", list(.topics))]
-    NoWrench {
+    /// The file has no topic of the type wanted (`geometry_msgs/msg/WrenchStamped`, say).
+    #[error("no {wanted} topic (topics: {})", list(.topics))]
+    NoTopicOfType {
+        /// The type wanted.
+        wanted: &'static str,
         /// The topics the file has, with their types.
         topics: Vec<String>,
     },
-    /// More than one WrenchStamped topic and none chosen.
-    #[error("several WrenchStamped topics ({}): choose one with --topic", list(.topics))]
-    SeveralWrench {
-        /// The WrenchStamped topics.
+    /// More than one topic of the type wanted, and none chosen.
+    #[error("several {wanted} topics ({}): choose one with --topic", list(.topics))]
+    SeveralTopics {
+        /// The type wanted.
+        wanted: &'static str,
+        /// Those topics.
         topics: Vec<String>,
     },
     /// The topic asked for is not in the file.
@@ -38,13 +42,15 @@ pub enum LogError {
         /// The topics the file has, with their types.
         topics: Vec<String>,
     },
-    /// The topic asked for does not carry WrenchStamped.
-    #[error("topic {topic} carries {schema}, not geometry_msgs/msg/WrenchStamped")]
-    NotWrench {
+    /// The topic asked for carries another type.
+    #[error("topic {topic} carries {schema}, not {wanted}")]
+    WrongType {
         /// The topic.
         topic: String,
         /// Its schema name and encoding.
         schema: String,
+        /// The type wanted.
+        wanted: &'static str,
     },
     /// A message could not be decoded.
     #[error("topic {topic}, message {index}: {source}")]
@@ -57,8 +63,9 @@ pub enum LogError {
         #[source]
         source: CdrError,
     },
-    /// A WrenchStamped holds a value that is not finite.
-    #[error("topic {topic}, message {index} (t = {t_s} s): a force or torque is not finite")]
+    /// A message holds values that are not usable (a WrenchStamped's force or torque not
+    /// finite).
+    #[error("topic {topic}, message {index} (t = {t_s} s): a value is not finite")]
     NonFinite {
         /// The topic.
         topic: String,

@@ -9,8 +9,8 @@
 //! - [`msg`]: the messages ([`WrenchStamped`], [`PoseStamped`], [`TfMessage`],
 //!   [`SceneUpdate`], fo's [`PushEvent`]).
 //! - [`write`](mod@write): [`LogWriter`], channels with their QoS offer, messages, metadata.
-//! - [`read`]: [`WrenchReader`], one topic's samples in file order, a cut-short file read to
-//!   its last complete chunk.
+//! - [`read`]: [`TopicReader`] ([`WrenchReader`] for the force/torque stream), one topic's
+//!   messages in file order, a cut-short file read to its last complete chunk.
 //!
 //! ```
 //! use fo_mcap::{Durability, Header, LogWriter, WrenchReader, WrenchStamped};
@@ -57,5 +57,7 @@ pub use msg::{
     Color, Cube, EventDirection, Header, PoseStamped, PushEvent, RosDecode, RosMessage,
     SceneEntity, SceneUpdate, TfMessage, Time, TransformStamped, TriangleList, WrenchStamped,
 };
-pub use read::{Truncation, WrenchMessage, WrenchReader, is_mcap_magic};
+pub use read::{
+    Logged, Readable, TopicReader, Truncation, WrenchMessage, WrenchReader, is_mcap_magic,
+};
 pub use write::{Channel, Durability, LogSummary, LogWriter};

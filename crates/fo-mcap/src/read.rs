@@ -1,7 +1,8 @@
-//! Reading the force/torque stream of an MCAP file: the `geometry_msgs/msg/WrenchStamped`
-//! messages of one topic, streamed in file order with bounded memory (one chunk at a time),
-//! from fo's logs or a rosbag2 recording. A file cut short (a writer killed mid-run) is read up
-//! to its last complete chunk and says so.
+//! Reading one topic of an MCAP file: its messages of one type (the
+//! `geometry_msgs/msg/WrenchStamped` force/torque stream, fo's `/fo/push` events), streamed in
+//! file order with bounded memory (one chunk at a time), from fo's logs or a rosbag2
+//! recording. A file cut short (a writer killed mid-run) is read up to its last complete chunk
+//! and says so.
 
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
@@ -12,7 +13,7 @@ use mcap::records::Record;
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
 use crate::error::LogError;
-use crate::msg::{RosDecode, RosMessage, WrenchStamped};
+use crate::msg::{Header, PushEvent, RosDecode, RosMessage, WrenchStamped};
 
 /// Largest record the reader accepts (bytes): a chunk of a hostile file cannot make it
 /// allocate more.
@@ -26,21 +27,50 @@ pub fn is_mcap_magic(bytes: &[u8]) -> bool {
     bytes.starts_with(mcap::MAGIC)
 }
 
-/// One WrenchStamped message with its place in the file.
+/// A message type a [`TopicReader`] reads: decodable, with a header, and a check of its
+/// values.
+pub trait Readable: RosMessage + RosDecode {
+    /// The message's header.
+    fn header(&self) -> &Header;
+    /// Whether its values are usable (a WrenchStamped's are finite).
+    fn is_valid(&self) -> bool {
+        true
+    }
+}
+
+impl Readable for WrenchStamped {
+    fn header(&self) -> &Header {
+        &self.header
+    }
+    fn is_valid(&self) -> bool {
+        self.force_n.iter().chain(&self.torque_nm).all(|v| v.is_finite())
+    }
+}
+
+impl Readable for PushEvent {
+    fn header(&self) -> &Header {
+        &self.header
+    }
+}
+
+/// One message with its place in the file.
 #[derive(Debug, Clone, PartialEq)]
-pub struct WrenchMessage {
+pub struct Logged<M> {
     /// The message's log time (ns since the epoch).
     pub log_time_ns: u64,
     /// The message.
-    pub message: WrenchStamped,
+    pub message: M,
 }
 
-impl WrenchMessage {
+/// A WrenchStamped message of a log.
+pub type WrenchMessage = Logged<WrenchStamped>;
+
+impl<M: Readable> Logged<M> {
     /// When the sample was taken (ns since the epoch): the header stamp, or the log time if
     /// the stamp is zero or before the epoch (a driver that does not stamp its messages).
     #[must_use]
     pub fn time_ns(&self) -> u64 {
-        match self.message.header.stamp.to_ns() {
+        match self.message.header().stamp.to_ns() {
             Some(ns) if ns > 0 => ns,
             _ => self.log_time_ns,
         }
@@ -63,9 +93,10 @@ struct ChannelInfo {
     encoding: String,
 }
 
-/// The WrenchStamped messages of one topic of an MCAP file, in file order.
-pub struct WrenchReader<R: Read> {
+/// The messages of type `M` on one topic of an MCAP file, in file order.
+pub struct TopicReader<M, R: Read> {
     input: R,
+    _message: std::marker::PhantomData<fn() -> M>,
     reader: LinearReader,
     file_bytes: u64,
     topic: Option<String>,
@@ -81,18 +112,21 @@ pub struct WrenchReader<R: Read> {
     reader_at_eof: bool,
 }
 
-impl<R: Read> std::fmt::Debug for WrenchReader<R> {
+/// The WrenchStamped stream of one topic.
+pub type WrenchReader<R> = TopicReader<WrenchStamped, R>;
+
+impl<M, R: Read> std::fmt::Debug for TopicReader<M, R> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("WrenchReader")
+        f.debug_struct("TopicReader")
             .field("topic", &self.topic)
             .field("messages", &self.messages)
             .finish_non_exhaustive()
     }
 }
 
-impl WrenchReader<BufReader<File>> {
-    /// The WrenchStamped messages of `topic` in the file at `path`; without a topic, those of
-    /// the file's only WrenchStamped topic. The topic is checked against the file's summary
+impl<M: Readable> TopicReader<M, BufReader<File>> {
+    /// The messages of `topic` in the file at `path`; without a topic, those of the file's
+    /// only topic of type `M`. The topic is checked against the file's summary
     /// when it has one; a file without (cut short) is checked as it is read.
     pub fn open(path: impl AsRef<Path>, topic: Option<&str>) -> Result<Self, LogError> {
         let mut file = File::open(path.as_ref())?;
@@ -110,9 +144,9 @@ impl WrenchReader<BufReader<File>> {
     }
 }
 
-impl<R: Read> WrenchReader<R> {
+impl<M: Readable, R: Read> TopicReader<M, R> {
     /// A reader of the MCAP stream `input` of `file_bytes` bytes (for messages; 0 if not
-    /// known), taking the first WrenchStamped topic it meets.
+    /// known), taking the first topic of type `M` it meets.
     pub fn new(mut input: R, file_bytes: u64) -> Result<Self, LogError> {
         let mut magic = [0u8; 8];
         let mut got = 0;
@@ -133,6 +167,7 @@ impl<R: Read> WrenchReader<R> {
         );
         Ok(Self {
             input,
+            _message: std::marker::PhantomData,
             reader,
             file_bytes,
             topic: None,
@@ -176,7 +211,7 @@ impl<R: Read> WrenchReader<R> {
 
     /// Seconds of `message` since the first message handed out.
     #[must_use]
-    pub fn seconds_since_start(&self, message: &WrenchMessage) -> f64 {
+    pub fn seconds_since_start(&self, message: &Logged<M>) -> f64 {
         let first = self.first_ns.unwrap_or(0);
         let ns = message.time_ns();
         if ns >= first {
@@ -203,7 +238,7 @@ impl<R: Read> WrenchReader<R> {
             .map(|c| format!("{} [{}]", c.topic, type_of(c)))
             .collect();
         listed.sort();
-        let is_wrench = |c: &ChannelInfo| type_of(c) == WrenchStamped::NAME && c.encoding == "cdr";
+        let is_wanted = |c: &ChannelInfo| type_of(c) == M::NAME && c.encoding == "cdr";
         let id = match topic {
             Some(t) => {
                 let Some((&id, c)) = channels.iter().find(|(_, c)| c.topic == t) else {
@@ -212,23 +247,30 @@ impl<R: Read> WrenchReader<R> {
                         topics: listed,
                     });
                 };
-                if !is_wrench(c) {
-                    return Err(LogError::NotWrench {
+                if !is_wanted(c) {
+                    return Err(LogError::WrongType {
                         topic: t.to_owned(),
                         schema: format!("{} ({})", type_of(c), c.encoding),
+                        wanted: M::NAME,
                     });
                 }
                 id
             }
             None => {
                 let mut wrench: Vec<(&u16, &ChannelInfo)> =
-                    channels.iter().filter(|(_, c)| is_wrench(c)).collect();
+                    channels.iter().filter(|(_, c)| is_wanted(c)).collect();
                 wrench.sort_by(|a, b| a.1.topic.cmp(&b.1.topic));
                 match wrench.as_slice() {
-                    [] => return Err(LogError::NoWrench { topics: listed }),
+                    [] => {
+                        return Err(LogError::NoTopicOfType {
+                            wanted: M::NAME,
+                            topics: listed,
+                        });
+                    }
                     [(id, _)] => **id,
                     many => {
-                        return Err(LogError::SeveralWrench {
+                        return Err(LogError::SeveralTopics {
+                            wanted: M::NAME,
                             topics: many.iter().map(|(_, c)| c.topic.clone()).collect(),
                         });
                     }
@@ -242,21 +284,22 @@ impl<R: Read> WrenchReader<R> {
     }
 
     /// A channel met in the data: chosen if it is the topic asked for (or, with none asked
-    /// for, the first WrenchStamped one); a second WrenchStamped topic with none asked for
-    /// is an error, as it is with a summary.
+    /// for, the first of type `M`); a second such topic with none asked for is an error, as
+    /// it is with a summary.
     fn meet_channel(&mut self, id: u16, info: ChannelInfo) -> Result<(), LogError> {
         let schema = self.schemas.get(&info.schema_id).map(|(n, _)| n.clone());
-        let wrench = schema.as_deref() == Some(WrenchStamped::NAME) && info.encoding == "cdr";
+        let wrench = schema.as_deref() == Some(M::NAME) && info.encoding == "cdr";
         match (&self.topic, self.chosen) {
             (Some(t), None) if *t == info.topic => {
                 if !wrench {
-                    return Err(LogError::NotWrench {
+                    return Err(LogError::WrongType {
                         topic: info.topic.clone(),
                         schema: format!(
                             "{} ({})",
                             schema.unwrap_or_else(|| "(no schema)".to_owned()),
                             info.encoding
                         ),
+                        wanted: M::NAME,
                     });
                 }
                 self.chosen = Some(id);
@@ -266,7 +309,8 @@ impl<R: Read> WrenchReader<R> {
                 self.topic = Some(info.topic.clone());
             }
             (Some(t), Some(_)) if !self.explicit && wrench && *t != info.topic => {
-                return Err(LogError::SeveralWrench {
+                return Err(LogError::SeveralTopics {
+                    wanted: M::NAME,
                     topics: vec![t.clone(), info.topic.clone()],
                 });
             }
@@ -278,7 +322,7 @@ impl<R: Read> WrenchReader<R> {
 
     /// The next message of the topic; `None` at the end (clean, or cut short: see
     /// [`truncation`](Self::truncation)).
-    pub fn next_message(&mut self) -> Result<Option<WrenchMessage>, LogError> {
+    pub fn next_message(&mut self) -> Result<Option<Logged<M>>, LogError> {
         while !self.done {
             let event = match self.reader.next_event() {
                 None => {
@@ -332,21 +376,19 @@ impl<R: Read> WrenchReader<R> {
                         {
                             let index = self.messages + 1;
                             let topic = || self.topic.clone().unwrap_or_default();
-                            let message = WrenchStamped::from_cdr(&data).map_err(|source| {
+                            let message = M::from_cdr(&data).map_err(|source| {
                                 LogError::Decode {
                                     topic: topic(),
                                     index,
                                     source,
                                 }
                             })?;
-                            let m = WrenchMessage {
+                            let m = Logged {
                                 log_time_ns: header.log_time,
                                 message,
                             };
                             let first = *self.first_ns.get_or_insert(m.time_ns());
-                            let finite = m.message.force_n.iter().all(|v| v.is_finite())
-                                && m.message.torque_nm.iter().all(|v| v.is_finite());
-                            if !finite {
+                            if !m.message.is_valid() {
                                 return Err(LogError::NonFinite {
                                     topic: topic(),
                                     index,
@@ -379,7 +421,10 @@ impl<R: Read> WrenchReader<R> {
                     topic: t.clone(),
                     topics,
                 },
-                None => LogError::NoWrench { topics },
+                None => LogError::NoTopicOfType {
+                    wanted: M::NAME,
+                    topics,
+                },
             });
         }
         Ok(None)

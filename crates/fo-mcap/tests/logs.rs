@@ -186,7 +186,7 @@ fn a_cut_log_is_read_to_its_last_complete_chunk() {
                 }
                 Ok(None) => break,
                 // Cut before the channel record: nothing to read, named as such.
-                Err(LogError::NoWrench { .. }) if cut < first_chunk_end => break,
+                Err(LogError::NoTopicOfType { .. }) if cut < first_chunk_end => break,
                 Err(e) => panic!("cut {cut}: {e}"),
             }
         }
@@ -222,7 +222,7 @@ fn files_without_what_fo_needs_get_one_typed_error() {
     log.write(&push, 1, &PushEvent::default()).unwrap();
     log.finish().unwrap();
     let err = WrenchReader::open(&t.0, None).unwrap_err();
-    assert!(matches!(err, LogError::NoWrench { .. }), "{err}");
+    assert!(matches!(err, LogError::NoTopicOfType { .. }), "{err}");
     assert!(
         err.to_string().contains("/fo/push [fo_msgs/msg/PushEvent]"),
         "{err}"
@@ -230,7 +230,7 @@ fn files_without_what_fo_needs_get_one_typed_error() {
     let err = WrenchReader::open(&t.0, Some("/wrench")).unwrap_err();
     assert!(matches!(err, LogError::NoTopic { .. }), "{err}");
     let err = WrenchReader::open(&t.0, Some("/fo/push")).unwrap_err();
-    assert!(matches!(err, LogError::NotWrench { .. }), "{err}");
+    assert!(matches!(err, LogError::WrongType { .. }), "{err}");
     // Two WrenchStamped topics: choose one.
     let t = Temp::new("two");
     let mut log = LogWriter::create(&t.0).unwrap();
@@ -244,7 +244,7 @@ fn files_without_what_fo_needs_get_one_typed_error() {
     log.write(&b, 2, &sample(1)).unwrap();
     log.finish().unwrap();
     let err = WrenchReader::open(&t.0, None).unwrap_err();
-    assert!(matches!(err, LogError::SeveralWrench { .. }), "{err}");
+    assert!(matches!(err, LogError::SeveralTopics { .. }), "{err}");
     let mut right = WrenchReader::open(&t.0, Some("/right/wrench")).unwrap();
     assert_eq!(right.next_message().unwrap().unwrap().message, sample(1));
     assert!(right.next_message().unwrap().is_none());

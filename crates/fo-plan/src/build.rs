@@ -109,7 +109,10 @@ impl Planner {
                 name: self.part_name.clone(),
                 hash: self.part_hash.clone(),
             },
-            sensor: SensorSpec::of(self.sensor),
+            sensor: SensorSpec {
+                force_intervals: self.force_intervals().cloned(),
+                ..SensorSpec::of(self.sensor)
+            },
             planner: algorithm,
             length,
             length_if_first_push_rotates: rotating,

@@ -27,6 +27,29 @@ pub enum PlanError {
         /// The margin asked for (rad).
         margin_rad: f64,
     },
+    /// A force interval given to the planner is not one.
+    #[error("force interval of state {state} reached {direction}: [{lo_n}, {hi_n}] N: {why}")]
+    BadForceInterval {
+        /// The state.
+        state: usize,
+        /// The direction.
+        direction: fo_geom::Rotation,
+        /// Lower bound (N).
+        lo_n: f64,
+        /// Upper bound (N).
+        hi_n: f64,
+        /// What is wrong.
+        why: &'static str,
+    },
+    /// A calibration setting is out of range.
+    #[error("calibration: {why}")]
+    BadCalibration {
+        /// What is wrong.
+        why: &'static str,
+    },
+    /// Force intervals were given to a planner that reads no force.
+    #[error("force intervals need the force sensor model, not {0}")]
+    IntervalsWithoutForce(crate::sensor::SensorKind),
     /// The push model could not answer a query.
     #[error(transparent)]
     Geom(#[from] GeomError),

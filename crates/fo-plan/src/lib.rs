@@ -46,9 +46,11 @@
 
 mod arcs;
 pub mod build;
+pub mod calibration;
 pub mod cell;
 pub mod error;
 pub mod executor;
+pub mod intervals;
 mod family;
 mod greedy;
 mod leaves;
@@ -67,7 +69,11 @@ pub use build::Algorithm;
 pub use cell::{
     Cell, DEFAULT_MAX_PUSHES, ModelCell, PushRecord, Run, RunConfig, RunOutcome, run_plan,
 };
+pub use calibration::{
+    Calibration, CalibrationConfig, ObservedForces, RecordedPush, Unfit, calibrate,
+};
 pub use error::PlanError;
+pub use intervals::{ForceInterval, ForceIntervals};
 pub use executor::{BranchCondition, ExecError, Executor, PushCommand, Reading, Step};
 pub use plan::{
     Action, Branch, DoneNode, FIRST_PUSH_MARGIN_DEG, Node, PLAN_FORMAT, PartRef, Plan, PushNode,

@@ -8,6 +8,7 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::build::Algorithm;
 use crate::error::PlanError;
+use crate::intervals::ForceIntervals;
 use crate::planner::GoalKind;
 use crate::sensor::{SensorKind, SensorModel};
 
@@ -128,6 +129,10 @@ pub struct SensorSpec {
     /// Width uncertainty (mm, for `diameter`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub delta_mm: Option<f64>,
+    /// Force intervals that replaced the tolerance's for some states and directions (for
+    /// `force`; [`crate::Planner::with_force_intervals`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub force_intervals: Option<ForceIntervals>,
 }
 
 impl SensorSpec {
@@ -143,6 +148,7 @@ impl SensorSpec {
             kind: model.kind(),
             tolerance,
             delta_mm,
+            force_intervals: None,
         }
     }
 

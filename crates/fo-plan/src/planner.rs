@@ -8,6 +8,7 @@ use std::sync::OnceLock;
 use fo_geom::{IdealForces, Mechanics, PushModel, Rotation};
 
 use crate::error::PlanError;
+use crate::intervals::ForceIntervals;
 use crate::readings::{Channel, Clique};
 use crate::sensor::SensorModel;
 use crate::sensorless::ArcDistances;
@@ -94,6 +95,8 @@ pub struct Planner {
     search_limit: u64,
     /// The smallest margin an action may have (rad, ≥ 0; 0 by default).
     min_margin_rad: f64,
+    /// Force intervals replacing the tolerance model's where given.
+    force_intervals: Option<ForceIntervals>,
     /// The blind collapse distance of every arc, built when first needed.
     arc_distances: OnceLock<ArcDistances>,
 }
@@ -145,21 +148,7 @@ impl Planner {
         };
         let channels = match sensor {
             SensorModel::Force { tolerance } => {
-                let forces = ideal_forces.as_deref().unwrap_or(&[]);
-                DIRS.iter()
-                    .map(|&d| {
-                        // Paper §4.2, §7.2.2: a reading lies within f_ideal·(1 ± tolerance).
-                        Channel::new(
-                            forces
-                                .iter()
-                                .map(|f| {
-                                    let v = f.for_direction(d);
-                                    [v * (1.0 - tolerance), v * (1.0 + tolerance)]
-                                })
-                                .collect(),
-                        )
-                    })
-                    .collect()
+                force_channels(ideal_forces.as_deref().unwrap_or(&[]), tolerance, None)
             }
             SensorModel::Diameter { delta_m } => {
                 let widths: Vec<f64> = model
@@ -191,8 +180,35 @@ impl Planner {
             no_merge,
             search_limit: crate::search::SEARCH_LIMIT_EXPANSIONS,
             min_margin_rad: 0.0,
+            force_intervals: None,
             arc_distances: OnceLock::new(),
         })
+    }
+
+    /// This planner reading forces within `intervals` where they give a state and direction,
+    /// and within the model's f_ideal·(1 ± tolerance) elsewhere (paper §7.2.3: the bounds
+    /// "could be determined empirically"). Only for the force sensor model; the intervals are
+    /// checked against the part ([`ForceIntervals::validate`]). The plans record them.
+    pub fn with_force_intervals(mut self, intervals: ForceIntervals) -> Result<Self, PlanError> {
+        let SensorModel::Force { tolerance } = self.sensor else {
+            return Err(PlanError::IntervalsWithoutForce(self.sensor.kind()));
+        };
+        intervals.validate(self.n)?;
+        let forces = self.ideal_forces.as_deref().unwrap_or(&[]);
+        self.channels = force_channels(forces, tolerance, Some(&intervals));
+        let (class_of, goal, class_step) = goal_classes(&self.model, &self.channels);
+        self.class_of = class_of;
+        self.goal = goal;
+        self.class_step = class_step;
+        self.arc_distances = OnceLock::new();
+        self.force_intervals = Some(intervals);
+        Ok(self)
+    }
+
+    /// The force intervals this planner reads with, if not the model's alone.
+    #[must_use]
+    pub fn force_intervals(&self) -> Option<&ForceIntervals> {
+        self.force_intervals.as_ref()
     }
 
     /// This planner taking only actions whose margin is at least `margin_rad` (rad): the
@@ -695,6 +711,31 @@ impl Planner {
             }
         }
     }
+}
+
+/// The force reading channels, one per direction: f_ideal·(1 ± tolerance) (paper §4.2,
+/// §7.2.2), or the interval given for the state and direction.
+fn force_channels(
+    forces: &[IdealForces],
+    tolerance: f64,
+    intervals: Option<&ForceIntervals>,
+) -> Vec<Channel> {
+    DIRS.iter()
+        .map(|&d| {
+            Channel::new(
+                forces
+                    .iter()
+                    .enumerate()
+                    .map(|(i, f)| {
+                        intervals.and_then(|iv| iv.get(i, d)).unwrap_or_else(|| {
+                            let v = f.for_direction(d);
+                            [v * (1.0 - tolerance), v * (1.0 + tolerance)]
+                        })
+                    })
+                    .collect(),
+            )
+        })
+        .collect()
 }
 
 /// Goal classes (paper §4.1, Lemmas 6.2 and 6.4; DESIGN.md "What a plan means"). A symmetry
