@@ -4,7 +4,7 @@ use std::fmt;
 
 /// A part that was refused: where it came from, which field is wrong, and why.
 ///
-/// Displays as one line, e.g. `parts/x.toml: field "friction": 2.5 is outside (0, 2]`.
+/// Displays as one line, e.g. `parts/x.toml: field "friction": 2.5 is outside [0.01, 2], …`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PartError {
     origin: String,
@@ -31,6 +31,25 @@ pub enum PartErrorKind {
     UnknownUnits(String),
     /// The name is empty.
     EmptyName,
+    /// The name is longer than [`crate::part::MAX_NAME_CHARS`].
+    NameTooLong {
+        /// Its length (characters).
+        chars: usize,
+        /// The most accepted.
+        max: usize,
+    },
+    /// The name holds a control character (a newline, a tab, …).
+    ControlCharacterInName {
+        /// Its 0-based index among the name's characters.
+        index: usize,
+        /// The character.
+        c: char,
+    },
+    /// The file is larger than fo reads.
+    TooLarge {
+        /// The most read (bytes).
+        limit_bytes: u64,
+    },
     /// Fewer than three outline vertices.
     TooFewVertices(usize),
     /// A point is not a pair `[x, y]`; holds how many numbers it had.
@@ -59,7 +78,8 @@ pub enum PartErrorKind {
     CenterOfMassOutsideHull,
     /// The mass is zero, negative or not finite.
     NonPositiveMass(f64),
-    /// The friction coefficient is outside (0, 2].
+    /// The friction coefficient is outside [[`crate::part::MIN_FRICTION`],
+    /// [`crate::part::MAX_FRICTION`]].
     FrictionOutOfRange(f64),
     /// More stable states than a `u64` state set can hold.
     TooManyStableStates(usize),
@@ -130,6 +150,18 @@ impl fmt::Display for PartErrorKind {
             }
             Self::UnknownUnits(u) => write!(f, "unknown units \"{u}\" (expected \"mm\" or \"m\")"),
             Self::EmptyName => write!(f, "must not be empty"),
+            Self::NameTooLong { chars, max } => {
+                write!(f, "is {chars} characters long; at most {max} are accepted")
+            }
+            Self::ControlCharacterInName { index, c } => write!(
+                f,
+                "character {index} is the control character {c:?}: names are one line of text"
+            ),
+            Self::TooLarge { limit_bytes } => write!(
+                f,
+                "the file is larger than {} MiB: not a part file",
+                limit_bytes >> 20
+            ),
             Self::TooFewVertices(n) => write!(f, "needs at least 3 vertices, got {n}"),
             Self::NotAPoint(k) => write!(f, "expected a point [x, y], got {k} numbers"),
             Self::NonFinite => write!(f, "coordinate is not a finite number"),
@@ -149,9 +181,19 @@ impl fmt::Display for PartErrorKind {
                 "lies outside the convex hull of the outline, or within 0.1% of the part's size of its boundary"
             ),
             Self::NonPositiveMass(m) => {
-                write!(f, "must be a positive number of kilograms, got {m}")
+                write!(
+                    f,
+                    "must be a positive number of kilograms, got {}",
+                    crate::number::short(*m)
+                )
             }
-            Self::FrictionOutOfRange(mu) => write!(f, "{mu} is outside (0, 2]"),
+            Self::FrictionOutOfRange(mu) => write!(
+                f,
+                "{} is outside [{}, {}], the part–belt friction coefficients fo models",
+                crate::number::short(*mu),
+                crate::part::MIN_FRICTION,
+                crate::part::MAX_FRICTION
+            ),
             Self::TooManyStableStates(n) => {
                 write!(
                     f,

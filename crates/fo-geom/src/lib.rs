@@ -45,12 +45,14 @@ pub mod error;
 mod hull;
 pub mod limit_surface;
 pub mod mechanics;
+pub mod number;
 pub mod part;
 pub mod polygon;
 pub mod pressure;
 pub mod push;
 pub mod quadrature;
 pub mod ranges;
+pub mod sweep;
 pub mod symmetry;
 
 pub use error::{GeomError, PartError, PartErrorKind};

@@ -7,7 +7,7 @@ use nalgebra::Point2;
 use serde::Deserialize;
 
 use crate::error::{PartError, PartErrorKind};
-use crate::{hull, polygon, push};
+use crate::{hull, number, polygon, push, sweep};
 
 /// Largest coordinate magnitude accepted (m): a conveyor part is smaller than 10 m.
 pub const MAX_COORDINATE_M: f64 = 10.0;
@@ -22,6 +22,15 @@ pub const MAX_MASS_KG: f64 = 1e4;
 pub const MIN_COM_MARGIN: f64 = 1e-3;
 /// Most stable states a part may have: state sets are `u64` bitsets.
 pub const MAX_STABLE_STATES: usize = 64;
+/// Smallest part–belt friction coefficient accepted: 0.01, below PTFE on polished steel
+/// (about 0.04); less would make every force of the model vanish.
+pub const MIN_FRICTION: f64 = 0.01;
+/// Largest part–belt friction coefficient accepted: 2, above rubber on rubber.
+pub const MAX_FRICTION: f64 = 2.0;
+/// Longest part name accepted (characters): names head tables and plans.
+pub const MAX_NAME_CHARS: usize = 200;
+/// Largest part file read (bytes): 8 MiB, room for an outline of about 200 000 vertices.
+pub const MAX_PART_FILE_BYTES: u64 = 8 << 20;
 
 /// Everything needed to build a [`Part`] in code, in SI units.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,7 +43,7 @@ pub struct PartSpec {
     pub center_of_mass_m: Option<Point2<f64>>,
     /// Mass (kg), positive.
     pub mass_kg: f64,
-    /// Part–belt Coulomb friction coefficient, in (0, 2].
+    /// Part–belt Coulomb friction coefficient, in [[`MIN_FRICTION`], [`MAX_FRICTION`]].
     pub friction: f64,
 }
 
@@ -47,6 +56,7 @@ pub struct Part {
     center_of_mass: Point2<f64>,
     centroid: Point2<f64>,
     area_m2: f64,
+    extent_m: f64,
     mass_kg: f64,
     friction: f64,
 }
@@ -67,18 +77,37 @@ struct PartFile {
 
 impl Part {
     /// Validates `spec` and builds the part. Errors name the part and the offending field.
+    ///
+    /// The scalar fields are checked first, then the vertices one by one, then the outline as
+    /// a whole: every check costs O(n log n) at most in the number of vertices n.
     pub fn new(spec: PartSpec) -> Result<Self, PartError> {
-        let origin = format!("part \"{}\"", spec.name);
+        let origin = format!("part \"{}\"", spec.name.escape_debug());
         let err = |field: &str, kind| PartError::new(origin.clone(), Some(field), kind);
-        if spec.name.trim().is_empty() {
-            return Err(err("name", PartErrorKind::EmptyName));
+        check_name(&spec.name).map_err(|kind| err("name", kind))?;
+        if !(spec.mass_kg.is_finite() && spec.mass_kg > 0.0) {
+            return Err(err("mass_kg", PartErrorKind::NonPositiveMass(spec.mass_kg)));
+        }
+        if !(MIN_MASS_KG..=MAX_MASS_KG).contains(&spec.mass_kg) {
+            return Err(err(
+                "mass_kg",
+                PartErrorKind::Absurd(format!(
+                    "{} kg is outside what a conveyor carries ({MIN_MASS_KG} to {MAX_MASS_KG} kg)",
+                    number::short(spec.mass_kg)
+                )),
+            ));
+        }
+        if !(spec.friction.is_finite() && (MIN_FRICTION..=MAX_FRICTION).contains(&spec.friction))
+        {
+            return Err(err(
+                "friction",
+                PartErrorKind::FrictionOutOfRange(spec.friction),
+            ));
         }
         let mut outline = spec.outline_m;
-        validate_vertices(&outline).map_err(|(field, kind)| err(&field, kind))?;
+        let extent = validate_vertices(&outline).map_err(|(field, kind)| err(&field, kind))?;
         let area = polygon::signed_area(&outline);
-        let extent = extent(&outline);
         let flat = area.abs() <= 1e-9 * extent * extent;
-        if let Some((a, b)) = polygon::first_self_intersection(&outline) {
+        if let Some((a, b)) = sweep::self_intersection(&outline) {
             // A collinear outline folds onto itself; "zero area" says more than "intersects".
             let kind = if flat && all_collinear(&outline) {
                 PartErrorKind::ZeroArea
@@ -93,25 +122,18 @@ impl Part {
         if area < 0.0 {
             outline.reverse();
         }
-        if !(spec.mass_kg.is_finite() && spec.mass_kg > 0.0) {
-            return Err(err("mass_kg", PartErrorKind::NonPositiveMass(spec.mass_kg)));
-        }
-        if !(MIN_MASS_KG..=MAX_MASS_KG).contains(&spec.mass_kg) {
+        let hull = hull::convex_hull(&outline);
+        let (_, width) = hull::diameter_and_width(&hull);
+        if width < MIN_EXTENT_M {
             return Err(err(
-                "mass_kg",
+                "outline",
                 PartErrorKind::Absurd(format!(
-                    "{} kg is outside what a conveyor carries ({MIN_MASS_KG} to {MAX_MASS_KG} kg)",
-                    spec.mass_kg
+                    "the part is {} mm thin at its narrowest; at least {} mm is needed",
+                    number::short(width * 1e3),
+                    MIN_EXTENT_M * 1e3
                 )),
             ));
         }
-        if !(spec.friction.is_finite() && spec.friction > 0.0 && spec.friction <= 2.0) {
-            return Err(err(
-                "friction",
-                PartErrorKind::FrictionOutOfRange(spec.friction),
-            ));
-        }
-        let hull = hull::convex_hull(&outline);
         let centroid = polygon::centroid(&outline);
         let center_of_mass = match spec.center_of_mass_m {
             Some(c) if !(c.x.is_finite() && c.y.is_finite()) => {
@@ -120,22 +142,27 @@ impl Part {
             Some(c) => c,
             None => centroid,
         };
+        // Where the centre of mass is the outline's own centroid, an outline so thin that it
+        // is not inside by the margin is the outline's fault.
+        let com_field = if spec.center_of_mass_m.is_some() {
+            "center_of_mass"
+        } else {
+            "outline"
+        };
         if !strictly_inside_convex(&hull, center_of_mass, MIN_COM_MARGIN * extent) {
-            return Err(err(
-                "center_of_mass",
-                PartErrorKind::CenterOfMassOutsideHull,
-            ));
+            return Err(err(com_field, PartErrorKind::CenterOfMassOutsideHull));
         }
         let n = push::stable_edges(&hull, center_of_mass).len();
         if n > MAX_STABLE_STATES {
             return Err(err("outline", PartErrorKind::TooManyStableStates(n)));
         }
         if n == 0 {
-            return Err(err("center_of_mass", PartErrorKind::NoStableState));
+            return Err(err(com_field, PartErrorKind::NoStableState));
         }
         Ok(Self {
             name: spec.name,
             area_m2: area.abs(),
+            extent_m: extent,
             outline,
             hull,
             center_of_mass,
@@ -149,13 +176,8 @@ impl Part {
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self, PartError> {
         let path = path.as_ref();
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            PartError::new(
-                origin.clone(),
-                None,
-                PartErrorKind::Unreadable(e.to_string()),
-            )
-        })?;
+        let text = read_capped(path, MAX_PART_FILE_BYTES)
+            .map_err(|kind| PartError::new(origin.clone(), None, kind))?;
         match path.extension().and_then(|e| e.to_str()) {
             Some("json") => Self::from_json_str(&text, &origin),
             Some("toml") => Self::from_toml_str(&text, &origin),
@@ -290,7 +312,7 @@ impl Part {
     /// Largest distance between two outline vertices (m).
     #[must_use]
     pub fn extent_m(&self) -> f64 {
-        extent(&self.outline)
+        self.extent_m
     }
 
     /// A stable 64-bit FNV-1a digest of everything that defines the part (name, outline, centre
@@ -329,8 +351,9 @@ impl Part {
     }
 }
 
-/// Vertex-level checks: count, finiteness, magnitude, size and repeated consecutive vertices.
-fn validate_vertices(outline: &[Point2<f64>]) -> Result<(), (String, PartErrorKind)> {
+/// Vertex-level checks: count, finiteness, magnitude, size and repeated consecutive vertices;
+/// the part's extent (m).
+fn validate_vertices(outline: &[Point2<f64>]) -> Result<f64, (String, PartErrorKind)> {
     if outline.len() < 3 {
         return Err((
             "outline".into(),
@@ -345,8 +368,9 @@ fn validate_vertices(outline: &[Point2<f64>]) -> Result<(), (String, PartErrorKi
             return Err((
                 format!("outline[{i}]"),
                 PartErrorKind::Absurd(format!(
-                    "coordinate ({:.6}, {:.6}) m is more than {MAX_COORDINATE_M} m from the origin along an axis",
-                    p.x, p.y
+                    "coordinate ({}, {}) m is more than {MAX_COORDINATE_M} m from the origin along an axis",
+                    number::short(p.x),
+                    number::short(p.y)
                 )),
             ));
         }
@@ -371,7 +395,7 @@ fn validate_vertices(outline: &[Point2<f64>]) -> Result<(), (String, PartErrorKi
             ));
         }
     }
-    Ok(())
+    Ok(size)
 }
 
 /// Whether every point lies on the line through the first two (relative tolerance).
@@ -383,15 +407,49 @@ fn all_collinear(points: &[Point2<f64>]) -> bool {
         .all(|p| d.perp(&(p - a)).abs() <= 1e-12 * d.norm_squared().max((p - a).norm_squared()))
 }
 
-/// Largest distance between two of `points` (m).
+/// Largest distance between two of `points` (m): the diameter of their convex hull.
 fn extent(points: &[Point2<f64>]) -> f64 {
-    let mut best = 0.0_f64;
-    for (i, a) in points.iter().enumerate() {
-        for b in &points[i + 1..] {
-            best = best.max((a - b).norm());
-        }
+    hull::diameter_and_width(&hull::monotone_hull(points)).0
+}
+
+/// A name refused, or accepted: not blank, at most [`MAX_NAME_CHARS`] characters, no control
+/// characters (a newline or a tab would break the tables, plans and graphs it heads).
+fn check_name(name: &str) -> Result<(), PartErrorKind> {
+    if name.trim().is_empty() {
+        return Err(PartErrorKind::EmptyName);
     }
-    best
+    let chars = name.chars().count();
+    if chars > MAX_NAME_CHARS {
+        return Err(PartErrorKind::NameTooLong {
+            chars,
+            max: MAX_NAME_CHARS,
+        });
+    }
+    if let Some((index, c)) = name.chars().enumerate().find(|(_, c)| c.is_control()) {
+        return Err(PartErrorKind::ControlCharacterInName { index, c });
+    }
+    Ok(())
+}
+
+/// The text of the file at `path`, refused past `limit` bytes (a link to `/dev/zero` must not
+/// fill the memory) or when it is not UTF-8.
+fn read_capped(path: &Path, limit: u64) -> Result<String, PartErrorKind> {
+    use std::io::Read;
+    let unreadable = |e: std::io::Error| PartErrorKind::Unreadable(e.to_string());
+    let file = std::fs::File::open(path).map_err(unreadable)?;
+    let mut bytes = Vec::new();
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(unreadable)?;
+    if bytes.len() as u64 > limit {
+        return Err(PartErrorKind::TooLarge { limit_bytes: limit });
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        PartErrorKind::Unreadable(format!(
+            "not UTF-8 text (byte {} is not)",
+            e.utf8_error().valid_up_to()
+        ))
+    })
 }
 
 /// Whether `p` is inside the counter-clockwise convex polygon `hull` by more than `margin` (m).

@@ -1,5 +1,5 @@
-//! Simple-polygon primitives: area, centroid, second moment, self-intersection and
-//! triangulation of an outline (metres).
+//! Simple-polygon primitives: area, centroid, second moment and triangulation of an outline
+//! (metres); whether an outline is simple is [`crate::sweep`]'s.
 
 use nalgebra::{Matrix2, Point2, Vector2};
 
@@ -95,65 +95,6 @@ pub fn clip_positive(poly: &[Point2<f64>], a: f64, b: &Vector2<f64>) -> Vec<Poin
     out
 }
 
-/// The first pair of edges `(i, j)` (edge `i` runs from vertex `i` to `i + 1`) that touch or
-/// cross although they are not neighbours, or neighbours that fold back onto each other.
-#[must_use]
-pub fn first_self_intersection(outline: &[Point2<f64>]) -> Option<(usize, usize)> {
-    let n = outline.len();
-    let edge = |i: usize| (outline[i], outline[(i + 1) % n]);
-    for i in 0..n {
-        for j in (i + 1)..n {
-            let adjacent = j == i + 1 || (i == 0 && j == n - 1);
-            let (a0, a1) = edge(i);
-            let (b0, b1) = edge(j);
-            if adjacent {
-                // Neighbours share one vertex; they intersect further only if they overlap.
-                let (shared, p, q) = if j == i + 1 {
-                    (a1, a0, b1)
-                } else {
-                    (a0, a1, b0)
-                };
-                let u = p - shared;
-                let v = q - shared;
-                let collinear = u.perp(&v).abs() <= 1e-12 * u.norm() * v.norm();
-                if collinear && u.dot(&v) > 0.0 {
-                    return Some((i, j));
-                }
-            } else if segments_touch(a0, a1, b0, b1) {
-                return Some((i, j));
-            }
-        }
-    }
-    None
-}
-
-/// Whether the closed segments `a0a1` and `b0b1` share a point.
-fn segments_touch(a0: Point2<f64>, a1: Point2<f64>, b0: Point2<f64>, b1: Point2<f64>) -> bool {
-    let orient = |p: Point2<f64>, q: Point2<f64>, r: Point2<f64>| {
-        let v = (q - p).perp(&(r - p));
-        let scale = (q - p).norm() * (r - p).norm();
-        if v.abs() <= 1e-12 * scale {
-            0.0
-        } else {
-            v.signum()
-        }
-    };
-    let on_segment = |p: Point2<f64>, q: Point2<f64>, r: Point2<f64>| {
-        r.x >= p.x.min(q.x) && r.x <= p.x.max(q.x) && r.y >= p.y.min(q.y) && r.y <= p.y.max(q.y)
-    };
-    let d1 = orient(b0, b1, a0);
-    let d2 = orient(b0, b1, a1);
-    let d3 = orient(a0, a1, b0);
-    let d4 = orient(a0, a1, b1);
-    if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
-        return true;
-    }
-    (d1 == 0.0 && on_segment(b0, b1, a0))
-        || (d2 == 0.0 && on_segment(b0, b1, a1))
-        || (d3 == 0.0 && on_segment(a0, a1, b0))
-        || (d4 == 0.0 && on_segment(a0, a1, b1))
-}
-
 /// Triangulates a simple counter-clockwise polygon by ear clipping: `n − 2` triangles, each
 /// counter-clockwise, whose areas sum to the polygon's.
 #[must_use]
@@ -246,17 +187,5 @@ mod tests {
         assert!((j[(0, 0)] - h * w.powi(3) / 12.0).abs() < 1e-12);
         assert!((j[(1, 1)] - w * h.powi(3) / 12.0).abs() < 1e-12);
         assert!(j[(0, 1)].abs() < 1e-12);
-    }
-
-    #[test]
-    fn bow_tie_intersects_and_l_does_not() {
-        let bow: Vec<Point2<f64>> = vec![
-            Point2::new(0.0, 0.0),
-            Point2::new(1.0, 1.0),
-            Point2::new(1.0, 0.0),
-            Point2::new(0.0, 1.0),
-        ];
-        assert_eq!(first_self_intersection(&bow), Some((0, 2)));
-        assert_eq!(first_self_intersection(&l_shape()), None);
     }
 }

@@ -207,18 +207,88 @@ fn non_positive_mass() {
 
 #[test]
 fn friction_outside_range() {
-    for mu in ["0", "2.5", "-0.1", "inf"] {
+    // 1e-300 would make every force of the model print as 0 and overflow a sensor's counts.
+    for (mu, shown) in [
+        ("0", "0 is"),
+        ("2.5", "2.5 is"),
+        ("-0.1", "-0.1 is"),
+        ("inf", "inf is"),
+        ("1e-300", "1e-300 is"),
+        ("0.009", "0.009 is"),
+    ] {
         let text = format!("name = \"p\"\nmass_kg = 0.2\nfriction = {mu}\n{SQUARE}");
         let (msg, kind) = refusal("mu.toml", &text);
         assert!(matches!(kind, PartErrorKind::FrictionOutOfRange(_)), "{mu}");
-        assert_mentions(&msg, &["field \"friction\"", "(0, 2]"]);
+        assert_mentions(&msg, &["field \"friction\"", shown, "[0.01, 2]"]);
     }
-    // 2.0 itself is allowed.
-    let ok = write(
-        "mu-ok.toml",
-        &format!("name = \"p\"\nmass_kg = 0.2\nfriction = 2.0\n{SQUARE}"),
+    // The ends themselves are allowed.
+    for mu in ["2.0", "0.01"] {
+        let ok = write(
+            "mu-ok.toml",
+            &format!("name = \"p\"\nmass_kg = 0.2\nfriction = {mu}\n{SQUARE}"),
+        );
+        assert!(Part::from_path(ok).is_ok(), "{mu}");
+    }
+}
+
+#[test]
+fn a_sliver_blames_the_outline_not_a_centre_of_mass_it_was_not_given() {
+    let (msg, _) = refusal(
+        "sliver.toml",
+        &format!("{GOOD_HEAD}outline = [[0, 0], [100, 0], [100, 0.000001], [0, 0.000001]]\n"),
     );
-    assert!(Part::from_path(ok).is_ok());
+    assert_mentions(&msg, &["field \"outline\"", "1e-6 mm thin", "0.1 mm"]);
+}
+
+#[test]
+fn names_are_one_line_of_text() {
+    for (name, want) in [
+        ("a\\nb", "control character '\\n'"),
+        ("tab\\there", "control character '\\t'"),
+    ] {
+        let text = format!("name = \"{name}\"\nmass_kg = 0.2\nfriction = 0.3\n{SQUARE}");
+        let (msg, kind) = refusal("name.toml", &text);
+        assert!(
+            matches!(kind, PartErrorKind::ControlCharacterInName { .. }),
+            "{kind:?}"
+        );
+        assert_mentions(&msg, &["field \"name\"", want]);
+        assert!(!msg.contains('\n') && !msg.contains('\t'), "{msg:?}");
+    }
+    let long = "x".repeat(201);
+    let (msg, kind) = refusal(
+        "long.toml",
+        &format!("name = \"{long}\"\nmass_kg = 0.2\nfriction = 0.3\n{SQUARE}"),
+    );
+    assert_eq!(kind, PartErrorKind::NameTooLong { chars: 201, max: 200 });
+    assert_mentions(&msg, &["201 characters"]);
+    // A `|` is text: the outputs escape it.
+    let ok = write(
+        "pipe.toml",
+        &format!("name = \"a|b\"\nmass_kg = 0.2\nfriction = 0.3\n{SQUARE}"),
+    );
+    assert_eq!(Part::from_path(ok).map(|p| p.name().to_owned()), Ok("a|b".to_owned()));
+}
+
+#[test]
+fn a_file_past_the_cap_is_refused_without_being_read_whole() {
+    let big = format!(
+        "{GOOD_HEAD}{SQUARE}# {}\n",
+        "x".repeat(fo_geom::part::MAX_PART_FILE_BYTES as usize)
+    );
+    let (msg, kind) = refusal("big.toml", &big);
+    assert!(matches!(kind, PartErrorKind::TooLarge { .. }), "{kind:?}");
+    assert_mentions(&msg, &["larger than 8 MiB"]);
+    // A file that never ends.
+    let err = Part::from_path("/dev/zero").expect_err("refused");
+    assert!(matches!(err.kind(), PartErrorKind::TooLarge { .. }), "{err}");
+    // Bytes that are not text.
+    let (msg, _) = refusal("binary.toml", "name = \"\u{0}\"");
+    assert!(!msg.is_empty());
+    let path = write("latin1.toml", "");
+    std::fs::write(&path, b"name = \"\xe9\"\n").expect("write");
+    let err = Part::from_path(&path).expect_err("refused");
+    assert_mentions(&err.to_string(), &["not UTF-8"]);
 }
 
 #[test]
