@@ -41,16 +41,31 @@ impl Linear {
 /// (a, b) are found by Newton's method on the exact integrals over the triangulated outline
 /// clipped to p > 0 (the Jacobian is the moment matrix of the loaded region), so the loaded
 /// region is exact however small it is; the patches then cover only that region, and a last
-/// Newton step on the patches themselves makes their resultant pass through c exactly.
+/// Newton step on the patches themselves makes their resultant pass through c exactly. An
+/// outline of more than [`quadrature::GRID_QUADRATURE_VERTICES`] vertices is clipped whole
+/// (exact as an area integral) and its patches are [`quadrature::grid_cells`].
 pub fn support_patches(part: &Part, cells: usize) -> Result<Vec<SupportPatch>, GeomError> {
     let c = part.center_of_mass();
     let scale = part.extent_m();
     let area = part.area_m2();
     let to_q = |p: &Point2<f64>| Point2::from((p - c) / scale);
-    let triangles: Vec<[Point2<f64>; 3]> = polygon::triangulate(part.outline())
-        .iter()
-        .map(|t| [to_q(&t[0]), to_q(&t[1]), to_q(&t[2])])
-        .collect();
+    let outline_q: Vec<Point2<f64>> = part.outline().iter().map(to_q).collect();
+    // A fine outline is one piece (its clips are exact as area integrals, see
+    // [`quadrature::grid_cells`]); a coarse one, its triangles.
+    let grid = outline_q.len() > quadrature::GRID_QUADRATURE_VERTICES;
+    let triangles: Vec<[Point2<f64>; 3]> = if grid {
+        Vec::new()
+    } else {
+        polygon::triangulate(part.outline())
+            .iter()
+            .map(|t| [to_q(&t[0]), to_q(&t[1]), to_q(&t[2])])
+            .collect()
+    };
+    let pieces: Vec<&[Point2<f64>]> = if grid {
+        vec![&outline_q]
+    } else {
+        triangles.iter().map(|t| &t[..]).collect()
+    };
     let area_q = area / (scale * scale);
 
     // Exact solve over the clipped triangles.
@@ -60,7 +75,7 @@ pub fn support_patches(part: &Part, cells: usize) -> Result<Vec<SupportPatch>, G
             first: Vector2::zeros(),
             second: nalgebra::Matrix2::zeros(),
         };
-        for t in &triangles {
+        for t in &pieces {
             let clipped = polygon::clip_positive(t, p.a, &p.b);
             let k = polygon::moments(&clipped);
             m.area += k.area;
@@ -91,17 +106,14 @@ pub fn support_patches(part: &Part, cells: usize) -> Result<Vec<SupportPatch>, G
     )?;
 
     // Patches over the loaded region only.
-    let loaded: Vec<[Point2<f64>; 3]> = triangles
-        .iter()
-        .flat_map(|t| {
-            let poly = polygon::clip_positive(t, linear.a, &linear.b);
-            (1..poly.len().saturating_sub(1))
-                .map(move |k| [poly[0], poly[k], poly[k + 1]])
-                .collect::<Vec<_>>()
-        })
-        .filter(|t| polygon::signed_area(t) > 0.0)
-        .collect();
-    let cells = quadrature::cells_of_triangles(&loaded, cells);
+    let cells = if grid {
+        quadrature::grid_cells(
+            &polygon::clip_positive(&outline_q, linear.a, &linear.b),
+            cells,
+        )
+    } else {
+        loaded_cells(&triangles, &linear, cells)
+    };
     let cell_area_q: Vec<f64> = cells.iter().map(|k| k.area_m2).collect();
     let discrete = |p: &Linear| {
         let mut residual = Vector3::new(-1.0, 0.0, 0.0);
@@ -127,6 +139,25 @@ pub fn support_patches(part: &Part, cells: usize) -> Result<Vec<SupportPatch>, G
             normal_force_n: weight * linear.at(&k.center_m.coords) * k.area_m2 / area_q,
         })
         .collect())
+}
+
+/// About `target` cells over the part of `triangles` where `linear` is positive.
+fn loaded_cells(
+    triangles: &[[Point2<f64>; 3]],
+    linear: &Linear,
+    target: usize,
+) -> Vec<quadrature::Cell> {
+    let loaded: Vec<[Point2<f64>; 3]> = triangles
+        .iter()
+        .flat_map(|t| {
+            let poly = polygon::clip_positive(t, linear.a, &linear.b);
+            (1..poly.len().saturating_sub(1))
+                .map(move |k| [poly[0], poly[k], poly[k + 1]])
+                .collect::<Vec<_>>()
+        })
+        .filter(|t| polygon::signed_area(t) > 0.0)
+        .collect();
+    quadrature::cells_of_triangles(&loaded, target)
 }
 
 /// Damped Newton on the 3×3 balance equations, from `start`.

@@ -339,13 +339,7 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig {
-            cases: 256,
-            failure_persistence: Some(Box::new(
-                proptest::test_runner::FileFailurePersistence::WithSource("proptest-regressions"),
-            )),
-            ..ProptestConfig::default()
-        })]
+        #![proptest_config(fo_testkit::proptest_config(256, 0x5eed_5ee9))]
 
         /// On small outlines with coordinates on a 5 × 5 grid (collinear edges, vertices on
         /// edges, shared vertices: every degenerate case), the sweep finds a meeting pair

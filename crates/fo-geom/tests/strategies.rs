@@ -56,12 +56,7 @@ pub fn part(outline: Vec<Point2<f64>>) -> Option<Part> {
 
 /// The replayable configuration every property test uses.
 pub fn config(cases: u32) -> ProptestConfig {
-    ProptestConfig {
-        cases,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(0x00f0_9e0e),
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
+    fo_testkit::proptest_config(cases, 0x00f0_9e0e)
 }
 
 /// A part from an outline with its centre of mass moved from the centroid towards a hull vertex

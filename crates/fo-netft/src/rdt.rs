@@ -397,6 +397,8 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(fo_testkit::proptest_config(256, 0x0dd_0001))]
+
         #[test]
         fn requests_round_trip(code in prop::sample::select(vec![0u16, 2, 0x42]), n: u32) {
             let Some(command) = Command::from_code(code) else {

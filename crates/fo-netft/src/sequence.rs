@@ -438,6 +438,8 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(fo_testkit::proptest_config(256, 0x0dd_0002))]
+
         /// Delivered in order with some records missing: every gap is counted, nothing else.
         #[test]
         fn lost_counts_the_gaps(keep in prop::collection::vec(any::<bool>(), 1..300), start: u32) {

@@ -118,7 +118,7 @@ fn compare(part: &fo_geom::Part, margin_rad: f64) -> Result<(), TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(config(16, 0x5eed_0011))]
+    #![proptest_config(config(24, 0x5eed_0011))]
     #[test]
     fn optimal_lengths_match_the_reference_on_random_polygons(points in outline(true)) {
         if let Ok(part) = part_mm("random", &points, None) {
@@ -140,7 +140,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(config(12, 0x5eed_0012))]
+    #![proptest_config(config(24, 0x5eed_0012))]
     /// Rough discs: many close stable states whose pushes merge, where the leaf-counting and
     /// pair bounds of the search do most of the pruning.
     #[test]

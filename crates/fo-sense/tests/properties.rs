@@ -8,7 +8,6 @@ use fo_sense::{
     observe,
 };
 use proptest::prelude::*;
-use proptest::test_runner::RngSeed;
 use support::strategies;
 
 fn well_formed(obs: &Observation, config: &SenseConfig) -> Result<(), TestCaseError> {
@@ -91,12 +90,7 @@ fn streamed(samples: &[fo_sense::WrenchSample], config: &SenseConfig) -> Observa
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig {
-        rng_seed: RngSeed::Fixed(0x0f05_e45e),
-        failure_persistence: None,
-        cases: 256,
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(fo_testkit::proptest_config(256, 0x0f05_e45e))]
 
     #[test]
     fn arbitrary_samples_give_a_well_formed_observation(samples in strategies::samples(400)) {

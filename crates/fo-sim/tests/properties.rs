@@ -7,7 +7,7 @@ use fo_sim::friction::BeltFriction;
 use fo_sim::sensor::{ContactForce, SimulatedSensor};
 use nalgebra::{Point2, Rotation2, Vector2};
 use proptest::prelude::*;
-use proptest::test_runner::{Config as ProptestConfig, RngSeed};
+use proptest::test_runner::Config as ProptestConfig;
 
 /// All strategies of this file.
 mod strategies {
@@ -30,12 +30,7 @@ mod strategies {
 }
 
 fn config(cases: u32) -> ProptestConfig {
-    ProptestConfig {
-        rng_seed: RngSeed::Fixed(20_261_213),
-        failure_persistence: None,
-        cases,
-        ..ProptestConfig::default()
-    }
+    fo_testkit::proptest_config(cases, 20_261_213)
 }
 
 fn l_bracket() -> Part {

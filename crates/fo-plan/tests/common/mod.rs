@@ -136,12 +136,7 @@ pub fn outline(star: bool) -> impl Strategy<Value = Vec<[f64; 2]>> {
     })
 }
 
-/// A fixed-seed proptest configuration.
+/// A fixed-seed proptest configuration (`fo_testkit::proptest_config`).
 pub fn config(cases: u32, seed: u64) -> ProptestConfig {
-    ProptestConfig {
-        cases,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
+    fo_testkit::proptest_config(cases, seed)
 }
