@@ -11,6 +11,20 @@ pub fn short(x: f64) -> Short {
     Short(x)
 }
 
+/// `x` rounded to `digits` significant digits (a measured figure for a message).
+#[must_use]
+pub fn round_significant(x: f64, digits: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
+    if scale.is_finite() && scale > 0.0 {
+        (x * scale).round() / scale
+    } else {
+        x
+    }
+}
+
 /// A number that displays with at most ten significant digits, trailing zeros dropped, in
 /// scientific notation (`1.5e-7`, `1e300`) outside 1e-4 ≤ |x| < 1e7; NaN and infinities as Rust
 /// writes them.
@@ -70,6 +84,15 @@ mod tests {
         ] {
             assert_eq!(short(x).to_string(), want, "{x:e}");
         }
+    }
+
+    #[test]
+    fn rounds_to_significant_digits() {
+        use super::round_significant;
+        assert_eq!(round_significant(999.96, 4), 1000.0);
+        assert_eq!(round_significant(0.012_345_6, 3), 0.0123);
+        assert_eq!(round_significant(-49_987.0, 2), -50_000.0);
+        assert_eq!(round_significant(0.0, 3), 0.0);
     }
 
     #[test]

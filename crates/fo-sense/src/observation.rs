@@ -80,6 +80,34 @@ pub enum Anomaly {
     },
     /// The part never pressed on the fence with at least `contact_force_n`.
     NoContact,
+    /// The stream ended before a contact could be confirmed (it holds fewer samples than the
+    /// smoothing window, or the part was pressing when it ended): too short to tell whether the
+    /// part pressed; no "no contact" is reported.
+    TooShort {
+        /// Samples taken (skipped ones not counted).
+        samples: usize,
+        /// Samples in a row above the contact force that confirm a contact.
+        needed: usize,
+    },
+    /// Consecutive samples with the same time stamp (a logger writing a sample twice, or a
+    /// clock too coarse for the rate); they were kept.
+    RepeatedTimes {
+        /// How many samples repeat the time before them.
+        count: usize,
+        /// The first repeated time (s).
+        t_s: f64,
+    },
+    /// The time stamps advance at a rate more than
+    /// [`RATE_TOLERANCE`](crate::observer::RATE_TOLERANCE) away from the configured sample
+    /// rate (a wrong `--rate-hz`, or a trace's sensor line that is not its own): every window
+    /// of the detector is off by that factor, and so may be the reading.
+    RateMismatch {
+        /// The configured sample rate (Hz).
+        configured_hz: f64,
+        /// The rate of the time stamps: time steps over their total length, gaps left out
+        /// (Hz).
+        timestamps_hz: f64,
+    },
     /// After landing, the contact stepped back the other way, by not much more than the
     /// landing's jump and within `rebound_s` (the part rocked back onto its last vertex, a rigid impact): the
     /// direction and the force before are the landing's.
@@ -184,6 +212,24 @@ impl std::fmt::Display for Anomaly {
                 gap_s * 1e3
             ),
             Self::NoContact => f.write_str("no contact: the part never pressed on the fence"),
+            Self::TooShort { samples, needed } => write!(
+                f,
+                "too short to judge: {samples} sample(s), and a contact needs {needed} in a row to be confirmed"
+            ),
+            Self::RepeatedTimes { count, t_s } => write!(
+                f,
+                "{count} sample(s) repeat the time stamp before them (first at {} s)",
+                fo_geom::number::short(*t_s)
+            ),
+            Self::RateMismatch {
+                configured_hz,
+                timestamps_hz,
+            } => write!(
+                f,
+                "the time stamps advance at {} Hz, not the {} Hz the sample rate says: every window is off by that factor",
+                fo_geom::number::short(fo_geom::number::round_significant(*timestamps_hz, 4)),
+                fo_geom::number::short(*configured_hz)
+            ),
             Self::Rebound { t_s, jump_m } => write!(
                 f,
                 "rebound of {:+.2} mm at {t_s:.4} s after landing (the part rocked back; direction from the landing)",

@@ -23,6 +23,14 @@ pub const LOW_CONFIDENCE_FACTOR: f64 = 5.0;
 /// their noise and slip.
 pub const REBOUND_FACTOR: f64 = 1.25;
 
+/// The time stamps' own rate may differ from the configured sample rate by this fraction
+/// before [`Anomaly::RateMismatch`] is reported: more is a wrong rate (every window and
+/// threshold of the detector is counted in samples at that rate), not jitter.
+pub const RATE_TOLERANCE: f64 = 0.05;
+
+/// Time steps needed before the time stamps' rate is compared with the configured one.
+const MIN_STEPS_FOR_RATE: usize = 8;
+
 /// Running count of one kind of skipped sample.
 #[derive(Debug, Clone, Copy, Default)]
 struct Skipped {
@@ -120,6 +128,16 @@ pub struct PushObserver {
     non_finite: Skipped,
     out_of_range: Skipped,
     backwards: Skipped,
+    /// Samples with the time of the sample before (kept).
+    repeated_times: Skipped,
+    /// Samples taken (not skipped).
+    accepted: usize,
+    sample_rate_hz: f64,
+    /// Positive time steps no longer than `max_gap_s`: their sum (s) and count; and of all.
+    step_sum_s: f64,
+    step_count: usize,
+    any_step_sum_s: f64,
+    any_step_count: usize,
 }
 
 impl PushObserver {
@@ -169,6 +187,13 @@ impl PushObserver {
             non_finite: Skipped::default(),
             out_of_range: Skipped::default(),
             backwards: Skipped::default(),
+            repeated_times: Skipped::default(),
+            accepted: 0,
+            sample_rate_hz: config.sensor.sample_rate_hz,
+            step_sum_s: 0.0,
+            step_count: 0,
+            any_step_sum_s: 0.0,
+            any_step_count: 0,
         })
     }
 
@@ -277,14 +302,22 @@ impl PushObserver {
                 self.backwards.note(index, t);
                 return;
             }
-            if t - prev > self.max_gap_s {
-                self.event(Anomaly::TimeGap {
-                    t_s: t,
-                    gap_s: t - prev,
-                });
+            let dt = t - prev;
+            if dt == 0.0 {
+                self.repeated_times.note(index, t);
+            } else {
+                self.any_step_sum_s += dt;
+                self.any_step_count += 1;
+            }
+            if dt > self.max_gap_s {
+                self.event(Anomaly::TimeGap { t_s: t, gap_s: dt });
+            } else if dt > 0.0 {
+                self.step_sum_s += dt;
+                self.step_count += 1;
             }
         }
         self.last_t_s = Some(t);
+        self.accepted += 1;
         let fx = sample.force_n.x;
         if self.in_contact {
             if fx < self.contact_off_n {
@@ -440,7 +473,36 @@ impl PushObserver {
                 t_s: self.backwards.first_t_s,
             });
         }
-        if !self.had_contact {
+        if self.repeated_times.count > 0 {
+            anomalies.push(Anomaly::RepeatedTimes {
+                count: self.repeated_times.count,
+                t_s: self.repeated_times.first_t_s,
+            });
+        }
+        // The time stamps' rate, from the steps between gaps (or from all, if every step is
+        // a gap at the configured rate).
+        let (sum, count) = if self.step_count >= MIN_STEPS_FOR_RATE {
+            (self.step_sum_s, self.step_count)
+        } else {
+            (self.any_step_sum_s, self.any_step_count)
+        };
+        if count >= MIN_STEPS_FOR_RATE && sum > 0.0 {
+            let timestamps_hz = count as f64 / sum;
+            if (timestamps_hz / self.sample_rate_hz - 1.0).abs() > RATE_TOLERANCE {
+                anomalies.push(Anomaly::RateMismatch {
+                    configured_hz: self.sample_rate_hz,
+                    timestamps_hz,
+                });
+            }
+        }
+        // A contact the stream ended before it could be confirmed, or a stream shorter than
+        // a confirmation: too short to say there was none.
+        if !self.had_contact && (self.on_streak > 0 || self.accepted < self.confirm) {
+            anomalies.push(Anomaly::TooShort {
+                samples: self.accepted,
+                needed: self.confirm,
+            });
+        } else if !self.had_contact {
             anomalies.push(Anomaly::NoContact);
         }
         if cw > 0 && ccw > 0 {

@@ -11,6 +11,8 @@
 //! it, so that the trace is read with the sensor it came from.
 
 use std::io::{BufRead, Write};
+#[cfg(test)]
+use std::io::Read;
 use std::path::Path;
 
 use nalgebra::Vector3;
@@ -52,104 +54,145 @@ pub struct Trace {
     pub samples: Vec<WrenchSample>,
 }
 
+/// Longest line read (bytes): a sample line is about 100 bytes, a sensor line 300; a file with
+/// longer lines (a binary file, `/dev/zero`) is not a trace.
+pub const MAX_LINE_BYTES: usize = 4096;
+
+/// Most samples [`read_trace`] collects: 4 000 000, ten minutes at the Net F/T's 7 kHz (about
+/// 220 MB). [`TraceReader`] streams any number.
+pub const MAX_TRACE_SAMPLES: usize = 4_000_000;
+
 /// Reads a trace from CSV text.
 pub fn read_csv(reader: impl BufRead) -> Result<Vec<WrenchSample>, SenseError> {
     Ok(read_trace(reader)?.samples)
 }
 
-/// Reads a trace from CSV text, with its sensor description if it has one.
+/// Reads a trace from CSV text, with its sensor description if it has one; refused past
+/// [`MAX_TRACE_SAMPLES`] samples.
 pub fn read_trace(reader: impl BufRead) -> Result<Trace, SenseError> {
-    let mut lines = reader.lines().enumerate().map(|(i, l)| (i + 1, l));
-    let mut columns = [0usize; 7];
-    let mut width = 0;
-    let mut header_seen = false;
-    let mut sensor = None;
-    for (line_no, line) in lines.by_ref() {
-        let line = line.map_err(|e| trace_err(line_no, format!("cannot read: {e}")))?;
-        let line = line.trim_start_matches('\u{feff}');
-        if line.trim().is_empty() {
-            continue;
+    let mut trace = TraceReader::new(reader)?;
+    let mut samples = Vec::new();
+    for sample in trace.by_ref() {
+        if samples.len() == MAX_TRACE_SAMPLES {
+            return Err(trace_err(
+                trace.line(),
+                format!("more than {MAX_TRACE_SAMPLES} samples: too long to hold at once"),
+            ));
         }
-        if let Some(json) = line.strip_prefix(SENSOR_PREFIX) {
-            if let Some((first, _)) = sensor {
-                return Err(trace_err(
-                    line_no,
-                    format!("a second sensor description (the first is on line {first})"),
-                ));
-            }
-            let bad = |why: String| trace_err(line_no, format!("sensor description: {why}"));
-            let value: serde_json::Value =
-                serde_json::from_str(json).map_err(|e| bad(e.to_string()))?;
-            // Every field, so that a trace never silently takes a default fence or rate.
-            if let serde_json::Value::Object(map) = &value
-                && let Some(missing) = FIELDS.iter().find(|f| !map.contains_key(**f))
-            {
-                return Err(bad(format!("field `{missing}` is missing")));
-            }
-            let s: FtSensor = serde_json::from_value(value).map_err(|e| bad(e.to_string()))?;
-            s.validate().map_err(|e| bad(e.to_string()))?;
-            sensor = Some((line_no, s));
-            continue;
-        }
-        if line.starts_with('#') {
-            continue;
-        }
-        let names: Vec<&str> = line.split(',').map(str::trim).collect();
-        width = names.len();
-        for (k, want) in COLUMNS.iter().enumerate() {
-            let mut found = names
-                .iter()
-                .enumerate()
-                .filter(|(_, n)| *n == want)
-                .map(|(i, _)| i);
-            match (found.next(), found.next()) {
-                (Some(i), None) => columns[k] = i,
-                (None, _) => {
-                    return Err(trace_err(
-                        line_no,
-                        format!(
-                            "header lacks column `{want}` (expected {})",
-                            COLUMNS.join(",")
-                        ),
-                    ));
-                }
-                (Some(_), Some(_)) => {
-                    return Err(trace_err(
-                        line_no,
-                        format!("header has column `{want}` twice"),
-                    ));
-                }
-            }
-        }
-        header_seen = true;
-        break;
+        samples.push(sample?);
     }
-    if !header_seen {
-        return Err(trace_err(
+    if samples.is_empty() {
+        return Err(trace_err(trace.line(), "no samples after the header"));
+    }
+    Ok(Trace {
+        sensor: trace.sensor,
+        samples,
+    })
+}
+
+/// A trace read one sample at a time, in bounded memory whatever its length: the header and
+/// the sensor description are read by [`TraceReader::new`], then each sample as the iterator
+/// asks. Lines end with `\n`, `\r\n` or a lone `\r` (as old Mac tools write).
+#[derive(Debug)]
+pub struct TraceReader<R> {
+    lines: Lines<R>,
+    columns: [usize; 7],
+    width: usize,
+    sensor: Option<FtSensor>,
+    done: bool,
+}
+
+impl<R: BufRead> TraceReader<R> {
+    /// Reads up to and including the header line.
+    pub fn new(reader: R) -> Result<Self, SenseError> {
+        let mut lines = Lines::new(reader);
+        let mut sensor: Option<(usize, FtSensor)> = None;
+        while let Some(line) = lines.next_line()? {
+            let line_no = lines.line;
+            let line = line.trim_start_matches('\u{feff}');
+            if line.trim().is_empty() {
+                continue;
+            }
+            if let Some(json) = line.strip_prefix(SENSOR_PREFIX) {
+                if let Some((first, _)) = sensor {
+                    return Err(trace_err(
+                        line_no,
+                        format!("a second sensor description (the first is on line {first})"),
+                    ));
+                }
+                sensor = Some((line_no, sensor_line(line_no, json)?));
+                continue;
+            }
+            if line.starts_with('#') {
+                continue;
+            }
+            let names: Vec<&str> = line.split(',').map(str::trim).collect();
+            let mut columns = [0usize; 7];
+            for (k, want) in COLUMNS.iter().enumerate() {
+                let mut found = names
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, n)| *n == want)
+                    .map(|(i, _)| i);
+                match (found.next(), found.next()) {
+                    (Some(i), None) => columns[k] = i,
+                    (None, _) => {
+                        return Err(trace_err(
+                            line_no,
+                            format!(
+                                "header lacks column `{want}` (expected {})",
+                                COLUMNS.join(",")
+                            ),
+                        ));
+                    }
+                    (Some(_), Some(_)) => {
+                        return Err(trace_err(
+                            line_no,
+                            format!("header has column `{want}` twice"),
+                        ));
+                    }
+                }
+            }
+            return Ok(Self {
+                width: names.len(),
+                lines,
+                columns,
+                sensor: sensor.map(|(_, s)| s),
+                done: false,
+            });
+        }
+        Err(trace_err(
             1,
             format!("empty file: expected the header {}", COLUMNS.join(",")),
-        ));
+        ))
     }
-    let mut samples = Vec::new();
-    let mut last_line = 1;
-    for (line_no, line) in lines {
-        last_line = line_no;
-        let line = line.map_err(|e| trace_err(line_no, format!("cannot read: {e}")))?;
-        if line.trim().is_empty() {
-            continue;
-        }
+
+    /// The recording sensor, from a `# sensor: {…}` line before the header.
+    #[must_use]
+    pub fn sensor(&self) -> Option<&FtSensor> {
+        self.sensor.as_ref()
+    }
+
+    /// The 1-based number of the last line read.
+    #[must_use]
+    pub fn line(&self) -> usize {
+        self.lines.line
+    }
+
+    fn sample(&self, line_no: usize, line: &str) -> Result<WrenchSample, SenseError> {
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if fields.len() != width {
+        if fields.len() != self.width {
             return Err(trace_err(
                 line_no,
                 format!(
-                    "expected {width} fields as in the header, found {}",
+                    "expected {} fields as in the header, found {}",
+                    self.width,
                     fields.len()
                 ),
             ));
         }
         let mut v = [0.0; 7];
-        for (k, &col) in columns.iter().enumerate() {
+        for (k, &col) in self.columns.iter().enumerate() {
             let text = fields[col];
             v[k] = text.parse::<f64>().map_err(|_| {
                 if text.is_empty() {
@@ -157,24 +200,140 @@ pub fn read_trace(reader: impl BufRead) -> Result<Trace, SenseError> {
                 } else {
                     trace_err(
                         line_no,
-                        format!("field `{}`: `{text}` is not a number", COLUMNS[k]),
+                        format!(
+                            "field `{}`: `{}` is not a number",
+                            COLUMNS[k],
+                            text.chars().take(40).collect::<String>()
+                        ),
                     )
                 }
             })?;
         }
-        samples.push(WrenchSample {
+        Ok(WrenchSample {
             t_s: v[0],
             force_n: Vector3::new(v[1], v[2], v[3]),
             torque_nm: Vector3::new(v[4], v[5], v[6]),
-        });
+        })
     }
-    if samples.is_empty() {
-        return Err(trace_err(last_line, "no samples after the header"));
+}
+
+impl<R: BufRead> Iterator for TraceReader<R> {
+    type Item = Result<WrenchSample, SenseError>;
+
+    /// The next sample; after an error, `None`.
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.done {
+            return None;
+        }
+        loop {
+            let line = match self.lines.next_line() {
+                Ok(Some(line)) => line,
+                Ok(None) => {
+                    self.done = true;
+                    return None;
+                }
+                Err(e) => {
+                    self.done = true;
+                    return Some(Err(e));
+                }
+            };
+            if line.trim().is_empty() {
+                continue;
+            }
+            let sample = self.sample(self.lines.line, &line);
+            self.done = sample.is_err();
+            return Some(sample);
+        }
     }
-    Ok(Trace {
-        sensor: sensor.map(|(_, s)| s),
-        samples,
-    })
+}
+
+/// The sensor of a `# sensor: {…}` line, every field given and valid.
+fn sensor_line(line_no: usize, json: &str) -> Result<FtSensor, SenseError> {
+    let bad = |why: String| trace_err(line_no, format!("sensor description: {why}"));
+    let value: serde_json::Value = serde_json::from_str(json).map_err(|e| bad(e.to_string()))?;
+    // Every field, so that a trace never silently takes a default fence or rate.
+    if let serde_json::Value::Object(map) = &value
+        && let Some(missing) = FIELDS.iter().find(|f| !map.contains_key(**f))
+    {
+        return Err(bad(format!("field `{missing}` is missing")));
+    }
+    let s: FtSensor = serde_json::from_value(value).map_err(|e| bad(e.to_string()))?;
+    s.validate().map_err(|e| bad(e.to_string()))?;
+    Ok(s)
+}
+
+/// Lines of text of at most [`MAX_LINE_BYTES`], ended by `\n`, `\r\n` or `\r`.
+#[derive(Debug)]
+struct Lines<R> {
+    reader: R,
+    buf: Vec<u8>,
+    /// 1-based number of the last line returned.
+    line: usize,
+    /// The last line ended with `\r`: a `\n` first in the next is its end, not a line.
+    after_cr: bool,
+}
+
+impl<R: BufRead> Lines<R> {
+    fn new(reader: R) -> Self {
+        Self {
+            reader,
+            buf: Vec::new(),
+            line: 0,
+            after_cr: false,
+        }
+    }
+
+    fn next_line(&mut self) -> Result<Option<String>, SenseError> {
+        self.buf.clear();
+        let line_no = self.line + 1;
+        let io = |e: std::io::Error| trace_err(line_no, format!("cannot read: {e}"));
+        loop {
+            let chunk = self.reader.fill_buf().map_err(io)?;
+            if chunk.is_empty() {
+                if self.buf.is_empty() {
+                    return Ok(None);
+                }
+                break;
+            }
+            let mut start = 0;
+            if self.after_cr {
+                self.after_cr = false;
+                if chunk[0] == b'\n' {
+                    start = 1;
+                }
+            }
+            match chunk[start..].iter().position(|&b| b == b'\n' || b == b'\r') {
+                Some(i) => {
+                    let end = start + i;
+                    self.buf.extend_from_slice(&chunk[start..end]);
+                    self.after_cr = chunk[end] == b'\r';
+                    self.reader.consume(end + 1);
+                    break;
+                }
+                None => {
+                    self.buf.extend_from_slice(&chunk[start..]);
+                    let len = chunk.len();
+                    self.reader.consume(len);
+                }
+            }
+            if self.buf.len() > MAX_LINE_BYTES {
+                return Err(trace_err(
+                    line_no,
+                    format!("longer than {MAX_LINE_BYTES} bytes: not a trace file"),
+                ));
+            }
+        }
+        if self.buf.len() > MAX_LINE_BYTES {
+            return Err(trace_err(
+                line_no,
+                format!("longer than {MAX_LINE_BYTES} bytes: not a trace file"),
+            ));
+        }
+        self.line = line_no;
+        String::from_utf8(std::mem::take(&mut self.buf))
+            .map(Some)
+            .map_err(|_| trace_err(line_no, "not UTF-8 text: not a trace file"))
+    }
 }
 
 /// The sample rate of a trace (Hz): one over the median of the positive, finite time steps;
@@ -204,6 +363,14 @@ pub fn read_csv_path(path: impl AsRef<Path>) -> Result<Vec<WrenchSample>, SenseE
 pub fn read_trace_path(path: impl AsRef<Path>) -> Result<Trace, SenseError> {
     let file = std::fs::File::open(path)?;
     read_trace(std::io::BufReader::new(file))
+}
+
+/// Opens a trace file to stream ([`TraceReader`]).
+pub fn open_trace_path(
+    path: impl AsRef<Path>,
+) -> Result<TraceReader<std::io::BufReader<std::fs::File>>, SenseError> {
+    let file = std::fs::File::open(path)?;
+    TraceReader::new(std::io::BufReader::new(file))
 }
 
 /// Writes a trace as CSV (numbers in Rust's shortest round-trip form, so reading it back
@@ -325,6 +492,43 @@ mod tests {
     }
 
     #[test]
+    fn any_line_ending_reads_the_same() {
+        let lines = ["# a comment", "t_s,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm", "0,1,0,0,0,0,0", "", "0.001,2,0,0,0,0,0.5"];
+        let want = vec![
+            WrenchSample::planar(0.0, 1.0, 0.0, 0.0),
+            WrenchSample::planar(0.001, 2.0, 0.0, 0.5),
+        ];
+        for end in ["\n", "\r\n", "\r"] {
+            let text = lines.join(end) + end;
+            assert_eq!(read(&text).unwrap(), want, "{end:?}");
+            // Without the last line end, and read a byte at a time (a `\r\n` split over
+            // two reads is one line end).
+            let text = lines.join(end);
+            let slow = std::io::BufReader::with_capacity(1, text.as_bytes());
+            assert_eq!(read_csv(slow).unwrap(), want, "{end:?} byte by byte");
+        }
+        // An error names the line however they end.
+        let text = "t_s,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm\r0,1,0,0,0,0,0\rx,1,0,0,0,0,0\r";
+        assert!(read(text).unwrap_err().to_string().starts_with("line 3:"));
+    }
+
+    #[test]
+    fn endless_or_binary_input_is_refused_in_bounded_memory() {
+        let zeros = std::io::BufReader::new(std::io::repeat(0).take(1 << 20));
+        let err = read_csv(zeros).unwrap_err().to_string();
+        assert!(err.contains("longer than 4096 bytes"), "{err}");
+        let text = b"t_s,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm\n0,1,0,0,0,0,\xff\n";
+        let err = read_csv(&text[..]).unwrap_err().to_string();
+        assert!(err.starts_with("line 2: not UTF-8"), "{err}");
+        // A stream of any length is read sample by sample.
+        let header = "t_s,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm\n";
+        let body = std::io::repeat(b'\n').take(1 << 22);
+        let mut reader =
+            TraceReader::new(std::io::BufReader::new(header.as_bytes().chain(body))).unwrap();
+        assert!(reader.next().is_none());
+    }
+
+    #[test]
     fn columns_by_name_extra_ignored() {
         let t = "tz_nm, ty_nm,tx_nm,fz_n,fy_n,fx_n,t_s,state\n0.5,0,0,0,0,2,0.1,3\n";
         let s = read(t).unwrap();
@@ -353,6 +557,10 @@ mod tests {
             (
                 "t_s,t_s,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm\n",
                 "line 1: header has column `t_s` twice",
+            ),
+            (
+                &format!("{h}0,1,0,0,0,0,{}\n", "9".repeat(5000)),
+                "line 2: longer than 4096 bytes",
             ),
         ];
         for (text, want) in cases {

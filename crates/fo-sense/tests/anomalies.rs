@@ -173,8 +173,96 @@ fn no_contact_at_all() {
         (None, None, None)
     );
     assert!(!obs.is_flat());
+    // No sample at all: too short to say.
     let obs = observe(&[], &config()).unwrap();
-    assert_eq!(obs.anomalies, vec![Anomaly::NoContact]);
+    assert!(
+        matches!(obs.anomalies[..], [Anomaly::TooShort { samples: 0, .. }]),
+        "{:?}",
+        obs.anomalies
+    );
+}
+
+#[test]
+fn a_trace_too_short_to_confirm_a_contact_says_so_and_not_no_contact() {
+    // Three samples at 8 N (the 1 kHz sensor's contact needs its smoothing window in a row).
+    let s: Vec<_> = (0..3).map(|i| at(i as f64 * 1e-3, 0.0, 8.0)).collect();
+    let obs = observe(&s, &config()).unwrap();
+    let [Anomaly::TooShort { samples, needed }] = obs.anomalies[..] else {
+        panic!("{:?}", obs.anomalies)
+    };
+    assert_eq!(samples, 3);
+    assert!(needed > 3, "{needed}");
+    // A long trace that ends as the part starts pressing: too short as well.
+    let mut s: Vec<_> = (0..200).map(|i| at(i as f64 * 1e-3, 0.0, 0.0)).collect();
+    s.extend((200..202).map(|i| at(i as f64 * 1e-3, 0.0, 8.0)));
+    let obs = observe(&s, &config()).unwrap();
+    assert!(
+        matches!(obs.anomalies[..], [Anomaly::TooShort { samples: 202, .. }]),
+        "{:?}",
+        obs.anomalies
+    );
+}
+
+#[test]
+fn repeated_time_stamps_are_reported_and_kept() {
+    let mut s = clean_push();
+    s[100].t_s = s[99].t_s;
+    s[101].t_s = s[99].t_s;
+    s[300].t_s = s[299].t_s;
+    let obs = observe(&s, &config()).unwrap();
+    let repeated: Vec<_> = obs
+        .anomalies
+        .iter()
+        .filter(|a| matches!(a, Anomaly::RepeatedTimes { .. }))
+        .collect();
+    assert_eq!(
+        repeated,
+        [&Anomaly::RepeatedTimes {
+            count: 3,
+            t_s: s[99].t_s
+        }]
+    );
+    // Kept: the reading is the clean one.
+    let clean = observe(&clean_push(), &config()).unwrap();
+    assert_eq!(obs.direction, clean.direction);
+}
+
+#[test]
+fn a_sample_rate_that_disagrees_with_the_time_stamps_is_reported() {
+    // The 1 kHz push read as 50 kHz, 100 kHz and 500 Hz: the windows are off by that
+    // factor; the time stamps say 1 kHz.
+    for rate in [50e3, 1e5, 500.0] {
+        let config = SenseConfig::for_sensor(
+            FtSensor::default()
+                .with_fence_sensor_x_m(XF)
+                .with_sample_rate_hz(rate),
+        );
+        let obs = observe(&clean_push(), &config).unwrap();
+        let found = obs.anomalies.iter().find_map(|a| match a {
+            Anomaly::RateMismatch {
+                configured_hz,
+                timestamps_hz,
+            } => Some((*configured_hz, *timestamps_hz)),
+            _ => None,
+        });
+        let (configured, stamps) = found.unwrap_or_else(|| panic!("{rate}: {:?}", obs.anomalies));
+        assert_eq!(configured, rate);
+        assert!((stamps - 1000.0).abs() < 1e-6, "{stamps}");
+    }
+    // Within the tolerance, nothing is said: 1 kHz stamps read at 1.04 kHz.
+    let config = SenseConfig::for_sensor(
+        FtSensor::default()
+            .with_fence_sensor_x_m(XF)
+            .with_sample_rate_hz(1040.0),
+    );
+    let obs = observe(&clean_push(), &config).unwrap();
+    assert!(
+        !obs.anomalies
+            .iter()
+            .any(|a| matches!(a, Anomaly::RateMismatch { .. })),
+        "{:?}",
+        obs.anomalies
+    );
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! Property tests: arbitrary sample sequences, NaNs and infinities included, never panic and
-//! always give a well-formed observation; streaming equals batch on them too.
+//! always give a well-formed observation that reads back from its JSON; skipped samples
+//! change nothing else; the observation so far is that of the samples so far.
 
 mod support;
 
@@ -75,18 +76,62 @@ fn well_formed(obs: &Observation, config: &SenseConfig) -> Result<(), TestCaseEr
     if obs.steps.is_empty() {
         prop_assert!(obs.force_before_step_n.is_none());
     }
-    // The JSON form always serialises (no NaN sneaks into a number).
-    let json = serde_json::to_string(obs);
-    prop_assert!(json.is_ok());
+    // The JSON form reads back as the same observation: no NaN or infinity sneaks into a
+    // number (serde_json would write it as `null`, which does not read back as a number).
+    let json = serde_json::to_string(obs).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    let back: Observation =
+        serde_json::from_str(&json).map_err(|e| TestCaseError::fail(format!("{e}: {json}")))?;
+    prop_assert_eq!(&back, obs);
     Ok(())
 }
 
-fn streamed(samples: &[fo_sense::WrenchSample], config: &SenseConfig) -> Observation {
-    let mut o = PushObserver::new(config).unwrap();
+/// The samples the observer must skip, taken out beforehand by rules written here again: not
+/// finite, beyond the wrench limit, or earlier than the last sample kept.
+fn without_skipped(samples: &[fo_sense::WrenchSample]) -> Vec<fo_sense::WrenchSample> {
+    let mut kept: Vec<fo_sense::WrenchSample> = Vec::new();
     for s in samples {
-        o.push(s);
+        let values = [s.t_s, s.force_n.x, s.force_n.y, s.force_n.z, s.torque_nm.x, s.torque_nm.y, s.torque_nm.z];
+        if values.iter().any(|v| !v.is_finite()) {
+            continue;
+        }
+        if values[1..].iter().any(|v| v.abs() > fo_sense::observer::WRENCH_LIMIT) {
+            continue;
+        }
+        if kept.last().is_some_and(|k| s.t_s < k.t_s) {
+            continue;
+        }
+        kept.push(*s);
     }
-    o.observation()
+    kept
+}
+
+/// The observation less the anomalies that report skipped samples.
+fn less_skips(mut obs: Observation) -> Observation {
+    obs.anomalies.retain(|a| {
+        !matches!(
+            a,
+            Anomaly::NonFiniteSamples { .. }
+                | Anomaly::OutOfRangeSamples { .. }
+                | Anomaly::TimeWentBackwards { .. }
+        )
+    });
+    obs
+}
+
+/// Fed one sample at a time, asking for the observation every 37 samples: the observation
+/// so far is always that of the samples so far observed at once.
+fn streamed_with_peeks(
+    samples: &[fo_sense::WrenchSample],
+    config: &SenseConfig,
+) -> Result<Observation, TestCaseError> {
+    let mut o = PushObserver::new(config).unwrap();
+    for (i, s) in samples.iter().enumerate() {
+        o.push(s);
+        if i % 37 == 0 {
+            prop_assert_eq!(o.observation(), observe(&samples[..=i], config).unwrap());
+        }
+    }
+    Ok(o.observation())
 }
 
 proptest! {
@@ -97,7 +142,9 @@ proptest! {
         let config = SenseConfig::default();
         let obs = observe(&samples, &config).unwrap();
         well_formed(&obs, &config)?;
-        prop_assert_eq!(streamed(&samples, &config), obs);
+        // Skipped samples change nothing but the anomalies that count them.
+        let clean = observe(&without_skipped(&samples), &config).unwrap();
+        prop_assert_eq!(less_skips(obs), less_skips(clean));
     }
 
     #[test]
@@ -105,7 +152,7 @@ proptest! {
         let config = SenseConfig::for_sensor(fo_sense::FtSensor::ideal());
         let obs = observe(&samples, &config).unwrap();
         well_formed(&obs, &config)?;
-        prop_assert_eq!(streamed(&samples, &config), obs);
+        prop_assert_eq!(streamed_with_peeks(&samples, &config)?, obs);
     }
 
     #[test]

@@ -1,6 +1,6 @@
-//! Streaming equals batch: feeding samples one at a time (asking for the observation on the
-//! way) gives the same observation as the whole trace, and a trace written to CSV and read back
-//! gives the same observation again.
+//! Streaming equals batch: feeding samples one at a time gives on the way the observation of
+//! the samples so far, and at the end that of the whole trace; a trace written to CSV and read
+//! back, whole or streamed, gives the same observation again.
 
 mod support;
 
@@ -39,11 +39,22 @@ fn streaming_equals_batch_on_noisy_pushes_of_shipped_parts() {
             for (i, s) in samples.iter().enumerate() {
                 observer.push(s);
                 if i % 97 == 0 {
-                    // Looking at the observation on the way changes nothing.
-                    let _ = observer.observation();
+                    // The observation on the way is that of the samples so far.
+                    assert_eq!(
+                        observer.observation(),
+                        observe(&samples[..=i], &config).unwrap()
+                    );
                 }
             }
             assert_eq!(observer.observation(), batch);
+            // The trace streamed from CSV, never held whole, gives it again.
+            let mut csv = Vec::new();
+            trace::write_csv(&mut csv, &samples).unwrap();
+            let mut streamed = PushObserver::new(&config).unwrap();
+            for s in trace::TraceReader::new(csv.as_slice()).unwrap() {
+                streamed.push(&s.unwrap());
+            }
+            assert_eq!(streamed.observation(), batch);
 
             let mut csv = Vec::new();
             trace::write_csv(&mut csv, &samples).unwrap();
