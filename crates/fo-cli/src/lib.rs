@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
+mod args;
 mod cli;
 mod commands;
 mod interrupt;

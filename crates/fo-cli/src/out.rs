@@ -1,7 +1,9 @@
 //! Writing a command's output (STYLE "a CLI is a Unix citizen"): through a locked stdout, a
-//! closed pipe (`fo plan … | head -1`) ending the output quietly, any other write error kept
-//! for `main` to report. Commands write with [`outln!`](macro@crate::outln) and
-//! [`out!`](macro@crate::out); `main` calls [`finish`].
+//! closed pipe (`fo plan … | head -1`) ending the output quietly (nothing more is written and
+//! the command exits with status 0, as ripgrep and most Rust tools do; a command that runs
+//! until stopped checks [`closed`] and stops), any other write error (a full disk) kept for
+//! `main` to report as one `fo: error:` line and exit status 1. Commands write with
+//! [`outln!`](macro@crate::outln) and [`out!`](macro@crate::out); `main` calls [`finish`].
 
 use std::fmt;
 use std::io::{ErrorKind, Write};
@@ -33,6 +35,12 @@ fn stop(e: &std::io::Error) {
     {
         slot.get_or_insert_with(|| e.to_string());
     }
+}
+
+/// Whether standard output has failed (a closed pipe or a write error): nothing more will be
+/// written.
+pub fn closed() -> bool {
+    STOPPED.load(Ordering::Relaxed)
 }
 
 /// Flushes standard output; the error of any failed write (a closed pipe is none).

@@ -18,10 +18,10 @@ fn ids(states: &[usize]) -> String {
 fn sensor_text(plan: &Plan) -> String {
     let mut s = plan.sensor.kind.to_string();
     if let Some(t) = plan.sensor.tolerance {
-        let _ = write!(s, " ±{:.0}%", t * 100.0);
+        let _ = write!(s, " ±{}%", fo_geom::number::short(t * 100.0));
     }
     if let Some(d) = plan.sensor.delta_mm {
-        let _ = write!(s, " ±{d} mm");
+        let _ = write!(s, " ±{} mm", fo_geom::number::short(d));
     }
     s
 }
@@ -111,7 +111,7 @@ pub fn dot(plan: &Plan) -> String {
     let _ = writeln!(
         out,
         "  label=\"{} — {} planner, sensor {}, {} pushes\";",
-        plan.part.name.replace('"', "'"),
+        dot_escape(&plan.part.name),
         plan.planner,
         sensor_text(plan),
         plan.length
@@ -126,6 +126,22 @@ pub fn dot(plan: &Plan) -> String {
         senses_direction(plan),
     );
     let _ = writeln!(out, "}}");
+    out
+}
+
+/// `text` inside a DOT double-quoted string: quotes and backslashes escaped, a line end as
+/// DOT's `\n`, other control characters dropped (a plan file's part name is anybody's text).
+fn dot_escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            c if c.is_control() => {}
+            c => out.push(c),
+        }
+    }
     out
 }
 
@@ -160,4 +176,12 @@ fn dot_node(out: &mut String, plan: &Plan, node: &Node, next: &mut usize, dir: b
         }
     }
     id
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn dot_strings_are_escaped() {
+        assert_eq!(super::dot_escape("a\"b\\c\nd\te|f"), "a\\\"b\\\\c\\nde|f");
+    }
 }

@@ -10,6 +10,7 @@ use fo_sim::check::DEFAULT_MARGIN_RAD;
 use fo_sim::{CheckReport, Pusher, SimConfig, check_angles, run_check};
 use serde::Serialize;
 
+use crate::args;
 use crate::commands::push::direction_str;
 use crate::load;
 
@@ -20,14 +21,16 @@ pub struct Args {
     pub part: PathBuf,
     /// Number of facing angles, spread over the circle and kept 3° from basin boundaries and
     /// stable angles.
-    #[arg(long, value_name = "N", default_value_t = 24)]
+    #[arg(long, value_name = "N", default_value_t = 24, allow_negative_numbers = true,
+          value_parser = args::count_usize::<1, { args::MAX_CHECK_ANGLES }>)]
     pub angles: usize,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
     /// Least agreement (fraction of pushes, for final states, true and sensed directions)
     /// below which the command exits with status 2.
-    #[arg(long, value_name = "R", default_value_t = 1.0)]
+    #[arg(long, value_name = "R", default_value_t = 1.0, allow_negative_numbers = true,
+          value_parser = args::fraction)]
     pub require: f64,
 }
 

@@ -9,9 +9,10 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use fo_geom::Mechanics;
 use fo_plan::{Algorithm, Plan, Planner, SensorKind};
+use serde::Serialize;
 
-use crate::commands::plan::{min_margin_deg, planner, sensor_params};
-use crate::load;
+use crate::commands::plan::{SensorFlags, min_margin_deg, planner, sensor_params};
+use crate::{args, load};
 
 /// Flags of `fo compare`.
 #[derive(Debug, clap::Args, PartialEq)]
@@ -19,21 +20,23 @@ pub struct Args {
     /// Part files (.toml, or .json).
     #[arg(required = true)]
     pub parts: Vec<PathBuf>,
-    /// Relative force tolerance, in (0, 1) (default 0.4).
-    #[arg(long, allow_hyphen_values = true)]
-    pub tolerance: Option<f64>,
-    /// Diameter sensor width uncertainty (mm, ≥ 0; default 0.5).
-    #[arg(long, allow_hyphen_values = true)]
-    pub delta_mm: Option<f64>,
+    /// The sensor models' parameters.
+    #[command(flatten)]
+    pub sensor_flags: SensorFlags,
     /// Each optimal search gives up after expanding this many state sets (the cell says
     /// `limit`).
-    #[arg(long, value_name = "N", allow_hyphen_values = true, default_value_t = fo_plan::SEARCH_LIMIT_EXPANSIONS)]
+    #[arg(long, value_name = "N", allow_hyphen_values = true, default_value_t = fo_plan::SEARCH_LIMIT_EXPANSIONS,
+          value_parser = args::count::<1, { u64::MAX }>)]
     pub max_expansions: u64,
     /// Also plan with only actions of at least this margin (degrees, in [0, 90)), and show each
     /// length as "length at 0 → length at this margin" where they differ (the times are those
     /// of the plans at this margin).
     #[arg(long, value_name = "DEG", allow_hyphen_values = true, value_parser = min_margin_deg)]
     pub min_margin_deg: Option<f64>,
+    /// Print JSON (`fo-compare/1`: one row per part with the table's cells) instead of
+    /// Markdown.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// The plan length, and the length when the first push rotates if that differs.
@@ -54,101 +57,172 @@ fn cell(at_zero: &str, at_margin: Option<&str>) -> String {
     }
 }
 
-/// Runs `fo compare`.
+/// One part's row of the table.
+#[derive(Debug, Serialize)]
+struct Row {
+    part: String,
+    file: String,
+    n: usize,
+    period_count: usize,
+    /// The largest set of states the force sensor cannot tell apart (`None`: no ideal forces).
+    largest_indistinguishable: Option<usize>,
+    /// Per sensor model, in the order of `sensors`: the optimal and greedy cells.
+    optimal: Vec<String>,
+    greedy: Vec<String>,
+    optimal_ms: f64,
+    greedy_ms: f64,
+}
+
+/// The JSON report (`fo-compare/1`; field names are a stable interface).
+#[derive(Debug, Serialize)]
+struct Report<'a> {
+    format: &'static str,
+    sensors: Vec<SensorKind>,
+    min_margin_deg: Option<f64>,
+    rows: &'a [Row],
+}
+
+/// A cell of a Markdown table: `|` escaped (names may hold one), line ends as spaces.
+fn markdown(text: &str) -> String {
+    text.replace('|', "\\|").replace(['\n', '\r'], " ")
+}
+
+/// Runs `fo compare`: every part is loaded and planned before anything is printed, so that a
+/// bad file is one error line, not a table cut short.
 pub fn run(args: &Args) -> Result<ExitCode> {
     let models = SensorKind::ALL
         .iter()
-        .map(|&k| sensor_params(k, args.tolerance, args.delta_mm))
+        .map(|&k| sensor_params(k, args.sensor_flags.tolerance, args.sensor_flags.delta_mm))
         .collect::<Result<Vec<_>>>()?;
+    let parts = args
+        .parts
+        .iter()
+        .map(|path| load::part(path).map(|part| (path, part)))
+        .collect::<Result<Vec<_>>>()?;
+    let mut rows = Vec::with_capacity(parts.len());
+    for (path, part) in &parts {
+        rows.push(row(args, &models, path, part)?);
+    }
+    if args.json {
+        let report = Report {
+            format: "fo-compare/1",
+            sensors: models.iter().map(|m| m.kind()).collect(),
+            min_margin_deg: args.min_margin_deg,
+            rows: &rows,
+        };
+        crate::outln!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(ExitCode::SUCCESS);
+    }
     crate::outln!(
         "| part | n | p | m | none | direction | force | diameter | greedy none | greedy direction | greedy force | greedy diameter | optimal ms | greedy ms |"
     );
     crate::outln!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
-    for path in &args.parts {
-        let part = load::part(path)?;
-        let where_ = || path.display().to_string();
-        let mechanics = Mechanics::new(&part);
-        // Without ideal forces the force column says why instead of failing the whole table.
-        let forces_ok = match mechanics.ideal_forces() {
-            Ok(_) => true,
-            Err(e) => {
-                eprintln!(
-                    "fo: warning: {}: no ideal forces ({e}); force column left empty",
-                    where_()
-                );
-                false
-            }
-        };
-        let mut optimal = Vec::new();
-        let mut greedy = Vec::new();
-        let (mut optimal_ms, mut greedy_ms) = (0.0, 0.0);
-        let mut m = String::from("—");
-        for &sensor in &models {
-            if sensor.kind() == SensorKind::Force && !forces_ok {
-                optimal.push("—".to_owned());
-                greedy.push("—".to_owned());
-                continue;
-            }
-            let zero = Planner::new(&mechanics, sensor)
-                .with_context(where_)?
-                .with_search_limit(args.max_expansions);
-            if sensor.kind() == SensorKind::Force {
-                m = zero.largest_indistinguishable_set().to_string();
-            }
-            let margin = match args.min_margin_deg {
-                Some(deg) => Some(
-                    planner(&mechanics, sensor, deg)
-                        .with_context(where_)?
-                        .with_search_limit(args.max_expansions),
-                ),
-                None => None,
-            };
-            for (algorithm, cells, ms) in [
-                (Algorithm::Optimal, &mut optimal, &mut optimal_ms),
-                (Algorithm::Greedy, &mut greedy, &mut greedy_ms),
-            ] {
-                // The lengths of a plan, or what the cell says instead.
-                let mut run = |planner: &Planner, timed: bool| -> Result<String> {
-                    let t = Instant::now();
-                    let plan = planner.plan(algorithm);
-                    if timed {
-                        *ms += t.elapsed().as_secs_f64() * 1e3;
-                    }
-                    match plan {
-                        Ok(plan) => Ok(lengths(&plan)),
-                        // The optimal search gave up, or the margin leaves no plan: say so in
-                        // the cell, keep the table going.
-                        Err(e @ fo_plan::PlanError::SearchLimit { .. }) => {
-                            eprintln!(
-                                "fo: warning: {}: {} {}: {e}",
-                                where_(),
-                                sensor.kind(),
-                                algorithm
-                            );
-                            Ok("limit".to_owned())
-                        }
-                        Err(fo_plan::PlanError::NoPlanWithinMargin { .. }) => {
-                            Ok("no plan".to_owned())
-                        }
-                        Err(e) => Err(e).with_context(where_),
-                    }
-                };
-                let at_zero = run(&zero, margin.is_none())?;
-                let at_margin = match &margin {
-                    Some(planner) => Some(run(planner, true)?),
-                    None => None,
-                };
-                cells.push(cell(&at_zero, at_margin.as_deref()));
-            }
-        }
+    for r in &rows {
         crate::outln!(
-            "| {} | {} | {} | {m} | {} | {} | {optimal_ms:.1} | {greedy_ms:.1} |",
-            part.name(),
-            mechanics.push_model().n(),
-            mechanics.push_model().period_count(),
-            optimal.join(" | "),
-            greedy.join(" | "),
+            "| {} | {} | {} | {} | {} | {} | {:.1} | {:.1} |",
+            markdown(&r.part),
+            r.n,
+            r.period_count,
+            r.largest_indistinguishable
+                .map_or_else(|| "—".to_owned(), |m| m.to_string()),
+            r.optimal.join(" | "),
+            r.greedy.join(" | "),
+            r.optimal_ms,
+            r.greedy_ms,
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The row of one part: every sensor model, both planners.
+fn row(
+    args: &Args,
+    models: &[fo_plan::SensorModel],
+    path: &std::path::Path,
+    part: &fo_geom::Part,
+) -> Result<Row> {
+    let where_ = || path.display().to_string();
+    let mechanics = Mechanics::new(part);
+    // Without ideal forces the force column says why instead of failing the whole table.
+    let forces_ok = match mechanics.ideal_forces() {
+        Ok(_) => true,
+        Err(e) => {
+            eprintln!(
+                "fo: warning: {}: no ideal forces ({e}); force column left empty",
+                where_()
+            );
+            false
+        }
+    };
+    let mut optimal = Vec::new();
+    let mut greedy = Vec::new();
+    let (mut optimal_ms, mut greedy_ms) = (0.0, 0.0);
+    let mut m = None;
+    for &sensor in models {
+        if sensor.kind() == SensorKind::Force && !forces_ok {
+            optimal.push("—".to_owned());
+            greedy.push("—".to_owned());
+            continue;
+        }
+        let zero = Planner::new(&mechanics, sensor)
+            .with_context(where_)?
+            .with_search_limit(args.max_expansions);
+        if sensor.kind() == SensorKind::Force {
+            m = Some(zero.largest_indistinguishable_set());
+        }
+        let margin = match args.min_margin_deg {
+            Some(deg) => Some(
+                planner(&mechanics, sensor, deg)
+                    .with_context(where_)?
+                    .with_search_limit(args.max_expansions),
+            ),
+            None => None,
+        };
+        for (algorithm, cells, ms) in [
+            (Algorithm::Optimal, &mut optimal, &mut optimal_ms),
+            (Algorithm::Greedy, &mut greedy, &mut greedy_ms),
+        ] {
+            // The lengths of a plan, or what the cell says instead.
+            let mut run = |planner: &Planner, timed: bool| -> Result<String> {
+                let t = Instant::now();
+                let plan = planner.plan(algorithm);
+                if timed {
+                    *ms += t.elapsed().as_secs_f64() * 1e3;
+                }
+                match plan {
+                    Ok(plan) => Ok(lengths(&plan)),
+                    // The optimal search gave up, or the margin leaves no plan: say so in
+                    // the cell, keep the table going.
+                    Err(e @ fo_plan::PlanError::SearchLimit { .. }) => {
+                        eprintln!(
+                            "fo: warning: {}: {} {}: {e}",
+                            where_(),
+                            sensor.kind(),
+                            algorithm
+                        );
+                        Ok("limit".to_owned())
+                    }
+                    Err(fo_plan::PlanError::NoPlanWithinMargin { .. }) => Ok("no plan".to_owned()),
+                    Err(e) => Err(e).with_context(where_),
+                }
+            };
+            let at_zero = run(&zero, margin.is_none())?;
+            let at_margin = match &margin {
+                Some(planner) => Some(run(planner, true)?),
+                None => None,
+            };
+            cells.push(cell(&at_zero, at_margin.as_deref()));
+        }
+    }
+    Ok(Row {
+        part: part.name().to_owned(),
+        file: where_(),
+        n: mechanics.push_model().n(),
+        period_count: mechanics.push_model().period_count(),
+        largest_indistinguishable: m,
+        optimal,
+        greedy,
+        optimal_ms,
+        greedy_ms,
+    })
 }

@@ -11,7 +11,8 @@ use fo_netft::{Calibration, DeviceStats, Faults, StandIn, StandInConfig};
 use fo_sense::trace;
 
 use super::sense::{non_negative, positive};
-use crate::interrupt;
+use crate::{args, interrupt};
+use fo_geom::number::short;
 
 /// Flags of `fo netft-sim`.
 #[derive(Debug, clap::Args, PartialEq)]
@@ -20,46 +21,46 @@ pub struct Args {
     /// record per sample, in order, at the trace's rate; the unloaded sensor after it.
     pub trace: PathBuf,
     /// UDP port to listen on, on 127.0.0.1 (0: any free port; the line printed names it).
-    #[arg(long, value_name = "P", default_value_t = fo_netft::rdt::DEFAULT_PORT)]
+    #[arg(long, value_name = "P", default_value_t = fo_netft::rdt::DEFAULT_PORT, allow_negative_numbers = true, value_parser = args::port)]
     pub port: u16,
     /// Records per second of trace time (Hz); default: the trace's sensor, else its median
     /// time step.
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true, value_parser = args::rate_hz)]
     pub rate_hz: Option<f64>,
     /// Replay this many times faster than real time (for tests); ft_sequence still counts
     /// trace samples.
-    #[arg(long, value_name = "X", default_value_t = 1.0)]
+    #[arg(long, value_name = "X", default_value_t = 1.0, allow_negative_numbers = true, value_parser = args::positive)]
     pub speed: f64,
     /// Replay the trace again after this many seconds of unloaded sensor, over and over
     /// (default: once per start, then the unloaded sensor).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true, value_parser = args::non_negative)]
     pub repeat_gap_s: Option<f64>,
     /// Stop after this many seconds (default: at Ctrl-C).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true, value_parser = args::positive)]
     pub duration: Option<f64>,
     /// Counts per newton of the records (default 1000000, as the Net F/T ships).
-    #[arg(long, value_name = "COUNTS")]
+    #[arg(long, value_name = "COUNTS", allow_negative_numbers = true, value_parser = args::positive)]
     pub counts_per_force: Option<f64>,
     /// Counts per newton-metre of the records (default 1000000).
-    #[arg(long, value_name = "COUNTS")]
+    #[arg(long, value_name = "COUNTS", allow_negative_numbers = true, value_parser = args::positive)]
     pub counts_per_torque: Option<f64>,
     /// Fault: fraction of records not sent (lost), in [0, 1].
-    #[arg(long, value_name = "F", default_value_t = 0.0)]
+    #[arg(long, value_name = "F", default_value_t = 0.0, allow_negative_numbers = true, value_parser = args::fraction)]
     pub drop: f64,
     /// Fault: fraction of records sent twice, in [0, 1].
-    #[arg(long, value_name = "F", default_value_t = 0.0)]
+    #[arg(long, value_name = "F", default_value_t = 0.0, allow_negative_numbers = true, value_parser = args::fraction)]
     pub duplicate: f64,
     /// Fault: fraction of records sent after the next one, in [0, 1].
-    #[arg(long, value_name = "F", default_value_t = 0.0)]
+    #[arg(long, value_name = "F", default_value_t = 0.0, allow_negative_numbers = true, value_parser = args::fraction)]
     pub reorder: f64,
     /// Fault: fraction of records sent truncated (20 bytes), in [0, 1].
-    #[arg(long, value_name = "F", default_value_t = 0.0)]
+    #[arg(long, value_name = "F", default_value_t = 0.0, allow_negative_numbers = true, value_parser = args::fraction)]
     pub short: f64,
     /// Fault: fraction of records with a non-zero status word (0x80000000), in [0, 1].
-    #[arg(long, value_name = "F", default_value_t = 0.0)]
+    #[arg(long, value_name = "F", default_value_t = 0.0, allow_negative_numbers = true, value_parser = args::fraction)]
     pub bad_status: f64,
     /// Seed of the faults.
-    #[arg(long, value_name = "S", default_value_t = 1)]
+    #[arg(long, value_name = "S", default_value_t = 1, allow_negative_numbers = true, value_parser = args::seed)]
     pub seed: u64,
 }
 
@@ -139,9 +140,10 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     };
     if rate_hz * args.speed > fo_netft::device::MAX_SEND_RATE_HZ {
         bail!(
-            "--speed {}: {rate_hz:.0} Hz × {} is more than {} records per second",
-            args.speed,
-            args.speed,
+            "--speed {}: {} Hz × {} is more than {} records per second",
+            short(args.speed),
+            short(rate_hz),
+            short(args.speed),
             fo_netft::device::MAX_SEND_RATE_HZ
         );
     }
@@ -171,13 +173,14 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     })?;
     interrupt::install()?;
     crate::outln!(
-        "listening on {}: {name}, {} samples at {rate_hz:.0} Hz{}{}",
+        "listening on {}: {name}, {} samples at {} Hz{}{}",
         device.local_addr(),
         recorded.samples.len(),
+        short(rate_hz),
         if args.speed == 1.0 {
             String::new()
         } else {
-            format!(", sent {}× as fast", args.speed)
+            format!(", sent {}× as fast", short(args.speed))
         },
         if args.duration.is_some() {
             ""

@@ -8,7 +8,7 @@ use fo_geom::{Mechanics, Part};
 use nalgebra::Point2;
 use serde::Serialize;
 
-use crate::load;
+use crate::{args, load};
 
 /// Flags of `fo part`.
 #[derive(Debug, clap::Args, PartialEq)]
@@ -19,7 +19,7 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     /// Also predict one push from this facing angle (degrees).
-    #[arg(long, value_name = "PHI", allow_hyphen_values = true)]
+    #[arg(long, value_name = "PHI", allow_hyphen_values = true, value_parser = args::finite)]
     pub facing_deg: Option<f64>,
 }
 

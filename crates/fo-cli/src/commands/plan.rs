@@ -10,7 +10,8 @@ use fo_geom::Mechanics;
 use fo_plan::{Algorithm, Planner, SensorKind, SensorModel};
 
 use crate::cli::{PlannerArg, SensorArg};
-use crate::load;
+use crate::{args, load};
+use fo_geom::number::short;
 
 /// Flags of `fo plan`.
 #[derive(Debug, clap::Args, PartialEq)]
@@ -20,17 +21,15 @@ pub struct Args {
     /// Sensor model.
     #[arg(long, value_enum)]
     pub sensor: SensorArg,
-    /// Relative force tolerance for `--sensor force`, in (0, 1) (default 0.4).
-    #[arg(long, allow_hyphen_values = true)]
-    pub tolerance: Option<f64>,
-    /// Width uncertainty for `--sensor diameter` (mm, ≥ 0; default 0.5).
-    #[arg(long, allow_hyphen_values = true)]
-    pub delta_mm: Option<f64>,
+    /// The sensor model's parameters.
+    #[command(flatten)]
+    pub sensor_flags: SensorFlags,
     /// Planner.
     #[arg(long, value_enum, default_value_t = PlannerArg::Optimal)]
     pub planner: PlannerArg,
     /// The optimal search gives up after expanding this many state sets.
-    #[arg(long, value_name = "N", allow_hyphen_values = true, default_value_t = fo_plan::SEARCH_LIMIT_EXPANSIONS)]
+    #[arg(long, value_name = "N", allow_hyphen_values = true, default_value_t = fo_plan::SEARCH_LIMIT_EXPANSIONS,
+          value_parser = args::count::<1, { u64::MAX }>)]
     pub max_expansions: u64,
     /// Only actions whose margin is at least this (degrees, in [0, 90)): the manipulator's
     /// rotation error. 0 (the default) takes every overlap range, as the paper's planner.
@@ -45,6 +44,17 @@ pub struct Args {
     /// Write the plan as a Graphviz DOT graph to this file.
     #[arg(long, value_name = "FILE")]
     pub dot: Option<PathBuf>,
+}
+
+/// The flags of a sensor model's parameters, shared by `fo plan`, `fo compare` and `fo sim`.
+#[derive(Debug, Clone, Copy, Default, clap::Args, PartialEq)]
+pub struct SensorFlags {
+    /// Relative force tolerance for `--sensor force`, in (0, 1) (default 0.4).
+    #[arg(long, allow_hyphen_values = true, value_parser = args::finite)]
+    pub tolerance: Option<f64>,
+    /// Width uncertainty for `--sensor diameter` (mm, ≥ 0; default 0.5).
+    #[arg(long, allow_hyphen_values = true, value_parser = args::finite)]
+    pub delta_mm: Option<f64>,
 }
 
 /// Parses `--min-margin-deg`: a number of degrees, at least 0 and below 90 (a rotation error
@@ -73,11 +83,11 @@ pub fn planner(
 }
 
 /// The sensor model named by `--sensor` with `--tolerance` / `--delta-mm`, validated.
-pub fn sensor_model(
-    sensor: SensorArg,
-    tolerance: Option<f64>,
-    delta_mm: Option<f64>,
-) -> Result<SensorModel> {
+pub fn sensor_model(sensor: SensorArg, flags: SensorFlags) -> Result<SensorModel> {
+    let SensorFlags {
+        tolerance,
+        delta_mm,
+    } = flags;
     let kind = SensorKind::from(sensor);
     if tolerance.is_some() && kind != SensorKind::Force {
         bail!("--tolerance applies only to --sensor force");
@@ -96,12 +106,13 @@ pub fn sensor_params(
 ) -> Result<SensorModel> {
     Ok(match kind {
         SensorKind::Force => match tolerance {
-            Some(t) => SensorModel::force(t).context("--tolerance")?,
+            Some(t) => SensorModel::force(t)
+                .map_err(|_| anyhow::anyhow!("--tolerance {}: must be more than 0 and less than 1", short(t)))?,
             None => SensorModel::with_defaults(kind),
         },
         SensorKind::Diameter => match delta_mm {
             Some(d) => SensorModel::diameter(d * 1e-3)
-                .map_err(|_| anyhow::anyhow!("--delta-mm: {d} must be finite and ≥ 0"))?,
+                .map_err(|_| anyhow::anyhow!("--delta-mm {}: must be at least 0 (mm)", short(d)))?,
             None => SensorModel::with_defaults(kind),
         },
         other => SensorModel::with_defaults(other),
@@ -121,7 +132,12 @@ pub fn degrees(deg: f64) -> String {
 
 /// Runs `fo plan`.
 pub fn run(args: &Args) -> Result<ExitCode> {
-    let sensor = sensor_model(args.sensor, args.tolerance, args.delta_mm)?;
+    let sensor = sensor_model(args.sensor, args.sensor_flags)?;
+    let outputs: Vec<(&str, &std::path::Path)> = [("-o", &args.output), ("--dot", &args.dot)]
+        .into_iter()
+        .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
+        .collect();
+    load::distinct_outputs(&[("part", &args.part)], &outputs)?;
     let algorithm = Algorithm::from(args.planner);
     let part = load::part(&args.part)?;
     let built = Instant::now();

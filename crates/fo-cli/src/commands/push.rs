@@ -8,7 +8,7 @@ use fo_geom::{Mechanics, Rotation};
 use fo_sim::{PushReport, Pusher, SimConfig};
 use serde::Serialize;
 
-use crate::load;
+use crate::{args, load};
 
 /// Flags of `fo push`.
 #[derive(Debug, clap::Args, PartialEq)]
@@ -16,7 +16,7 @@ pub struct Args {
     /// Part file (.toml, or .json).
     pub part: PathBuf,
     /// Facing angle to push from (degrees): world +x in the part frame.
-    #[arg(long, value_name = "PHI", allow_hyphen_values = true)]
+    #[arg(long, value_name = "PHI", allow_hyphen_values = true, value_parser = args::finite)]
     pub facing_deg: f64,
     /// Print JSON instead of text.
     #[arg(long)]
@@ -25,7 +25,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE.csv")]
     pub trace: Option<PathBuf>,
     /// Seed of the simulated sensor's noise.
-    #[arg(long, value_name = "S", default_value_t = 1)]
+    #[arg(long, value_name = "S", default_value_t = 1, allow_negative_numbers = true, value_parser = args::seed)]
     pub seed: u64,
 }
 
@@ -102,6 +102,9 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             "--facing-deg {}: must be a finite number of degrees",
             args.facing_deg
         );
+    }
+    if let Some(trace) = &args.trace {
+        load::distinct_outputs(&[("part", &args.part)], &[("--trace", trace)])?;
     }
     let part = load::part(&args.part)?;
     let config = SimConfig::default();

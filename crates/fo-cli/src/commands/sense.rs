@@ -5,10 +5,16 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
-use fo_sense::{FtSensor, NoiseModel, Observation, SenseConfig, observe, trace};
+use fo_geom::number::short;
+use fo_sense::{FtSensor, NoiseModel, Observation, PushObserver, SenseConfig, trace};
 use serde::Serialize;
 
+use crate::args;
+
 mod live;
+
+/// Samples whose time steps give the rate of a trace that does not say it.
+const RATE_FROM_SAMPLES: usize = 4096;
 
 /// Flags of `fo sense`.
 #[derive(Debug, clap::Args, PartialEq)]
@@ -24,52 +30,52 @@ pub struct Args {
     pub netft: Option<String>,
     /// Fence face x = X in the sensor frame (mm, signed); required unless the trace describes
     /// its sensor (a `# sensor:` line, as `fo push --trace` writes); required with --netft.
-    #[arg(long, value_name = "X", allow_hyphen_values = true)]
+    #[arg(long, value_name = "X", allow_hyphen_values = true, value_parser = args::fence_x_mm)]
     pub fence_x_mm: Option<f64>,
     /// Sample rate (Hz); default: the trace's sensor, else the trace's median time step; with
     /// --netft the device's RDT output rate, default 7000 (the Net F/T's top rate).
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true, value_parser = args::rate_hz)]
     pub rate_hz: Option<f64>,
     /// Noise (standard deviation) of each force channel (N), for the jump threshold; default:
     /// the trace's sensor, else 0.02 until the stream's own noise is measured.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = args::non_negative)]
     pub force_noise_n: Option<f64>,
     /// Noise (standard deviation) of the torque about z (N·m), for the jump threshold;
     /// default: the trace's sensor, else 0.001 until the stream's own noise is measured.
-    #[arg(long, value_name = "NM")]
+    #[arg(long, value_name = "NM", allow_negative_numbers = true, value_parser = args::non_negative)]
     pub torque_noise_nm: Option<f64>,
     /// Print JSON instead of text (with --netft: one object per line, per push, then one for
     /// the stream).
     #[arg(long)]
     pub json: bool,
     /// With --netft: the device's counts per newton (its calibration; default 1000000).
-    #[arg(long, value_name = "COUNTS", conflicts_with = "trace")]
+    #[arg(long, value_name = "COUNTS", conflicts_with = "trace", allow_negative_numbers = true, value_parser = args::positive)]
     pub counts_per_force: Option<f64>,
     /// With --netft: the device's counts per newton-metre (default 1000000).
-    #[arg(long, value_name = "COUNTS", conflicts_with = "trace")]
+    #[arg(long, value_name = "COUNTS", conflicts_with = "trace", allow_negative_numbers = true, value_parser = args::positive)]
     pub counts_per_torque: Option<f64>,
     /// With --netft: set the device's software bias to its reading before streaming (tare the
     /// fence while nothing touches it).
     #[arg(long, conflicts_with = "trace")]
     pub tare: bool,
     /// With --netft: stop after this many seconds (default: at Ctrl-C).
-    #[arg(long, value_name = "S", conflicts_with = "trace")]
+    #[arg(long, value_name = "S", conflicts_with = "trace", allow_negative_numbers = true, value_parser = args::positive)]
     pub duration: Option<f64>,
     /// With --netft: keep the raw stream in this trace file (CSV with a `# sensor:` line;
     /// `fo netft-sim` replays it).
     #[arg(long, value_name = "FILE.csv", conflicts_with = "trace")]
     pub record: Option<PathBuf>,
     /// With --netft: a device that sends no record for this long is an error (s; default 2).
-    #[arg(long, value_name = "S", conflicts_with = "trace")]
+    #[arg(long, value_name = "S", conflicts_with = "trace", allow_negative_numbers = true, value_parser = args::positive)]
     pub timeout_s: Option<f64>,
     /// With --netft: a push ends when the part has let go of the fence for this long (s;
     /// default 0.2).
-    #[arg(long, value_name = "S", conflicts_with = "trace")]
+    #[arg(long, value_name = "S", conflicts_with = "trace", allow_negative_numbers = true, value_parser = args::positive)]
     pub hold_s: Option<f64>,
     /// With --netft: the rate the device's ft_sequence counts at (Hz; default --rate-hz). A
     /// Net F/T counts its internal samples: give its internal rate when its RDT output rate
     /// is lower.
-    #[arg(long, value_name = "HZ", conflicts_with = "trace")]
+    #[arg(long, value_name = "HZ", conflicts_with = "trace", allow_negative_numbers = true, value_parser = args::positive)]
     pub ft_sequence_hz: Option<f64>,
 }
 
@@ -137,9 +143,9 @@ fn newtons(v: Option<f64>) -> String {
 
 fn print_text(name: &str, count: usize, sensor: &FtSensor, obs: &Observation) {
     crate::outln!(
-        "push {name}: {count} samples at {:.0} Hz, fence at x = {} mm",
-        sensor.sample_rate_hz,
-        sensor.fence_sensor_x_m * 1e3
+        "push {name}: {count} samples at {} Hz, fence at x = {} mm",
+        short(fo_geom::number::round_significant(sensor.sample_rate_hz, 6)),
+        short(sensor.fence_sensor_x_m * 1e3)
     );
     print_observation(obs, false);
 }
@@ -212,11 +218,11 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         return live::run(args);
     };
     let name = || path.display().to_string();
-    let recorded = trace::read_trace_path(path).with_context(name)?;
-    let samples = recorded.samples;
+    // Streamed: memory stays bounded however long the trace is.
+    let mut reader = trace::open_trace_path(path).with_context(name)?;
     // The trace's own sensor description, overridden flag by flag.
-    let described = recorded.sensor.is_some();
-    let mut sensor = recorded.sensor.unwrap_or_default();
+    let described = reader.sensor().is_some();
+    let mut sensor = reader.sensor().cloned().unwrap_or_default();
     match args.fence_x_mm {
         Some(x) => sensor.fence_sensor_x_m = x * 1e-3,
         None if described => {}
@@ -225,11 +231,16 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             name()
         ),
     }
+    // Without a rate, the first samples' time steps give it.
+    let mut head = Vec::new();
     match args.rate_hz {
         Some(r) => sensor.sample_rate_hz = r,
         None if described => {}
         None => {
-            sensor.sample_rate_hz = trace::estimate_rate_hz(&samples).with_context(|| {
+            for sample in reader.by_ref().take(RATE_FROM_SAMPLES) {
+                head.push(sample.with_context(name)?);
+            }
+            sensor.sample_rate_hz = trace::estimate_rate_hz(&head).with_context(|| {
                 format!(
                     "{}: no two samples with increasing time: give --rate-hz",
                     name()
@@ -244,9 +255,13 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         sensor.torque_noise_nm = v;
     }
     // A rate estimated from the timestamps is checked as a flag would be.
-    sensor
-        .validate()
-        .with_context(|| format!("{}: the sensor", name()))?;
+    sensor.validate().with_context(|| {
+        format!(
+            "{}: the sensor (a rate of {} Hz from the time stamps)",
+            name(),
+            short(fo_geom::number::round_significant(sensor.sample_rate_hz, 6))
+        )
+    })?;
     // Without a sensor line or noise flags the noise is a guess: the stream's own noise,
     // once measured, replaces it.
     let guessed = !described && args.force_noise_n.is_none() && args.torque_noise_nm.is_none();
@@ -258,11 +273,24 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         },
         ..SenseConfig::for_sensor(sensor)
     };
-    let obs = observe(&samples, &config)?;
+    let mut observer = PushObserver::new(&config)?;
+    let mut count = 0usize;
+    for sample in head.iter() {
+        observer.push(sample);
+        count += 1;
+    }
+    for sample in reader.by_ref() {
+        observer.push(&sample.with_context(name)?);
+        count += 1;
+    }
+    if count == 0 {
+        bail!("{}: line {}: no samples after the header", name(), reader.line());
+    }
+    let obs = observer.observation();
     if args.json {
         crate::outln!("{}", serde_json::to_string_pretty(&to_json(&obs))?);
     } else {
-        print_text(&name(), samples.len(), &config.sensor, &obs);
+        print_text(&name(), count, &config.sensor, &obs);
     }
     Ok(ExitCode::SUCCESS)
 }

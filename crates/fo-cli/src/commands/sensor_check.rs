@@ -10,7 +10,8 @@ use fo_sense::FtSensor;
 use fo_sense::sensitivity::{EdgeLoad, RulesOfThumb, SensorCheck};
 use serde::Serialize;
 
-use crate::load;
+use crate::{args, load};
+use fo_geom::number::short;
 
 /// Lever arm (m) that turns the force resolution into the default torque resolution.
 const DEFAULT_TORQUE_ARM_M: f64 = 0.05;
@@ -21,20 +22,21 @@ pub struct Args {
     /// Part file (.toml, or .json).
     pub part: PathBuf,
     /// Force resolution of the sensor (N), e.g. 0.04 for the paper's sensor.
-    #[arg(long, value_name = "R")]
+    #[arg(long, value_name = "R", allow_negative_numbers = true, value_parser = args::positive)]
     pub resolution_n: f64,
     /// Fence face x = X in the sensor frame (mm, signed).
-    #[arg(long, value_name = "X", allow_hyphen_values = true)]
+    #[arg(long, value_name = "X", allow_hyphen_values = true, value_parser = args::fence_x_mm)]
     pub fence_x_mm: f64,
     /// Torque resolution about z (N·m); default: the force resolution times 50 mm.
-    #[arg(long, value_name = "NM")]
+    #[arg(long, value_name = "NM", allow_negative_numbers = true, value_parser = args::positive)]
     pub torque_resolution_nm: Option<f64>,
     /// Where the centre of mass meets the fence, across it, from the sensor axis (mm).
     #[arg(
         long,
         value_name = "Y",
         default_value_t = 0.0,
-        allow_hyphen_values = true
+        allow_hyphen_values = true,
+        value_parser = args::fence_x_mm
     )]
     pub offset_y_mm: f64,
     /// Print JSON instead of text.
@@ -162,6 +164,16 @@ fn report(args: &Args) -> Result<Report> {
     })
 }
 
+/// A table number: `decimals` after the point, or three significant digits in scientific
+/// notation once it would not fit its column (a resolution of 1e-9 N makes ratios of 1e8).
+fn fixed(x: f64, decimals: usize) -> String {
+    if x.is_finite() && x.abs() < 1e5 {
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.2e}")
+    }
+}
+
 fn yes_no(ok: bool) -> &'static str {
     if ok { "yes" } else { "NO" }
 }
@@ -173,10 +185,10 @@ fn print_text(r: &Report) {
     );
     crate::outln!(
         "  resolution {} N, {} N·m; fence at x = {} mm; centre of mass {} mm off the sensor axis",
-        r.resolution_n,
-        r.torque_resolution_nm,
-        r.fence_x_mm,
-        r.offset_y_mm
+        short(r.resolution_n),
+        short(r.torque_resolution_nm),
+        short(r.fence_x_mm),
+        short(r.offset_y_mm)
     );
     crate::outln!(
         "  rule 1: edge ≥ {}× contact uncertainty δy (eq. 6 at the ideal force); rule 2: force ≥ {}× resolution",
@@ -199,18 +211,18 @@ fn print_text(r: &Report) {
     );
     for e in &r.edges {
         crate::outln!(
-            "  {:>5} {:>8.2} {:>9.2} {:>8.2}/{:<8.2} {:>8.3}/{:<8.3} {:>8.3} {:>8.1} {:>6} {:>8.1} {:>6}",
+            "  {:>5} {:>8.2} {:>9.2} {:>8.2}/{:<8.2} {:>8}/{:<8} {:>8} {:>8} {:>6} {:>8} {:>6}",
             e.state,
             e.psi_deg,
             e.edge_length_mm,
             e.jump_mm[0],
             e.jump_mm[1],
-            e.ideal_force_n[0],
-            e.ideal_force_n[1],
-            e.contact_uncertainty_mm,
-            e.edge_ratio,
+            fixed(e.ideal_force_n[0], 3),
+            fixed(e.ideal_force_n[1], 3),
+            fixed(e.contact_uncertainty_mm, 3),
+            fixed(e.edge_ratio, 1),
             yes_no(e.edge_ok),
-            e.force_ratio,
+            fixed(e.force_ratio, 1),
             yes_no(e.force_ok)
         );
     }

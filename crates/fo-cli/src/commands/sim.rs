@@ -13,8 +13,8 @@ use fo_sim::{CellConfig, CellPreset, TrialConfig, TrialOutcome, TrialsReport, ru
 use serde::Serialize;
 
 use crate::cli::SensorArg;
-use crate::commands::plan::{degrees, min_margin_deg, planner, sensor_model};
-use crate::load;
+use crate::commands::plan::{SensorFlags, degrees, min_margin_deg, planner, sensor_model};
+use crate::{args, load};
 
 /// Flags of `fo sim`.
 #[derive(Debug, clap::Args, PartialEq)]
@@ -24,12 +24,9 @@ pub struct Args {
     /// Sensor model to plan for (not with --plan).
     #[arg(long, value_enum, required_unless_present = "plan")]
     pub sensor: Option<SensorArg>,
-    /// Relative force tolerance for `--sensor force`, in (0, 1) (default 0.4).
-    #[arg(long, allow_hyphen_values = true)]
-    pub tolerance: Option<f64>,
-    /// Width uncertainty for `--sensor diameter` (mm, ≥ 0; default 0.5).
-    #[arg(long, allow_hyphen_values = true)]
-    pub delta_mm: Option<f64>,
+    /// The sensor model's parameters (not with --plan).
+    #[command(flatten)]
+    pub sensor_flags: SensorFlags,
     /// Plan with only actions whose margin is at least this (degrees, in [0, 90)): the cell's
     /// rotation error. Not with --plan: a plan file keeps the margin it was made with, and
     /// re-plans use it.
@@ -39,10 +36,11 @@ pub struct Args {
     #[arg(long, value_name = "PLAN.json", conflicts_with_all = ["sensor", "tolerance", "delta_mm", "min_margin_deg"])]
     pub plan: Option<PathBuf>,
     /// Number of trials.
-    #[arg(long, value_name = "N", default_value_t = 20)]
+    #[arg(long, value_name = "N", default_value_t = 20, allow_negative_numbers = true,
+          value_parser = args::count_usize::<1, { fo_sim::trials::MAX_TRIALS as u64 }>)]
     pub trials: usize,
     /// Seed of all the randomness.
-    #[arg(long, value_name = "S", default_value_t = 1)]
+    #[arg(long, value_name = "S", default_value_t = 1, allow_negative_numbers = true, value_parser = args::seed)]
     pub seed: u64,
     /// The cell: a preset (ideal, paper) or a cell file (TOML).
     #[arg(long, value_name = "ideal|paper|FILE", default_value = "ideal")]
@@ -184,8 +182,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         None => {
             let sensor = sensor_model(
                 args.sensor.unwrap_or(SensorArg::Direction),
-                args.tolerance,
-                args.delta_mm,
+                args.sensor_flags,
             )?;
             let planner = planner(&mechanics, sensor, args.min_margin_deg)
                 .with_context(|| args.part.display().to_string())?;

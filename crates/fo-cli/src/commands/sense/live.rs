@@ -18,6 +18,7 @@ use serde::Serialize;
 
 use super::{Args, ObservationJson, positive, print_observation, to_json};
 use crate::interrupt;
+use fo_geom::number::short;
 
 /// Why the stream ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -29,6 +30,8 @@ enum Ended {
     Interrupted,
     /// The device failed (silent, unreachable, a socket error).
     Error,
+    /// Standard output was closed.
+    OutputClosed,
 }
 
 impl Ended {
@@ -37,6 +40,7 @@ impl Ended {
             Self::Duration => "by --duration",
             Self::Interrupted => "at Ctrl-C",
             Self::Error => "by an error",
+            Self::OutputClosed => "as the output was closed",
         }
     }
 }
@@ -296,9 +300,9 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     // Printed once the device answers, so that a device that never does gets one line.
     let mut header = (!args.json).then(|| {
         format!(
-            "streaming from {addr} at {:.0} Hz, fence at x = {} mm{}",
-            sensor.sample_rate_hz,
-            sensor.fence_sensor_x_m * 1e3,
+            "streaming from {addr} at {} Hz, fence at x = {} mm{}",
+            short(sensor.sample_rate_hz),
+            short(sensor.fence_sensor_x_m * 1e3),
             if args.duration.is_some() {
                 ""
             } else {
@@ -310,6 +314,10 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     let (ended, failure) = loop {
         if interrupt::requested() {
             break (Ended::Interrupted, None);
+        }
+        // Nobody reads the output any more (`fo sense --netft … | head`): stop streaming.
+        if crate::out::closed() {
+            break (Ended::OutputClosed, None);
         }
         if args
             .duration
@@ -382,6 +390,6 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     stopped.map_err(|e| device_error(arg, &e, &counts))?;
     Ok(match ended {
         Ended::Interrupted => ExitCode::from(interrupt::EXIT_INTERRUPTED),
-        Ended::Duration | Ended::Error => ExitCode::SUCCESS,
+        Ended::Duration | Ended::Error | Ended::OutputClosed => ExitCode::SUCCESS,
     })
 }
