@@ -89,7 +89,14 @@ fn every_subcommand_has_help_that_exits_0() {
     }
     // Closed choices are listed.
     let plan = stdout(&fo(&["plan", "--help"]));
-    for choice in ["none", "direction", "force", "diameter", "optimal", "greedy"] {
+    for choice in [
+        "none",
+        "direction",
+        "force",
+        "diameter",
+        "optimal",
+        "greedy",
+    ] {
         assert!(plan.contains(choice), "{choice}");
     }
 }
@@ -124,7 +131,14 @@ fn a_closed_output_ends_every_command_quietly() {
         &["plan", "parts/hammer.toml", "--sensor", "force"],
         &["compare", "parts/square-25.toml", "parts/l-bracket.toml"],
         &["check", "parts/square-25.toml", "--angles", "3"],
-        &["sensor-check", "parts/hammer.toml", "--resolution-n", "0.04", "--fence-x-mm", "-50"],
+        &[
+            "sensor-check",
+            "parts/hammer.toml",
+            "--resolution-n",
+            "0.04",
+            "--fence-x-mm",
+            "-50",
+        ],
     ] {
         runs.push(args.iter().map(|s| (*s).to_owned()).collect());
     }
@@ -175,17 +189,39 @@ fn negative_numbers_reach_the_range_check_of_their_flag() {
             "'--angles <N>': must be a whole number from 1 to 3600",
         ),
         (&["check", part, "--require", "-1"], "'--require <R>'"),
-        (&["sim", part, "--sensor", "none", "--seed", "-1"], "'--seed <S>'"),
-        (&["sim", part, "--sensor", "none", "--trials", "-3"], "'--trials <N>'"),
-        (&["push", part, "--facing-deg", "0", "--seed", "-1"], "'--seed <S>'"),
         (
-            &["sensor-check", part, "--resolution-n", "-1", "--fence-x-mm", "-50"],
+            &["sim", part, "--sensor", "none", "--seed", "-1"],
+            "'--seed <S>'",
+        ),
+        (
+            &["sim", part, "--sensor", "none", "--trials", "-3"],
+            "'--trials <N>'",
+        ),
+        (
+            &["push", part, "--facing-deg", "0", "--seed", "-1"],
+            "'--seed <S>'",
+        ),
+        (
+            &[
+                "sensor-check",
+                part,
+                "--resolution-n",
+                "-1",
+                "--fence-x-mm",
+                "-50",
+            ],
             "'--resolution-n <R>': must be more than 0",
         ),
         (&["sense", "t.csv", "--rate-hz", "-1"], "'--rate-hz <HZ>'"),
-        (&["sense", "t.csv", "--force-noise-n", "-1"], "must be at least 0"),
+        (
+            &["sense", "t.csv", "--force-noise-n", "-1"],
+            "must be at least 0",
+        ),
         (&["netft-sim", "t.csv", "--port", "-1"], "'--port <P>'"),
-        (&["netft-sim", "t.csv", "--drop", "-0.5"], "must be a fraction"),
+        (
+            &["netft-sim", "t.csv", "--drop", "-0.5"],
+            "must be a fraction",
+        ),
         (
             &["plan", part, "--sensor", "none", "--max-expansions", "-1"],
             "'--max-expansions <N>'",
@@ -237,7 +273,16 @@ fn outputs_never_overwrite_the_part_or_each_other() {
     let dotted = format!("{}/./plan.json", out.parent().expect("dir").display());
     let o = out.to_str().expect("utf-8");
     refused(
-        &["plan", p, "--sensor", "direction", "-o", o, "--dot", &dotted],
+        &[
+            "plan",
+            p,
+            "--sensor",
+            "direction",
+            "-o",
+            o,
+            "--dot",
+            &dotted,
+        ],
         1,
         &["--dot", "-o writes that file too"],
     );
@@ -260,7 +305,12 @@ fn compare_refuses_a_bad_file_before_printing_and_reads_as_json() {
     assert!(out.stdout.is_empty(), "{}", stdout(&out));
     assert!(stderr(&out).contains("bad.toml"), "{}", stderr(&out));
 
-    let out = fo(&["compare", "--json", "parts/square-25.toml", "parts/l-bracket.toml"]);
+    let out = fo(&[
+        "compare",
+        "--json",
+        "parts/square-25.toml",
+        "parts/l-bracket.toml",
+    ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     assert_eq!(v["format"], "fo-compare/1");
@@ -273,7 +323,10 @@ fn compare_refuses_a_bad_file_before_printing_and_reads_as_json() {
 #[test]
 fn names_cannot_break_a_table_or_a_graph() {
     let head = "mass_kg = 0.2\nfriction = 0.4\n";
-    let piped = write_part("piped.toml", &format!("name = \"a|b \\\"c\\\"\"\n{head}{SQUARE}"));
+    let piped = write_part(
+        "piped.toml",
+        &format!("name = \"a|b \\\"c\\\"\"\n{head}{SQUARE}"),
+    );
     let out = fo(&["compare", &piped]);
     assert!(out.status.success(), "{}", stderr(&out));
     let table = stdout(&out);
@@ -282,13 +335,24 @@ fn names_cannot_break_a_table_or_a_graph() {
     // 14 columns, 15 unescaped bars.
     assert_eq!(row.replace("\\|", "").matches('|').count(), 15, "{row}");
     let dot = scratch("piped.dot");
-    let out = fo(&["plan", &piped, "--sensor", "direction", "--dot", dot.to_str().expect("utf-8")]);
+    let out = fo(&[
+        "plan",
+        &piped,
+        "--sensor",
+        "direction",
+        "--dot",
+        dot.to_str().expect("utf-8"),
+    ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let graph = std::fs::read_to_string(&dot).expect("dot");
     assert!(graph.contains("label=\"a|b \\\"c\\\" — "), "{graph}");
     // A line end in a name is refused where the file is read.
     let broken = write_part("broken.toml", &format!("name = \"a\\nb\"\n{head}{SQUARE}"));
-    refused(&["part", &broken], 1, &["broken.toml", "field \"name\"", "control character"]);
+    refused(
+        &["part", &broken],
+        1,
+        &["broken.toml", "field \"name\"", "control character"],
+    );
 }
 
 #[test]
@@ -302,7 +366,11 @@ fn physical_parameters_are_checked_at_load_naming_file_and_field() {
         &["plan", slippery.as_str(), "--sensor", "force"],
         &["push", slippery.as_str(), "--facing-deg", "10"],
     ] {
-        refused(cmd, 1, &["slippery.toml", "field \"friction\"", "1e-300", "[0.01, 2]"]);
+        refused(
+            cmd,
+            1,
+            &["slippery.toml", "field \"friction\"", "1e-300", "[0.01, 2]"],
+        );
     }
     let sliver = write_part(
         "sliver.toml",
@@ -320,7 +388,10 @@ fn endless_files_are_refused_in_bounded_time() {
     for (name, args) in [
         ("zero.toml", vec!["part"]),
         ("zero.csv", vec!["sense", "--fence-x-mm", "-50"]),
-        ("zero2.csv", vec!["netft-sim", "--port", "0", "--duration", "0.1"]),
+        (
+            "zero2.csv",
+            vec!["netft-sim", "--port", "0", "--duration", "0.1"],
+        ),
     ] {
         let link = scratch(name);
         let _ = std::fs::remove_file(&link);
@@ -372,7 +443,14 @@ fn a_part_of_twenty_thousand_vertices_loads_in_seconds_not_minutes() {
 fn pushed_trace() -> String {
     let path = scratch("pushed.csv");
     let p = path.to_str().expect("utf-8");
-    let out = fo(&["push", "parts/block-40x20.toml", "--facing-deg", "30", "--trace", p]);
+    let out = fo(&[
+        "push",
+        "parts/block-40x20.toml",
+        "--facing-deg",
+        "30",
+        "--trace",
+        p,
+    ]);
     assert!(out.status.success(), "{}", stderr(&out));
     std::fs::read_to_string(&path).expect("trace")
 }
@@ -420,10 +498,16 @@ fn a_rate_the_time_stamps_deny_is_an_anomaly() {
     let stamps = "time stamps advance at";
     for wrong in ["50000", "100000", "20"] {
         let text = rate(&["--fence-x-mm", "-50", "--rate-hz", wrong]);
-        assert!(text.contains(stamps) && text.contains(&format!("not the {wrong} Hz")), "{text}");
+        assert!(
+            text.contains(stamps) && text.contains(&format!("not the {wrong} Hz")),
+            "{text}"
+        );
     }
     // Its own rate, given or estimated: nothing said.
-    for flags in [&["--fence-x-mm", "-50", "--rate-hz", "1000"][..], &["--fence-x-mm", "-50"]] {
+    for flags in [
+        &["--fence-x-mm", "-50", "--rate-hz", "1000"][..],
+        &["--fence-x-mm", "-50"],
+    ] {
         let text = rate(flags);
         assert!(!text.contains(stamps), "{flags:?}: {text}");
     }
@@ -432,7 +516,11 @@ fn a_rate_the_time_stamps_deny_is_an_anomaly() {
     let slow: String = (0..50)
         .map(|i| format!("{},0,0,0,0,0,0\n", f64::from(i) * 0.4))
         .collect();
-    let (out, text) = sense_text(&format!("{header}{slow}"), "slow.csv", &["--fence-x-mm", "-50"]);
+    let (out, text) = sense_text(
+        &format!("{header}{slow}"),
+        "slow.csv",
+        &["--fence-x-mm", "-50"],
+    );
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(text.contains("at 2.5 Hz"), "{text}");
     refused(

@@ -104,7 +104,9 @@ pub fn fence_x_mm(value: &str) -> Result<f64, String> {
     if x.abs() <= max_mm {
         Ok(x)
     } else {
-        Err(format!("the fence must be within {max_mm} mm of the sensor"))
+        Err(format!(
+            "the fence must be within {max_mm} mm of the sensor"
+        ))
     }
 }
 
@@ -115,15 +117,35 @@ mod tests {
     #[test]
     fn counts_take_the_sign_and_say_the_range() {
         assert_eq!(count::<1, 10>("7"), Ok(7));
-        for bad in ["-1", "0", "11", "4294967296", "9223372036854775807", "1e3", "2.5"] {
+        for bad in [
+            "-1",
+            "0",
+            "11",
+            "4294967296",
+            "9223372036854775807",
+            "1e3",
+            "2.5",
+        ] {
             let e = count::<1, 10>(bad).unwrap_err();
             assert_eq!(e, "must be a whole number from 1 to 10", "{bad}");
         }
-        assert_eq!(count::<1, 10>("x"), Err("must be a whole number from 1 to 10".to_owned()));
+        assert_eq!(
+            count::<1, 10>("x"),
+            Err("must be a whole number from 1 to 10".to_owned())
+        );
         assert_eq!(seed("18446744073709551615"), Ok(u64::MAX));
-        assert_eq!(seed("-1"), Err("must be a whole number, at least 0".to_owned()));
-        assert_eq!(port("65536"), Err("must be a whole number from 0 to 65535".to_owned()));
-        assert_eq!(port("-1"), Err("must be a whole number from 0 to 65535".to_owned()));
+        assert_eq!(
+            seed("-1"),
+            Err("must be a whole number, at least 0".to_owned())
+        );
+        assert_eq!(
+            port("65536"),
+            Err("must be a whole number from 0 to 65535".to_owned())
+        );
+        assert_eq!(
+            port("-1"),
+            Err("must be a whole number from 0 to 65535".to_owned())
+        );
     }
 
     #[test]
@@ -131,8 +153,14 @@ mod tests {
         assert_eq!(positive("-1"), Err("must be more than 0".to_owned()));
         assert_eq!(positive("inf"), Err("must be a finite number".to_owned()));
         assert_eq!(non_negative("-0.5"), Err("must be at least 0".to_owned()));
-        assert_eq!(fraction("1.5"), Err("must be a fraction from 0 to 1".to_owned()));
-        assert_eq!(fraction("-1"), Err("must be a fraction from 0 to 1".to_owned()));
+        assert_eq!(
+            fraction("1.5"),
+            Err("must be a fraction from 0 to 1".to_owned())
+        );
+        assert_eq!(
+            fraction("-1"),
+            Err("must be a fraction from 0 to 1".to_owned())
+        );
         assert!(rate_hz("1e20").unwrap_err().contains("from 1 to 100000 Hz"));
         assert_eq!(rate_hz("0.5").map_err(|e| e.contains("from 1")), Err(true));
         assert_eq!(finite("nan"), Err("must be a finite number".to_owned()));

@@ -72,7 +72,8 @@ pub(crate) fn monotone_hull(points: &[Point2<f64>]) -> Vec<Point2<f64>> {
     let chain = |points: &mut dyn Iterator<Item = &Point2<f64>>| {
         let mut chain: Vec<Point2<f64>> = Vec::new();
         for &q in points {
-            while chain.len() >= 2 && cross(chain[chain.len() - 2], chain[chain.len() - 1], q) <= 0.0
+            while chain.len() >= 2
+                && cross(chain[chain.len() - 2], chain[chain.len() - 1], q) <= 0.0
             {
                 chain.pop();
             }
@@ -157,9 +158,16 @@ mod tests {
             .iter()
             .flat_map(|a| pts.iter().map(move |b| (a - b).norm()))
             .fold(0.0, f64::max);
-        assert!((d - brute).abs() < 1e-12 && (w - 0.01).abs() < 1e-12, "{d} {w}");
+        assert!(
+            (d - brute).abs() < 1e-12 && (w - 0.01).abs() < 1e-12,
+            "{d} {w}"
+        );
         // Collinear points: a segment.
-        let line = [Point2::new(0.0, 0.0), Point2::new(1.0, 1.0), Point2::new(3.0, 3.0)];
+        let line = [
+            Point2::new(0.0, 0.0),
+            Point2::new(1.0, 1.0),
+            Point2::new(3.0, 3.0),
+        ];
         assert_eq!(monotone_hull(&line).len(), 2);
         assert_eq!(diameter_and_width(&monotone_hull(&line)).1, 0.0);
     }

@@ -97,7 +97,12 @@ mod tests {
 
     #[test]
     fn keeps_ten_significant_digits_and_no_more() {
-        for x in [std::f64::consts::PI, 1.0 / 3.0, 2.0 / 3.0 * 1e-5, 123.456_789_012_345] {
+        for x in [
+            std::f64::consts::PI,
+            1.0 / 3.0,
+            2.0 / 3.0 * 1e-5,
+            123.456_789_012_345,
+        ] {
             let text = short(x).to_string();
             let back: f64 = text.parse().expect("a number");
             assert!((back - x).abs() <= 1e-9 * x.abs(), "{x} → {text}");

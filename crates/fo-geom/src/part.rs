@@ -96,8 +96,7 @@ impl Part {
                 )),
             ));
         }
-        if !(spec.friction.is_finite() && (MIN_FRICTION..=MAX_FRICTION).contains(&spec.friction))
-        {
+        if !(spec.friction.is_finite() && (MIN_FRICTION..=MAX_FRICTION).contains(&spec.friction)) {
             return Err(err(
                 "friction",
                 PartErrorKind::FrictionOutOfRange(spec.friction),

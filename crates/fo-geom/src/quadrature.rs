@@ -47,7 +47,7 @@ pub fn cells(outline: &[Point2<f64>], target: usize) -> Vec<Cell> {
 #[must_use]
 pub fn grid_cells(poly: &[Point2<f64>], target: usize) -> Vec<Cell> {
     let area = polygon::moments(poly).area;
-    if !(area > 0.0) || poly.len() < 3 {
+    if area.is_nan() || area <= 0.0 || poly.len() < 3 {
         return Vec::new();
     }
     let (mut lo, mut hi) = (poly[0], poly[0]);

@@ -240,7 +240,9 @@ impl Line {
         if self.blocks[b].is_empty() {
             self.blocks.remove(b);
             self.renumber(b);
-            let below = b.checked_sub(1).and_then(|p| self.blocks[p].last().copied());
+            let below = b
+                .checked_sub(1)
+                .and_then(|p| self.blocks[p].last().copied());
             let above = self.blocks.get(b).map(|block| block[0]);
             return (below, above);
         }
@@ -257,7 +259,8 @@ impl Line {
         if at > 0 {
             Some(self.blocks[b][at - 1])
         } else {
-            b.checked_sub(1).and_then(|p| self.blocks[p].last().copied())
+            b.checked_sub(1)
+                .and_then(|p| self.blocks[p].last().copied())
         }
     }
 
@@ -303,11 +306,25 @@ mod tests {
         ]);
         assert_eq!(self_intersection(&l), None);
         // Vertex 4 lies on edge 0 (a T-touch from inside): edges 3 and 4 touch edge 0.
-        let t = points(&[(0.0, 0.0), (4.0, 0.0), (4.0, 3.0), (3.0, 3.0), (2.0, 0.0), (0.0, 3.0)]);
+        let t = points(&[
+            (0.0, 0.0),
+            (4.0, 0.0),
+            (4.0, 3.0),
+            (3.0, 3.0),
+            (2.0, 0.0),
+            (0.0, 3.0),
+        ]);
         let found = self_intersection(&t);
         assert!(matches!(found, Some((0, 3) | (0, 4))), "{found:?}");
         // Vertices 1 and 4 coincide.
-        let eight = points(&[(0.0, 0.0), (2.0, 1.0), (4.0, 0.0), (4.0, 2.0), (2.0, 1.0), (0.0, 2.0)]);
+        let eight = points(&[
+            (0.0, 0.0),
+            (2.0, 1.0),
+            (4.0, 0.0),
+            (4.0, 2.0),
+            (2.0, 1.0),
+            (0.0, 2.0),
+        ]);
         assert_eq!(self_intersection(&eight), Some((1, 4)));
         // Edge 2 folds back onto edge 1 (and edge 3 starts on edge 1).
         let fold = points(&[(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (4.0, 2.0), (0.0, 4.0)]);

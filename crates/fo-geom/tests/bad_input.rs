@@ -260,14 +260,23 @@ fn names_are_one_line_of_text() {
         "long.toml",
         &format!("name = \"{long}\"\nmass_kg = 0.2\nfriction = 0.3\n{SQUARE}"),
     );
-    assert_eq!(kind, PartErrorKind::NameTooLong { chars: 201, max: 200 });
+    assert_eq!(
+        kind,
+        PartErrorKind::NameTooLong {
+            chars: 201,
+            max: 200
+        }
+    );
     assert_mentions(&msg, &["201 characters"]);
     // A `|` is text: the outputs escape it.
     let ok = write(
         "pipe.toml",
         &format!("name = \"a|b\"\nmass_kg = 0.2\nfriction = 0.3\n{SQUARE}"),
     );
-    assert_eq!(Part::from_path(ok).map(|p| p.name().to_owned()), Ok("a|b".to_owned()));
+    assert_eq!(
+        Part::from_path(ok).map(|p| p.name().to_owned()),
+        Ok("a|b".to_owned())
+    );
 }
 
 #[test]
@@ -281,7 +290,10 @@ fn a_file_past_the_cap_is_refused_without_being_read_whole() {
     assert_mentions(&msg, &["larger than 8 MiB"]);
     // A file that never ends.
     let err = Part::from_path("/dev/zero").expect_err("refused");
-    assert!(matches!(err.kind(), PartErrorKind::TooLarge { .. }), "{err}");
+    assert!(
+        matches!(err.kind(), PartErrorKind::TooLarge { .. }),
+        "{err}"
+    );
     // Bytes that are not text.
     let (msg, _) = refusal("binary.toml", "name = \"\u{0}\"");
     assert!(!msg.is_empty());

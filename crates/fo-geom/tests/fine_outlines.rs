@@ -73,7 +73,11 @@ fn a_zigzag_of_twenty_thousand_vertices_loads_with_its_closed_form_area() {
     }));
     let zigzag = part("zigzag", outline.clone()).expect("valid");
     let area = 0.06 * 0.0195;
-    assert!((zigzag.area_m2() - area).abs() < 1e-12, "{}", zigzag.area_m2());
+    assert!(
+        (zigzag.area_m2() - area).abs() < 1e-12,
+        "{}",
+        zigzag.area_m2()
+    );
     assert!(Mechanics::new(&zigzag).ideal_forces().is_ok());
     // One tip pulled down through the bottom edge is found among them all.
     outline[5001].y = -0.001;

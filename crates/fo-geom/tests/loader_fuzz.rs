@@ -16,9 +16,18 @@ fn seeds() -> Vec<(&'static str, String)> {
         })
         .collect();
     vec![
-        ("toml", include_str!("../../../parts/l-bracket.toml").to_owned()),
-        ("toml", include_str!("../../../parts/hammer.toml").to_owned()),
-        ("json", include_str!("../../../parts/bracket-offset.json").to_owned()),
+        (
+            "toml",
+            include_str!("../../../parts/l-bracket.toml").to_owned(),
+        ),
+        (
+            "toml",
+            include_str!("../../../parts/hammer.toml").to_owned(),
+        ),
+        (
+            "json",
+            include_str!("../../../parts/bracket-offset.json").to_owned(),
+        ),
         (
             "toml",
             format!(
@@ -108,7 +117,10 @@ fn check(format: &str, bytes: &[u8]) -> Result<(), TestCaseError> {
     );
     if let Err(e) = answer {
         let line = e.to_string();
-        prop_assert!(!line.contains('\n') && line.starts_with("fuzz."), "{line:?}");
+        prop_assert!(
+            !line.contains('\n') && line.starts_with("fuzz."),
+            "{line:?}"
+        );
     }
     Ok(())
 }

@@ -10,9 +10,9 @@
 //! that recorded the trace, `# sensor: {…}` with the fields of [`FtSensor`] as JSON; fo writes
 //! it, so that the trace is read with the sensor it came from.
 
-use std::io::{BufRead, Write};
 #[cfg(test)]
 use std::io::Read;
+use std::io::{BufRead, Write};
 use std::path::Path;
 
 use nalgebra::Vector3;
@@ -302,7 +302,10 @@ impl<R: BufRead> Lines<R> {
                     start = 1;
                 }
             }
-            match chunk[start..].iter().position(|&b| b == b'\n' || b == b'\r') {
+            match chunk[start..]
+                .iter()
+                .position(|&b| b == b'\n' || b == b'\r')
+            {
                 Some(i) => {
                     let end = start + i;
                     self.buf.extend_from_slice(&chunk[start..end]);
@@ -493,7 +496,13 @@ mod tests {
 
     #[test]
     fn any_line_ending_reads_the_same() {
-        let lines = ["# a comment", "t_s,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm", "0,1,0,0,0,0,0", "", "0.001,2,0,0,0,0,0.5"];
+        let lines = [
+            "# a comment",
+            "t_s,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm",
+            "0,1,0,0,0,0,0",
+            "",
+            "0.001,2,0,0,0,0,0.5",
+        ];
         let want = vec![
             WrenchSample::planar(0.0, 1.0, 0.0, 0.0),
             WrenchSample::planar(0.001, 2.0, 0.0, 0.5),

@@ -90,11 +90,22 @@ fn well_formed(obs: &Observation, config: &SenseConfig) -> Result<(), TestCaseEr
 fn without_skipped(samples: &[fo_sense::WrenchSample]) -> Vec<fo_sense::WrenchSample> {
     let mut kept: Vec<fo_sense::WrenchSample> = Vec::new();
     for s in samples {
-        let values = [s.t_s, s.force_n.x, s.force_n.y, s.force_n.z, s.torque_nm.x, s.torque_nm.y, s.torque_nm.z];
+        let values = [
+            s.t_s,
+            s.force_n.x,
+            s.force_n.y,
+            s.force_n.z,
+            s.torque_nm.x,
+            s.torque_nm.y,
+            s.torque_nm.z,
+        ];
         if values.iter().any(|v| !v.is_finite()) {
             continue;
         }
-        if values[1..].iter().any(|v| v.abs() > fo_sense::observer::WRENCH_LIMIT) {
+        if values[1..]
+            .iter()
+            .any(|v| v.abs() > fo_sense::observer::WRENCH_LIMIT)
+        {
             continue;
         }
         if kept.last().is_some_and(|k| s.t_s < k.t_s) {

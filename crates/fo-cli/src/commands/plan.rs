@@ -106,8 +106,12 @@ pub fn sensor_params(
 ) -> Result<SensorModel> {
     Ok(match kind {
         SensorKind::Force => match tolerance {
-            Some(t) => SensorModel::force(t)
-                .map_err(|_| anyhow::anyhow!("--tolerance {}: must be more than 0 and less than 1", short(t)))?,
+            Some(t) => SensorModel::force(t).map_err(|_| {
+                anyhow::anyhow!(
+                    "--tolerance {}: must be more than 0 and less than 1",
+                    short(t)
+                )
+            })?,
             None => SensorModel::with_defaults(kind),
         },
         SensorKind::Diameter => match delta_mm {

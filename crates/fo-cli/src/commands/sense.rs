@@ -284,7 +284,11 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         count += 1;
     }
     if count == 0 {
-        bail!("{}: line {}: no samples after the header", name(), reader.line());
+        bail!(
+            "{}: line {}: no samples after the header",
+            name(),
+            reader.line()
+        );
     }
     let obs = observer.observation();
     if args.json {
