@@ -493,7 +493,7 @@ fn fails_with(args: &[&str], code: i32, want: &str) {
 }
 
 #[test]
-fn bad_input_gets_one_line_and_exit_1() {
+fn bad_input_gets_one_line_and_a_failure_status() {
     let closed = format!("127.0.0.1:{}", closed_port());
     let fence = ["--fence-x-mm", "-50"];
     let with = |addr: &str, more: &[&str]| -> Vec<String> {
@@ -523,11 +523,16 @@ fn bad_input_gets_one_line_and_exit_1() {
         1,
         "--netft no such host: `no such host` is not HOST",
     );
-    run(with(&closed, &["--timeout-s", "0"]), 1, "--timeout-s");
+    // A flag out of its range is a usage error.
+    run(
+        with(&closed, &["--timeout-s", "0"]),
+        2,
+        "'--timeout-s <S>': must be more than 0",
+    );
     run(
         with(&closed, &["--counts-per-force", "0"]),
-        1,
-        "--counts-per-force",
+        2,
+        "'--counts-per-force <COUNTS>'",
     );
     run(
         with(&closed, &["--record", "x.mcap"]),
@@ -554,8 +559,8 @@ fn bad_input_gets_one_line_and_exit_1() {
     );
     fails_with(
         &["netft-sim", "no-such-trace.csv", "--drop", "2"],
-        1,
-        "--drop 2: must be a fraction in [0, 1]",
+        2,
+        "'--drop <F>': must be a fraction from 0 to 1",
     );
 }
 
