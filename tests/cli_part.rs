@@ -179,7 +179,7 @@ fn facing_angle_on_a_boundary_or_stable_angle_is_refused() {
     );
     refused(
         &["part", "--facing-deg", "NaN", "parts/block-40x20.toml"],
-        "not finite",
+        "'--facing-deg <PHI>': must be a finite number",
     );
 }
 

@@ -122,20 +122,32 @@ fn check_json_has_agreement_and_statistics() {
 
 #[test]
 fn bad_flags_give_one_line_errors() {
-    for (args, needle) in [
+    // A flag out of its range is a usage error (status 2), a missing file a failure (1).
+    for (args, needle, code) in [
         (
             vec!["push", "BLOCK", "--facing-deg", "nan"],
-            "--facing-deg NaN",
+            "invalid value 'nan' for '--facing-deg <PHI>': must be a finite number",
+            2,
         ),
         (
             vec!["push", "BLOCK", "--facing-deg", "inf"],
-            "--facing-deg inf",
+            "invalid value 'inf' for '--facing-deg <PHI>'",
+            2,
         ),
-        (vec!["check", "BLOCK", "--angles", "0"], "--angles 0"),
-        (vec!["check", "BLOCK", "--require", "1.5"], "--require 1.5"),
+        (
+            vec!["check", "BLOCK", "--angles", "0"],
+            "invalid value '0' for '--angles <N>'",
+            2,
+        ),
+        (
+            vec!["check", "BLOCK", "--require", "1.5"],
+            "invalid value '1.5' for '--require <R>'",
+            2,
+        ),
         (
             vec!["push", "no/such/part.toml", "--facing-deg", "10"],
             "no/such/part.toml",
+            1,
         ),
     ] {
         let block = part("block-40x20.toml");
@@ -144,7 +156,7 @@ fn bad_flags_give_one_line_errors() {
             .map(|a| if *a == "BLOCK" { block.as_str() } else { a })
             .collect();
         let out = fo(&args);
-        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        assert_eq!(out.status.code(), Some(code), "{args:?}");
         let err = stderr(&out);
         assert_eq!(err.lines().count(), 1, "{err}");
         assert!(
@@ -227,14 +239,23 @@ fn bad_input_gets_one_line_naming_what_is_wrong() {
             vec!["--cell", unknown_field.to_str().expect("utf-8")],
             "rotaton_sigma_deg",
         ),
-        (vec!["--trials", "0"], "--trials 0"),
+        (
+            vec!["--trials", "0"],
+            "invalid value '0' for '--trials <N>'",
+        ),
         (vec!["--tolerance", "0.3"], "--tolerance"),
     ];
     for (extra, want) in cases {
         let mut args = vec!["sim", &l, "--sensor", "direction"];
         args.extend(extra);
         let out = fo(&args);
-        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        // A flag out of its range is a usage error.
+        let code = if want.starts_with("invalid value") {
+            2
+        } else {
+            1
+        };
+        assert_eq!(out.status.code(), Some(code), "{args:?}");
         let err = stderr(&out);
         assert!(
             err.starts_with("fo: error: ") && err.contains(want),

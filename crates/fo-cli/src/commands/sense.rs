@@ -240,6 +240,13 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             for sample in reader.by_ref().take(RATE_FROM_SAMPLES) {
                 head.push(sample.with_context(name)?);
             }
+            if head.is_empty() {
+                bail!(
+                    "{}: line {}: no samples after the header",
+                    name(),
+                    reader.line()
+                );
+            }
             sensor.sample_rate_hz = trace::estimate_rate_hz(&head).with_context(|| {
                 format!(
                     "{}: no two samples with increasing time: give --rate-hz",
