@@ -557,7 +557,12 @@ mod tests {
         w.extend_from_slice(&[0, 0, 0]); // pad to 44
         w.extend_from_slice(&[0; 8]); // no metadata, no arrows (44..52)
         w.extend_from_slice(&[1, 0, 0, 0]); // one cube, ends at 56: aligned for f64
-        le(&mut w, &[1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 1.0, 4.0, 5.0, 6.0, 1.0, 0.0, 0.0, 1.0]);
+        le(
+            &mut w,
+            &[
+                1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 1.0, 4.0, 5.0, 6.0, 1.0, 0.0, 0.0, 1.0,
+            ],
+        );
         // 56 + 14·8 = 168: no spheres, cylinders, lines; one triangle list (168..184)
         w.extend_from_slice(&[0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0]);
         le(&mut w, &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]); // identity pose, to 240

@@ -43,7 +43,10 @@ impl Readable for WrenchStamped {
         &self.header
     }
     fn is_valid(&self) -> bool {
-        self.force_n.iter().chain(&self.torque_nm).all(|v| v.is_finite())
+        self.force_n
+            .iter()
+            .chain(&self.torque_nm)
+            .all(|v| v.is_finite())
     }
 }
 
@@ -376,13 +379,12 @@ impl<M: Readable, R: Read> TopicReader<M, R> {
                         {
                             let index = self.messages + 1;
                             let topic = || self.topic.clone().unwrap_or_default();
-                            let message = M::from_cdr(&data).map_err(|source| {
-                                LogError::Decode {
+                            let message =
+                                M::from_cdr(&data).map_err(|source| LogError::Decode {
                                     topic: topic(),
                                     index,
                                     source,
-                                }
-                            })?;
+                                })?;
                             let m = Logged {
                                 log_time_ns: header.log_time,
                                 message,

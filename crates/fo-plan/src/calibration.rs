@@ -350,7 +350,13 @@ mod tests {
 
     #[test]
     fn normal_quantiles_match_the_tables() {
-        for (p, z) in [(0.5, 0.0), (0.975, 1.959_964), (0.995, 2.575_829), (0.05, -1.644_854), (0.001, -3.090_232)] {
+        for (p, z) in [
+            (0.5, 0.0),
+            (0.975, 1.959_964),
+            (0.995, 2.575_829),
+            (0.05, -1.644_854),
+            (0.001, -3.090_232),
+        ] {
             assert!((normal_quantile(p) - z).abs() < 1e-5, "{p}");
         }
     }
@@ -362,7 +368,10 @@ mod tests {
         let k = tolerance_factor(0.99, 0.95);
         for (n, exact) in [(10usize, 4.433), (20, 3.615), (50, 3.126), (100, 2.934)] {
             let got = k(n);
-            assert!((got / exact - 1.0).abs() < 0.02, "n = {n}: {got} vs {exact}");
+            assert!(
+                (got / exact - 1.0).abs() < 0.02,
+                "n = {n}: {got} vs {exact}"
+            );
         }
         // More pushes, a tighter factor, tending to z_{0.995}.
         assert!(k(10_000) < k(100) && (k(1_000_000) - 2.5758).abs() < 0.01);

@@ -50,9 +50,9 @@ pub mod calibration;
 pub mod cell;
 pub mod error;
 pub mod executor;
-pub mod intervals;
 mod family;
 mod greedy;
+pub mod intervals;
 mod leaves;
 mod levels;
 pub mod plan;
@@ -66,15 +66,15 @@ pub mod set;
 pub mod verify;
 
 pub use build::Algorithm;
-pub use cell::{
-    Cell, DEFAULT_MAX_PUSHES, ModelCell, PushRecord, Run, RunConfig, RunOutcome, run_plan,
-};
 pub use calibration::{
     Calibration, CalibrationConfig, ObservedForces, RecordedPush, Unfit, calibrate,
 };
+pub use cell::{
+    Cell, DEFAULT_MAX_PUSHES, ModelCell, PushRecord, Run, RunConfig, RunOutcome, run_plan,
+};
 pub use error::PlanError;
-pub use intervals::{ForceInterval, ForceIntervals};
 pub use executor::{BranchCondition, ExecError, Executor, PushCommand, Reading, Step};
+pub use intervals::{ForceInterval, ForceIntervals};
 pub use plan::{
     Action, Branch, DoneNode, FIRST_PUSH_MARGIN_DEG, Node, PLAN_FORMAT, PartRef, Plan, PushNode,
     SensorSpec, StateEntry,

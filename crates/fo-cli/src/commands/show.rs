@@ -269,7 +269,7 @@ fn show_trace(args: &Args) -> Result<()> {
     let config = configure(
         &flags,
         recorded.sensor,
-        || trace::estimate_rate_hz(&recorded.samples),
+        || Ok(trace::estimate_rate_hz(&recorded.samples)),
         &name,
     )?;
     let svg = fo_show::trace::trace_svg(&recorded.samples, &config, &title_of(path))

@@ -85,7 +85,7 @@ impl Recording {
         let mut config = configure(
             flags,
             described,
-            || trace::estimate_rate_hz(&samples),
+            || Ok(trace::estimate_rate_hz(&samples)),
             &name,
         )?;
         config.smallest_jump_m = smallest_jump_m;
