@@ -35,6 +35,9 @@ pub enum Command {
     Sim(commands::sim::Args),
     /// Compute an orienting plan for a part and a sensor model.
     Plan(commands::plan::Args),
+    /// Calibrate force readings per state and direction from recorded pushes (MCAP logs, CSV
+    /// traces), for `fo plan --readings`.
+    Calibrate(commands::calibrate::Args),
     /// Compare plan lengths across sensor models and parts (Markdown table).
     Compare(commands::compare::Args),
     /// Draw figures as SVG: a part's outline and push mechanics, a plan tree, a push trace,

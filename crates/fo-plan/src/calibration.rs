@@ -10,6 +10,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::PlanError;
 use crate::intervals::{ForceInterval, ForceIntervals};
+use crate::plan::PartRef;
+
+/// The `format` of a readings file.
+pub const READINGS_FORMAT: &str = "fo-readings/1";
 
 /// One recorded push: how the part turned, the force just before its landing, and, when known,
 /// its final state.
@@ -42,6 +46,9 @@ pub struct CalibrationConfig {
     pub jump_tolerance: f64,
     /// Least absolute jump tolerance (m). Default 0.002.
     pub jump_floor_m: f64,
+    /// A force more than this many robust standard deviations (1.4826 × the median absolute
+    /// deviation) from its state's median is an outlier, left out. Default 8.
+    pub outlier_sigmas: f64,
 }
 
 impl Default for CalibrationConfig {
@@ -52,6 +59,7 @@ impl Default for CalibrationConfig {
             min_pushes: 5,
             jump_tolerance: 0.35,
             jump_floor_m: 0.002,
+            outlier_sigmas: 8.0,
         }
     }
 }
@@ -83,6 +91,7 @@ pub struct ObservedForces {
 /// A recorded push that fits no state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "why", rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Unfit {
     /// No state reached by this direction lands with a jump near this one.
     NoStateForJump {
@@ -112,6 +121,15 @@ pub enum Unfit {
         state: usize,
         /// Its direction.
         direction: Rotation,
+    },
+    /// The force is far from the others of its state and direction.
+    Outlier {
+        /// The state.
+        state: usize,
+        /// The direction.
+        direction: Rotation,
+        /// The force (N).
+        force_n: f64,
     },
     /// The force is not a finite number ≥ 0.
     BadForce {
@@ -155,6 +173,97 @@ impl Calibration {
     }
 }
 
+/// A state and direction that too few pushes reached to calibrate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Unobserved {
+    /// The state.
+    pub state: usize,
+    /// The direction.
+    pub direction: Rotation,
+    /// Pushes that reached it.
+    pub pushes: usize,
+}
+
+/// A readings file (`fo calibrate -o`, `fo plan --readings`): a calibration of one part.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReadingsFile {
+    /// [`READINGS_FORMAT`].
+    pub format: String,
+    /// The part calibrated.
+    pub part: PartRef,
+    /// Share of readings each interval is to hold.
+    pub coverage: f64,
+    /// Confidence that it does.
+    pub confidence: f64,
+    /// Pushes used (those that fit a state).
+    pub pushes: usize,
+    /// Pushes that fit no state.
+    pub unfit: usize,
+    /// The calibrated states and directions.
+    pub observed: Vec<ObservedForces>,
+    /// The states and directions left to the model's interval.
+    #[serde(default)]
+    pub unobserved: Vec<Unobserved>,
+}
+
+impl ReadingsFile {
+    /// The file of a calibration of `part`.
+    #[must_use]
+    pub fn of(part: PartRef, calibration: &Calibration) -> Self {
+        Self {
+            format: READINGS_FORMAT.to_owned(),
+            part,
+            coverage: calibration.config.coverage,
+            confidence: calibration.config.confidence,
+            pushes: calibration.observed.iter().map(|o| o.pushes).sum(),
+            unfit: calibration.unfit.len(),
+            observed: calibration.observed.clone(),
+            unobserved: calibration
+                .unobserved
+                .iter()
+                .map(|&(state, direction, pushes)| Unobserved {
+                    state,
+                    direction,
+                    pushes,
+                })
+                .collect(),
+        }
+    }
+
+    /// The intervals to plan with, after checking the file is of this format and of the part
+    /// whose content hash is `part_hash`.
+    pub fn intervals(&self, part_hash: &str, source: &str) -> Result<ForceIntervals, PlanError> {
+        if self.format != READINGS_FORMAT {
+            return Err(PlanError::BadReadings {
+                why: format!("format {:?} is not {READINGS_FORMAT:?}", self.format),
+            });
+        }
+        if self.part.hash != part_hash {
+            return Err(PlanError::BadReadings {
+                why: format!(
+                    "calibrated for part {:?} (hash {}), not this one (hash {part_hash})",
+                    self.part.name, self.part.hash
+                ),
+            });
+        }
+        Ok(ForceIntervals {
+            source: format!("{source} ({} pushes)", self.pushes),
+            intervals: self
+                .observed
+                .iter()
+                .map(|o| ForceInterval {
+                    state: o.state,
+                    direction: o.direction,
+                    lo_n: o.lo_n,
+                    hi_n: o.hi_n,
+                })
+                .collect(),
+        })
+    }
+}
+
 /// Calibrates the force intervals of the part of `model` from `pushes`.
 pub fn calibrate(
     model: &PushModel,
@@ -165,6 +274,11 @@ pub fn calibrate(
     if !(ok(config.coverage, 0.0, 1.0) && ok(config.confidence, 0.0, 1.0)) {
         return Err(PlanError::BadCalibration {
             why: "coverage and confidence must lie in (0, 1)",
+        });
+    }
+    if !(config.outlier_sigmas.is_finite() && config.outlier_sigmas > 0.0) {
+        return Err(PlanError::BadCalibration {
+            why: "outlier_sigmas must be a finite number > 0",
         });
     }
     if config.min_pushes < 2 {
@@ -246,6 +360,20 @@ pub fn calibrate(
                 }
                 continue;
             }
+            // A reading far from the others of its state (a misread push) is left out and
+            // reported, so that one cannot widen the interval to others' readings.
+            let (f, outliers) = split_outliers(f, config.outlier_sigmas);
+            for &force_n in &outliers {
+                unfit.push(Unfit::Outlier {
+                    state: s,
+                    direction: d,
+                    force_n,
+                });
+            }
+            if f.len() < config.min_pushes {
+                unobserved.push((s, d, f.len()));
+                continue;
+            }
             let m = f.len() as f64;
             let mean = f.iter().sum::<f64>() / m;
             let var = f.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (m - 1.0);
@@ -272,6 +400,29 @@ pub fn calibrate(
         unfit,
         config: *config,
     })
+}
+
+/// The readings within `sigmas` robust standard deviations of their median, and the others.
+/// The robust deviation is 1.4826 × the median absolute deviation (the standard deviation of
+/// a normal population), at least 1 % of the median so that identical readings keep their
+/// near neighbours.
+fn split_outliers(f: &[f64], sigmas: f64) -> (Vec<f64>, Vec<f64>) {
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        let m = v.len() / 2;
+        if v.len() % 2 == 1 {
+            v[m]
+        } else {
+            0.5 * (v[m - 1] + v[m])
+        }
+    };
+    let mut sorted = f.to_vec();
+    let med = median(&mut sorted);
+    let mut dev: Vec<f64> = f.iter().map(|x| (x - med).abs()).collect();
+    let sigma = (1.4826 * median(&mut dev)).max(0.01 * med.abs());
+    f.iter()
+        .copied()
+        .partition(|x| (x - med).abs() <= sigmas * sigma)
 }
 
 fn dir_index(d: Rotation) -> usize {

@@ -47,6 +47,12 @@ pub enum PlanError {
         /// What is wrong.
         why: &'static str,
     },
+    /// A readings file cannot be planned with.
+    #[error("readings: {why}")]
+    BadReadings {
+        /// What is wrong.
+        why: String,
+    },
     /// Force intervals were given to a planner that reads no force.
     #[error("force intervals need the force sensor model, not {0}")]
     IntervalsWithoutForce(crate::sensor::SensorKind),

@@ -67,7 +67,8 @@ pub mod verify;
 
 pub use build::Algorithm;
 pub use calibration::{
-    Calibration, CalibrationConfig, ObservedForces, RecordedPush, Unfit, calibrate,
+    Calibration, CalibrationConfig, ObservedForces, READINGS_FORMAT, ReadingsFile, RecordedPush,
+    Unfit, Unobserved, calibrate,
 };
 pub use cell::{
     Cell, DEFAULT_MAX_PUSHES, ModelCell, PushRecord, Run, RunConfig, RunOutcome, run_plan,

@@ -23,6 +23,14 @@ fn sensor_text(plan: &Plan) -> String {
     if let Some(d) = plan.sensor.delta_mm {
         let _ = write!(s, " ±{} mm", fo_geom::number::short(d));
     }
+    if let Some(iv) = &plan.sensor.force_intervals {
+        let _ = write!(
+            s,
+            ", {} state-direction intervals from {}",
+            iv.intervals.len(),
+            iv.source
+        );
+    }
     s
 }
 

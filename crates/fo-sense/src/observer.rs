@@ -222,9 +222,20 @@ impl PushObserver {
             // Back, in one step or several: in all no more than the landing came.
             ((self.rebound_m + s.jump_m).abs() <= limit).then_some(true)
         } else {
-            // On again after a rebound: the part falls back flat. A step on without one is
-            // the next landing.
-            (rebounded && s.jump_m.abs() <= limit).then_some(false)
+            // On again after a rebound: the part falls back flat, in one step or several,
+            // each no more than the way back still to go. A step on without one is the next
+            // landing.
+            let back = self.way_back_m(landing.direction);
+            (rebounded && back > 0.0 && s.jump_m.abs() <= REBOUND_FACTOR * back).then_some(false)
+        }
+    }
+
+    /// How far the contact is back towards where the landing came from (m, > 0 while the
+    /// part is rocked back): the rebounds less the falls back.
+    fn way_back_m(&self, landing: Rotation) -> f64 {
+        match landing {
+            Rotation::Cw => -self.rebound_m,
+            Rotation::Ccw => self.rebound_m,
         }
     }
 
@@ -252,8 +263,13 @@ impl PushObserver {
             }
             Some(false) => {
                 self.rebound_m += s.jump_m;
+                // Still rocked back (fallen only part of the way): a further step on is a
+                // fall back too.
+                let still_back = self
+                    .landing
+                    .is_some_and(|(l, _)| self.way_back_m(l.direction) > 0.0);
                 if let Some((_, rebounded)) = &mut self.landing {
-                    *rebounded = false;
+                    *rebounded = still_back;
                 }
             }
             None => {

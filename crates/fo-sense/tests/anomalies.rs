@@ -63,6 +63,32 @@ fn a_rebound_after_landing_keeps_the_landing_direction() {
 }
 
 #[test]
+fn a_part_that_falls_back_in_steps_after_rebounds_keeps_its_landing_force() {
+    // As a heavy part at a fast belt does: after the +15 mm landing it rocks back twice
+    // (−2 mm, −3 mm) and falls flat in two steps (+3 mm, +2 mm), each within 30 ms. The force
+    // read is the one before the landing (2 N), not before the last fall (3 N).
+    let mut s = clean_push();
+    for (from, y) in [(240, 0.003), (270, 0.0), (300, 0.003), (330, 0.005)] {
+        for x in s.iter_mut().skip(from) {
+            *x = at(x.t_s, y, 3.0);
+        }
+    }
+    let obs = observe(&s, &config()).unwrap();
+    assert_eq!(obs.steps.len(), 5, "{obs:?}");
+    assert_eq!(obs.direction, Some(Rotation::Cw), "{obs:?}");
+    assert!(
+        (obs.force_before_step_n.unwrap() - 2.0).abs() < 1e-9,
+        "{obs:?}"
+    );
+    let rebounds = obs
+        .anomalies
+        .iter()
+        .filter(|a| matches!(a, Anomaly::Rebound { .. }))
+        .count();
+    assert_eq!((rebounds, obs.anomalies.len()), (2, 2), "{obs:?}");
+}
+
+#[test]
 fn steps_in_both_directions_give_no_direction() {
     let mut s = clean_push();
     // 150 ms after the +15 mm landing the contact jumps back 25 mm, to −20 mm: more than a

@@ -6,6 +6,7 @@ use anyhow::Result;
 
 use crate::cli::Command;
 
+pub mod calibrate;
 pub mod check;
 pub mod compare;
 pub mod netft_sim;
@@ -23,6 +24,7 @@ pub fn run(command: Command) -> Result<ExitCode> {
         Command::Part(args) => part::run(&args),
         Command::Push(args) => push::run(&args),
         Command::Check(args) => check::run(&args),
+        Command::Calibrate(args) => calibrate::run(&args),
         Command::Plan(args) => plan::run(&args),
         Command::Compare(args) => compare::run(&args),
         Command::Sense(args) => sense::run(&args),

@@ -35,6 +35,10 @@ pub struct Args {
     /// rotation error. 0 (the default) takes every overlap range, as the paper's planner.
     #[arg(long, value_name = "DEG", allow_hyphen_values = true, default_value_t = 0.0, value_parser = min_margin_deg)]
     pub min_margin_deg: f64,
+    /// With `--sensor force`: plan with the force intervals of this readings file
+    /// (`fo calibrate -o`) where it has them, the tolerance's elsewhere.
+    #[arg(long, value_name = "FILE.toml")]
+    pub readings: Option<PathBuf>,
     /// Print the plan as JSON (timing goes to stderr).
     #[arg(long)]
     pub json: bool,
@@ -80,6 +84,25 @@ pub fn planner(
     min_margin_deg: f64,
 ) -> std::result::Result<Planner, fo_plan::PlanError> {
     Planner::new(mechanics, sensor)?.with_min_margin_rad(min_margin_deg.to_radians())
+}
+
+/// `planner` reading forces within the intervals of the readings file at `path` (made for
+/// `part`).
+pub fn with_readings(
+    planner: Planner,
+    path: &std::path::Path,
+    part: &fo_geom::Part,
+) -> Result<Planner> {
+    if planner.sensor().kind() != SensorKind::Force {
+        bail!(
+            "--readings {}: applies only to --sensor force",
+            path.display()
+        );
+    }
+    let intervals = crate::commands::calibrate::readings_intervals(path, part)?;
+    planner
+        .with_force_intervals(intervals)
+        .with_context(|| format!("--readings {}", path.display()))
 }
 
 /// The sensor model named by `--sensor` with `--tolerance` / `--delta-mm`, validated.
@@ -145,9 +168,12 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     let algorithm = Algorithm::from(args.planner);
     let part = load::part(&args.part)?;
     let built = Instant::now();
-    let planner = planner(&Mechanics::new(&part), sensor, args.min_margin_deg)
+    let mut planner = planner(&Mechanics::new(&part), sensor, args.min_margin_deg)
         .with_context(|| format!("{}", args.part.display()))?
         .with_search_limit(args.max_expansions);
+    if let Some(path) = &args.readings {
+        planner = with_readings(planner, path, &part)?;
+    }
     let model_ms = built.elapsed().as_secs_f64() * 1e3;
     let started = Instant::now();
     let plan = planner

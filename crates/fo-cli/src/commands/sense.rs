@@ -218,9 +218,9 @@ fn check_sensor_flags(args: &Args) -> Result<()> {
     Ok(())
 }
 
-/// The sensor flags a recording can be read with (`fo sense`, `fo show`).
+/// The flags describing the sensor of a recording (`fo sense`, `fo show`, `fo calibrate`).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub(crate) struct SensorFlags {
+pub(crate) struct StreamFlags {
     /// `--fence-x-mm`.
     pub fence_x_mm: Option<f64>,
     /// `--rate-hz`.
@@ -232,8 +232,8 @@ pub(crate) struct SensorFlags {
 }
 
 impl Args {
-    fn sensor_flags(&self) -> SensorFlags {
-        SensorFlags {
+    fn stream_flags(&self) -> StreamFlags {
+        StreamFlags {
             fence_x_mm: self.fence_x_mm,
             rate_hz: self.rate_hz,
             force_noise_n: self.force_noise_n,
@@ -247,7 +247,7 @@ impl Args {
 /// from the time stamps (`estimate`, called only then) if neither gives it. `name` is the
 /// file, for errors.
 pub(crate) fn configure(
-    args: &SensorFlags,
+    args: &StreamFlags,
     described: Option<FtSensor>,
     estimate: impl FnOnce() -> Result<Option<f64>>,
     name: &str,
@@ -317,7 +317,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     // Without a rate, the first samples' time steps give it.
     let mut head = Vec::new();
     let config = configure(
-        &args.sensor_flags(),
+        &args.stream_flags(),
         described,
         || {
             for sample in reader.by_ref().take(RATE_FROM_SAMPLES) {

@@ -12,7 +12,7 @@ use fo_sense::trace;
 use fo_show::{Figure, SimReport};
 
 use crate::commands::sense::recording::Recording;
-use crate::commands::sense::{SensorFlags, configure, finite, positive};
+use crate::commands::sense::{StreamFlags, configure, finite, positive};
 
 /// Flags of `fo show`.
 #[derive(Debug, clap::Args, PartialEq)]
@@ -237,17 +237,17 @@ fn show_part(args: &Args) -> Result<()> {
 }
 
 /// The sensor flags of `fo show`, checked.
-fn sensor_flags(args: &Args) -> Result<SensorFlags> {
+fn stream_flags(args: &Args) -> Result<StreamFlags> {
     if let Some(x) = args.fence_x_mm {
         finite("fence-x-mm", x)?;
     }
     if let Some(r) = args.rate_hz {
         positive("rate-hz", r)?;
     }
-    Ok(SensorFlags {
+    Ok(StreamFlags {
         fence_x_mm: args.fence_x_mm,
         rate_hz: args.rate_hz,
-        ..SensorFlags::default()
+        ..StreamFlags::default()
     })
 }
 
@@ -264,7 +264,7 @@ fn title_of(path: &Path) -> String {
 fn show_trace(args: &Args) -> Result<()> {
     let path = &args.input;
     let name = path.display().to_string();
-    let flags = sensor_flags(args)?;
+    let flags = stream_flags(args)?;
     let recorded = trace::read_trace_path(path).with_context(|| name.clone())?;
     let config = configure(
         &flags,
@@ -284,7 +284,7 @@ fn show_log(args: &Args) -> Result<()> {
     if want == 0 {
         bail!("--push 0: pushes are numbered from 1");
     }
-    let mut rec = Recording::open(path, args.topic.as_deref(), &sensor_flags(args)?)?;
+    let mut rec = Recording::open(path, args.topic.as_deref(), &stream_flags(args)?)?;
     let mut found = 0;
     while let Some((p, samples)) = rec.next_push(true)? {
         found = p.index;

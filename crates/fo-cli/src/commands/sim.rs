@@ -16,7 +16,9 @@ use fo_sim::{
 use serde::Serialize;
 
 use crate::cli::SensorArg;
-use crate::commands::plan::{SensorFlags, degrees, min_margin_deg, planner, sensor_model};
+use crate::commands::plan::{
+    SensorFlags, degrees, min_margin_deg, planner, sensor_model, with_readings,
+};
 use crate::{args, interrupt, load};
 
 /// Flags of `fo sim`.
@@ -35,6 +37,10 @@ pub struct Args {
     /// re-plans use it.
     #[arg(long, value_name = "DEG", allow_hyphen_values = true, default_value_t = 0.0, value_parser = min_margin_deg)]
     pub min_margin_deg: f64,
+    /// With `--sensor force`: plan with the force intervals of this readings file
+    /// (`fo calibrate -o`) where it has them (not with --plan: a plan keeps its intervals).
+    #[arg(long, value_name = "FILE.toml", conflicts_with = "plan")]
+    pub readings: Option<PathBuf>,
     /// Run this plan (a `fo plan -o` file) instead of planning.
     #[arg(long, value_name = "PLAN.json", conflicts_with_all = ["sensor", "tolerance", "delta_mm", "min_margin_deg"])]
     pub plan: Option<PathBuf>,
@@ -197,8 +203,11 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                 args.sensor.unwrap_or(SensorArg::Direction),
                 args.sensor_flags,
             )?;
-            let planner = planner(&mechanics, sensor, args.min_margin_deg)
+            let mut planner = planner(&mechanics, sensor, args.min_margin_deg)
                 .with_context(|| args.part.display().to_string())?;
+            if let Some(path) = &args.readings {
+                planner = with_readings(planner, path, &part)?;
+            }
             let plan = planner
                 .plan(Algorithm::Optimal)
                 .with_context(|| args.part.display().to_string())?;
@@ -408,8 +417,13 @@ fn load_plan(
     let for_loaded = plan.part.hash == loaded.content_hash();
     if for_loaded || (!reads_force && plan.part.hash == part.content_hash()) {
         // Re-plans keep the margin the plan was made with.
-        let planner =
+        let mut planner =
             planner(mechanics, plan.sensor.model()?, plan.min_margin_deg).with_context(name)?;
+        if let Some(intervals) = &plan.sensor.force_intervals {
+            planner = planner
+                .with_force_intervals(intervals.clone())
+                .with_context(name)?;
+        }
         // The plan must orient the part in the push model, as fo plan made it: an edited file
         // (a branch dropped, an interval turned round, a wrong child) is refused here.
         let bare;

@@ -15,7 +15,7 @@ use fo_mcap::{WrenchMessage, WrenchReader};
 use fo_sense::{FtSensor, Push, SegmentConfig, Segmenter, SenseConfig, WrenchSample, trace};
 use serde::Serialize;
 
-use super::{Args, ObservationJson, SensorFlags, configure, print_observation, to_json};
+use super::{Args, ObservationJson, StreamFlags, configure, print_observation, to_json};
 
 /// Samples read before the rate is estimated from their time stamps.
 const RATE_SAMPLES: usize = 2000;
@@ -56,7 +56,7 @@ pub(crate) struct Recording {
 impl Recording {
     /// Opens `path` (its `topic`, or its only WrenchStamped one) for reading with the sensor
     /// of its metadata or of `flags`.
-    pub fn open(path: &Path, topic: Option<&str>, flags: &SensorFlags) -> Result<Self> {
+    pub fn open(path: &Path, topic: Option<&str>, flags: &StreamFlags) -> Result<Self> {
         let name = path.display().to_string();
         let in_file = |e: fo_mcap::LogError| anyhow!("{name}: {e}");
         let mut reader = WrenchReader::open(path, topic).map_err(in_file)?;
@@ -208,7 +208,7 @@ fn sample_of(reader: &WrenchReader<impl std::io::Read>, m: &WrenchMessage) -> Wr
 
 /// Runs `fo sense LOG.mcap`.
 pub(super) fn run(args: &Args, path: &Path) -> Result<ExitCode> {
-    let mut rec = Recording::open(path, args.topic.as_deref(), &args.sensor_flags())?;
+    let mut rec = Recording::open(path, args.topic.as_deref(), &args.stream_flags())?;
     if !args.json {
         crate::outln!(
             "{}: topic {}, {:.0} Hz, fence at x = {} mm",
