@@ -157,9 +157,8 @@ pub fn readings_intervals(path: &Path, part: &Part) -> Result<ForceIntervals> {
     let text = std::fs::read_to_string(path).with_context(name)?;
     let file: ReadingsFile =
         toml::from_str(&text).map_err(|e| anyhow!("{}: {}", name(), e.message()))?;
-    Ok(file
-        .intervals(&part.content_hash(), &path.display().to_string())
-        .with_context(name)?)
+    file.intervals(&part.content_hash(), &path.display().to_string())
+        .with_context(name)
 }
 
 /// Runs `fo calibrate`.
