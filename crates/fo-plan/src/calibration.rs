@@ -159,16 +159,8 @@ impl Calibration {
     pub fn intervals(&self, source: &str) -> ForceIntervals {
         ForceIntervals {
             source: source.to_owned(),
-            intervals: self
-                .observed
-                .iter()
-                .map(|o| ForceInterval {
-                    state: o.state,
-                    direction: o.direction,
-                    lo_n: o.lo_n,
-                    hi_n: o.hi_n,
-                })
-                .collect(),
+            intervals: intervals_of(&self.observed),
+            uncertainty: None,
         }
     }
 }
@@ -250,16 +242,8 @@ impl ReadingsFile {
         }
         Ok(ForceIntervals {
             source: format!("{source} ({} pushes)", self.pushes),
-            intervals: self
-                .observed
-                .iter()
-                .map(|o| ForceInterval {
-                    state: o.state,
-                    direction: o.direction,
-                    lo_n: o.lo_n,
-                    hi_n: o.hi_n,
-                })
-                .collect(),
+            intervals: intervals_of(&self.observed),
+            uncertainty: None,
         })
     }
 }
@@ -423,6 +407,19 @@ fn split_outliers(f: &[f64], sigmas: f64) -> (Vec<f64>, Vec<f64>) {
     f.iter()
         .copied()
         .partition(|x| (x - med).abs() <= sigmas * sigma)
+}
+
+/// The calibrated intervals of `observed`.
+fn intervals_of(observed: &[ObservedForces]) -> Vec<ForceInterval> {
+    observed
+        .iter()
+        .map(|o| ForceInterval {
+            state: o.state,
+            direction: o.direction,
+            lo_n: o.lo_n,
+            hi_n: o.hi_n,
+        })
+        .collect()
 }
 
 fn dir_index(d: Rotation) -> usize {

@@ -47,6 +47,14 @@ pub enum PlanError {
         /// What is wrong.
         why: &'static str,
     },
+    /// An uncertainty model is out of range.
+    #[error("uncertainty field `{field}`: {why}")]
+    BadUncertainty {
+        /// The field, as in the uncertainty file.
+        field: &'static str,
+        /// What is wrong.
+        why: &'static str,
+    },
     /// A readings file cannot be planned with.
     #[error("readings: {why}")]
     BadReadings {

@@ -31,6 +31,9 @@ pub struct ForceIntervals {
     pub source: String,
     /// The intervals, at most one per state and direction.
     pub intervals: Vec<ForceInterval>,
+    /// The uncertainty model they were computed from, if they were.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uncertainty: Option<crate::uncertainty::Uncertainty>,
 }
 
 impl ForceIntervals {
@@ -99,6 +102,7 @@ mod tests {
             let f = ForceIntervals {
                 source: "t".into(),
                 intervals: ivs,
+                uncertainty: None,
             };
             let err = f.validate(3).unwrap_err().to_string();
             assert!(err.contains(why), "{err}");
@@ -106,6 +110,7 @@ mod tests {
         let ok = ForceIntervals {
             source: "t".into(),
             intervals: vec![iv(0, 0.1, 0.2), iv(2, 0.0, 0.0)],
+            uncertainty: None,
         };
         assert!(ok.validate(3).is_ok());
         assert_eq!(ok.get(2, Rotation::Cw), Some([0.0, 0.0]));

@@ -63,6 +63,7 @@ mod search;
 pub mod sensor;
 mod sensorless;
 pub mod set;
+pub mod uncertainty;
 pub mod verify;
 
 pub use build::Algorithm;
@@ -84,4 +85,5 @@ pub use planner::{GoalKind, MIN_OVERLAP_WIDTH_RAD, Outcome, Planner, Representat
 pub use search::SEARCH_LIMIT_EXPANSIONS;
 pub use sensor::{DEFAULT_DIAMETER_DELTA_M, DEFAULT_FORCE_TOLERANCE, SensorKind, SensorModel};
 pub use set::StateSet;
+pub use uncertainty::{Uncertainty, UncertaintyReport};
 pub use verify::{VerifyConfig, VerifyReport, verify};

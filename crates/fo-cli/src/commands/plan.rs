@@ -37,8 +37,12 @@ pub struct Args {
     pub min_margin_deg: f64,
     /// With `--sensor force`: plan with the force intervals of this readings file
     /// (`fo calibrate -o`) where it has them, the tolerance's elsewhere.
-    #[arg(long, value_name = "FILE.toml")]
+    #[arg(long, value_name = "FILE.toml", conflicts_with = "uncertainty")]
     pub readings: Option<PathBuf>,
+    /// With `--sensor force`: plan with force intervals from this model of what the cell does
+    /// not know (TOML: `friction = [lo, hi]`, `center_of_mass_mm`, `force_noise_n`, `margin`).
+    #[arg(long, value_name = "FILE.toml")]
+    pub uncertainty: Option<PathBuf>,
     /// Print the plan as JSON (timing goes to stderr).
     #[arg(long)]
     pub json: bool,
@@ -103,6 +107,39 @@ pub fn with_readings(
     planner
         .with_force_intervals(intervals)
         .with_context(|| format!("--readings {}", path.display()))
+}
+
+/// `planner` reading forces within the intervals of the uncertainty model in the file at
+/// `path` for the part of `mechanics`; what the model does to the states goes to stderr.
+pub fn with_uncertainty(
+    planner: Planner,
+    path: &std::path::Path,
+    mechanics: &Mechanics,
+) -> Result<Planner> {
+    let name = || format!("--uncertainty {}", path.display());
+    if planner.sensor().kind() != SensorKind::Force {
+        bail!("{}: applies only to --sensor force", name());
+    }
+    let text = std::fs::read_to_string(path).with_context(name)?;
+    let model: fo_plan::Uncertainty =
+        toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", name(), e.message()))?;
+    let (intervals, report) = model
+        .intervals(mechanics, &path.display().to_string())
+        .with_context(name)?;
+    if !report.unstable_somewhere.is_empty() {
+        eprintln!(
+            "fo: warning: {}: states {:?} are not stable for every centre of mass in the set",
+            name(),
+            report.unstable_somewhere
+        );
+    }
+    if !report.new_states_at_mm.is_empty() {
+        eprintln!(
+            "fo: warning: {}: a centre of mass in the set makes a stable state the plan does not know",
+            name()
+        );
+    }
+    planner.with_force_intervals(intervals).with_context(name)
 }
 
 /// The sensor model named by `--sensor` with `--tolerance` / `--delta-mm`, validated.
@@ -173,6 +210,9 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         .with_search_limit(args.max_expansions);
     if let Some(path) = &args.readings {
         planner = with_readings(planner, path, &part)?;
+    }
+    if let Some(path) = &args.uncertainty {
+        planner = with_uncertainty(planner, path, &Mechanics::new(&part))?;
     }
     let model_ms = built.elapsed().as_secs_f64() * 1e3;
     let started = Instant::now();

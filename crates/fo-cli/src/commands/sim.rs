@@ -17,7 +17,7 @@ use serde::Serialize;
 
 use crate::cli::SensorArg;
 use crate::commands::plan::{
-    SensorFlags, degrees, min_margin_deg, planner, sensor_model, with_readings,
+    SensorFlags, degrees, min_margin_deg, planner, sensor_model, with_readings, with_uncertainty,
 };
 use crate::{args, interrupt, load};
 
@@ -39,8 +39,12 @@ pub struct Args {
     pub min_margin_deg: f64,
     /// With `--sensor force`: plan with the force intervals of this readings file
     /// (`fo calibrate -o`) where it has them (not with --plan: a plan keeps its intervals).
-    #[arg(long, value_name = "FILE.toml", conflicts_with = "plan")]
+    #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["plan", "uncertainty"])]
     pub readings: Option<PathBuf>,
+    /// With `--sensor force`: plan with force intervals from this uncertainty model (as
+    /// `fo plan --uncertainty`; not with --plan).
+    #[arg(long, value_name = "FILE.toml", conflicts_with = "plan")]
+    pub uncertainty: Option<PathBuf>,
     /// Run this plan (a `fo plan -o` file) instead of planning.
     #[arg(long, value_name = "PLAN.json", conflicts_with_all = ["sensor", "tolerance", "delta_mm", "min_margin_deg"])]
     pub plan: Option<PathBuf>,
@@ -207,6 +211,10 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                 .with_context(|| args.part.display().to_string())?;
             if let Some(path) = &args.readings {
                 planner = with_readings(planner, path, &part)?;
+            }
+            if let Some(path) = &args.uncertainty {
+                // The forces of the part as the cell carries it.
+                planner = with_uncertainty(planner, path, &mechanics)?;
             }
             let plan = planner
                 .plan(Algorithm::Optimal)

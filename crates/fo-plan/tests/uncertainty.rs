@@ -1,0 +1,140 @@
+//! Force intervals from an uncertainty model: exact for the friction range (the ideal force is
+//! linear in μ), holding the forces of centres of mass inside the set, and saying what the
+//! set does to the states.
+
+mod common;
+
+use fo_geom::{Mechanics, Part};
+use fo_plan::{Algorithm, Planner, SensorModel, Uncertainty, VerifyConfig, verify};
+use nalgebra::Vector2;
+
+fn by_name(name: &str) -> Part {
+    common::library()
+        .into_iter()
+        .find(|p| p.name() == name)
+        .unwrap()
+}
+
+#[test]
+fn a_friction_range_scales_the_ideal_forces() {
+    for part in common::library() {
+        let mechanics = Mechanics::new(&part);
+        let mu = part.friction();
+        let forces = mechanics.ideal_forces().unwrap();
+        let u = Uncertainty {
+            friction: Some([0.5 * mu, 2.0 * mu]),
+            margin: 0.0,
+            ..Uncertainty::default()
+        };
+        let (iv, report) = u.intervals(&mechanics, "t").unwrap();
+        assert!(report.unstable_somewhere.is_empty() && report.new_states_at_mm.is_empty());
+        assert_eq!(iv.intervals.len(), 2 * forces.len());
+        for i in &iv.intervals {
+            let f = forces[i.state].for_direction(i.direction);
+            assert!(
+                (i.lo_n - 0.5 * f).abs() <= 1e-12 * f,
+                "{}: {i:?}",
+                part.name()
+            );
+            assert!(
+                (i.hi_n - 2.0 * f).abs() <= 1e-12 * f,
+                "{}: {i:?}",
+                part.name()
+            );
+        }
+        assert_eq!(iv.uncertainty, Some(u));
+    }
+}
+
+#[test]
+fn a_centre_of_mass_set_holds_the_forces_of_its_inner_points() {
+    for name in ["hammer", "l-bracket", "triangle-right-30x40", "t-bar"] {
+        let part = by_name(name);
+        let mechanics = Mechanics::new(&part);
+        let u = Uncertainty {
+            center_of_mass_mm: 1.0,
+            margin: 0.05,
+            force_noise_n: 0.01,
+            ..Uncertainty::default()
+        };
+        let (iv, _) = u.intervals(&mechanics, "t").unwrap();
+        let nominal = mechanics.ideal_forces().unwrap();
+        // An inner point of the square (not one of the samples).
+        let mut spec = part.to_spec();
+        spec.center_of_mass_m = Some(part.center_of_mass() + Vector2::new(0.0004, -0.0007));
+        let inner = Mechanics::new(&Part::new(spec).unwrap());
+        let inner_forces = inner.ideal_forces().unwrap();
+        for i in &iv.intervals {
+            let f = nominal[i.state].for_direction(i.direction);
+            assert!(i.lo_n <= f && f <= i.hi_n, "{name}: {i:?} vs {f}");
+            let st = &mechanics.push_model().states()[i.state];
+            if let Some(k) = inner
+                .push_model()
+                .states()
+                .iter()
+                .position(|s| s.hull_edge == st.hull_edge)
+            {
+                let g = inner_forces[k].for_direction(i.direction);
+                assert!(i.lo_n <= g && g <= i.hi_n, "{name}: {i:?} vs inner {g}");
+            }
+        }
+    }
+}
+
+#[test]
+fn what_the_set_does_to_the_states_is_said_and_bad_sets_refused() {
+    // Many short facets: a few millimetres of centre of mass change which are stable.
+    let disc = Mechanics::new(&by_name("rough-disc-40"));
+    let u = Uncertainty {
+        center_of_mass_mm: 3.0,
+        ..Uncertainty::default()
+    };
+    let (_, report) = u.intervals(&disc, "t").unwrap();
+    assert!(!report.unstable_somewhere.is_empty() || !report.new_states_at_mm.is_empty());
+    // A centre of mass a metre off leaves the part.
+    let far = Uncertainty {
+        center_of_mass_mm: 1000.0,
+        ..Uncertainty::default()
+    };
+    let err = far
+        .intervals(&Mechanics::new(&by_name("hammer")), "t")
+        .unwrap_err();
+    assert!(err.to_string().contains("center_of_mass_mm"), "{err}");
+    let empty = Uncertainty {
+        friction: Some([0.44, 0.30]),
+        ..Uncertainty::default()
+    };
+    assert!(
+        empty
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("friction")
+    );
+}
+
+#[test]
+fn plans_from_the_model_replay_right() {
+    let u = Uncertainty {
+        friction: Some([0.30, 0.44]),
+        force_noise_n: 0.02,
+        ..Uncertainty::default()
+    };
+    for part in common::library().into_iter().take(10) {
+        let mechanics = Mechanics::new(&part);
+        let (iv, _) = u.intervals(&mechanics, "t").unwrap();
+        let planner = Planner::new(&mechanics, SensorModel::force(0.4).unwrap())
+            .unwrap()
+            .with_force_intervals(iv)
+            .unwrap();
+        let plan = planner.plan(Algorithm::Optimal).unwrap();
+        let report = verify(&plan, &planner, &VerifyConfig::default()).unwrap();
+        assert!(report.failures.is_empty(), "{}", part.name());
+        assert!(
+            plan.sensor
+                .force_intervals
+                .as_ref()
+                .is_some_and(|f| f.uncertainty == Some(u))
+        );
+    }
+}
