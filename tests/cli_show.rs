@@ -226,9 +226,28 @@ fn a_sim_report_draws_with_and_without_its_plan() {
             .expect("svg")
             .contains("Readings per branch against the plan")
     );
+    // The report carries its plan: without --plan, the same panel.
+    let own = dir.join("own.svg");
+    ok(&fo(&["show", s(&report), "-o", s(&own)]));
+    assert_svg(&own);
+    assert!(
+        std::fs::read_to_string(&own)
+            .expect("svg")
+            .contains("Readings per branch against the plan")
+    );
+    // A report without its plan draws the readings by push.
+    let mut bare: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    bare.as_object_mut().expect("an object").remove("plan");
+    let bare_report = dir.join("bare.json");
+    std::fs::write(&bare_report, bare.to_string()).expect("write");
     let without = dir.join("without.svg");
-    ok(&fo(&["show", s(&report), "-o", s(&without)]));
+    ok(&fo(&["show", s(&bare_report), "-o", s(&without)]));
     assert_svg(&without);
+    assert!(
+        !std::fs::read_to_string(&without)
+            .expect("svg")
+            .contains("Readings per branch against the plan")
+    );
     // The plan of another part is refused.
     let other = dir.join("other.json");
     ok(&fo(&[

@@ -45,6 +45,9 @@ pub struct SimReport {
     pub failures: BTreeMap<String, usize>,
     /// Every trial.
     pub runs: Vec<TrialRun>,
+    /// The plan the trials ran, when the report carries it (`fo sim --json` does).
+    #[serde(default)]
+    pub plan: Option<Plan>,
 }
 
 /// The cell of a report.

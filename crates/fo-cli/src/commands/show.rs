@@ -44,7 +44,8 @@ pub struct Args {
     #[arg(long, value_name = "TOPIC")]
     pub topic: Option<String>,
     /// For a report: the plan its trials ran (`fo plan -o`, the file given to `fo sim
-    /// --plan`), to draw the readings against the plan's intervals.
+    /// --plan`), to draw the readings against the plan's intervals; default: the plan the
+    /// report carries (`fo sim --json` writes it).
     #[arg(long, value_name = "PLAN.json")]
     pub plan: Option<PathBuf>,
 }
@@ -200,7 +201,8 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                             .with_context(|| format!("--plan {}", p.display()))?,
                     )
                 }
-                None => None,
+                // A report of `fo sim --json` carries the plan its trials ran.
+                None => report.plan.clone(),
             };
             let svg = fo_show::report::report_svg(&report, plan.as_ref()).with_context(name)?;
             write(&output_file(args), &svg)

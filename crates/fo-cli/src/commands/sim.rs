@@ -109,6 +109,9 @@ struct Report<'a> {
     wall_time_s: f64,
     sim_time_s: f64,
     runs: Vec<RunJson>,
+    /// The plan the trials ran (`fo-plan/1`), so that a reader (`fo show`) can put the
+    /// readings against its branches.
+    plan: &'a Plan,
 }
 
 #[derive(Serialize)]
@@ -302,6 +305,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             pushes: PushStats { mean, max },
             wall_time_s: report.wall_time_s,
             sim_time_s: report.sim_time_s(),
+            plan: &plan,
             runs: report
                 .runs
                 .iter()
