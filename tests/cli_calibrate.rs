@@ -191,3 +191,60 @@ fn readings_that_do_not_fit_get_one_line() {
         "refusing to overwrite",
     );
 }
+
+#[test]
+fn logs_of_another_part_repeated_inputs_and_traces_without_states() {
+    let dir = TempDir::new("inputs");
+    let log = dir.path("h.mcap");
+    let o = fo(&[
+        "sim",
+        &part("hammer"),
+        "--sensor",
+        "direction",
+        "--trials",
+        "2",
+        "--mcap",
+        &log,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.path("o.toml");
+    let o = fo(&["calibrate", &part("square-25"), &log, "-o", &out]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("a log of part \"hammer\", not \"square-25\""),
+        "{}",
+        stderr(&o)
+    );
+    let o = fo(&["calibrate", &part("hammer"), &log, &log, "-o", &out]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("given twice"), "{}", stderr(&o));
+    let o = fo(&[
+        "calibrate",
+        &part("hammer"),
+        &log,
+        "-o",
+        &out,
+        "--coverage",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // A trace has no push event to say its state: left out, unless asked to take it from
+    // the landing jump.
+    let trace = dir.path("t.csv");
+    let o = fo(&[
+        "push",
+        &part("hammer"),
+        "--facing-deg",
+        "60",
+        "--trace",
+        &trace,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = fo(&["calibrate", &part("hammer"), &trace, "-o", &out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("no push event to say their final state"),
+        "{}",
+        stderr(&o)
+    );
+}

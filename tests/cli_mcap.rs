@@ -249,7 +249,7 @@ fn a_push_log_reads_as_the_push_and_a_cut_log_is_read_to_its_last_chunk() {
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(
-        err.contains("no geometry_msgs/msg/WrenchStamped topic"),
+        err.contains("cut short before its first complete chunk"),
         "{err}"
     );
 }
@@ -397,4 +397,54 @@ fn ctrl_c_stops_fo_sim_with_a_whole_log_and_report() {
     let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary");
     assert!(summary.stats.is_some());
     assert!(Path::new(&log).exists());
+}
+
+#[test]
+fn outputs_never_replace_inputs() {
+    let dir = TempDir::new("clobber");
+    let copy = dir.path("hammer.toml");
+    std::fs::copy(part("hammer"), &copy).unwrap();
+    let refused = |args: &[&str], want: &str| {
+        let o = fo(args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+    };
+    refused(
+        &[
+            "sim",
+            &copy,
+            "--sensor",
+            "direction",
+            "--trials",
+            "1",
+            "--mcap",
+            &copy,
+        ],
+        "--mcap",
+    );
+    let same = dir.path("t.x");
+    refused(
+        &[
+            "push",
+            &copy,
+            "--facing-deg",
+            "10",
+            "--trace",
+            &same,
+            "--mcap",
+            &same,
+        ],
+        "--mcap",
+    );
+    let log = dir.path("p.mcap");
+    let o = fo(&["push", &copy, "--facing-deg", "10", "--mcap", &log]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    refused(&["show", &log, "-o", &log], "refusing to overwrite");
+    // All still what they were.
+    assert_eq!(
+        std::fs::read_to_string(&copy).unwrap(),
+        std::fs::read_to_string(part("hammer")).unwrap()
+    );
+    assert!(fo(&["sense", &log]).status.success());
 }

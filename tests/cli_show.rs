@@ -279,7 +279,7 @@ fn bad_input_gets_one_line() {
     std::fs::write(&mcap, b"\x89MCAP0\r\n\x01").expect("write");
     let err = one_line_error(&fo(&["show", s(&mcap)]));
     assert!(
-        err.contains("no geometry_msgs/msg/WrenchStamped topic"),
+        err.contains("cut short before its first complete chunk"),
         "{err}"
     );
     let err = one_line_error(&fo(&["show", "parts/hammer.toml", "--plan", "p.json"]));

@@ -10,8 +10,14 @@ pub enum LogError {
     #[error(transparent)]
     Io(#[from] std::io::Error),
     /// The MCAP library refused a record.
-    #[error("MCAP: {0}")]
+    #[error("MCAP")]
     Mcap(#[from] mcap::McapError),
+    /// The file ends before its first complete chunk: nothing in it can be read.
+    #[error("the file is cut short before its first complete chunk ({reason})")]
+    CutBeforeData {
+        /// What the MCAP reader found at the cut.
+        reason: String,
+    },
     /// The file does not start with the MCAP magic.
     #[error("not an MCAP file (it does not start with the MCAP magic bytes)")]
     NotMcap,

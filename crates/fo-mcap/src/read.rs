@@ -236,10 +236,7 @@ impl<M: Readable, R: Read> TopicReader<M, R> {
                 .map_or("(no schema)", |(n, _)| n.as_str())
                 .to_owned()
         };
-        let mut listed: Vec<String> = channels
-            .values()
-            .map(|c| format!("{} [{}]", c.topic, type_of(c)))
-            .collect();
+        let mut listed: Vec<String> = channels.values().map(|c| listing(c, &type_of(c))).collect();
         listed.sort();
         let is_wanted = |c: &ChannelInfo| type_of(c) == M::NAME && c.encoding == "cdr";
         let id = match topic {
@@ -414,10 +411,17 @@ impl<M: Readable, R: Read> TopicReader<M, R> {
                         .schemas
                         .get(&c.schema_id)
                         .map_or("(no schema)", |(n, _)| n);
-                    format!("{} [{schema}]", c.topic)
+                    listing(c, schema)
                 })
                 .collect();
             topics.sort();
+            if let Some(cut) = &self.truncated
+                && self.channels.is_empty()
+            {
+                return Err(LogError::CutBeforeData {
+                    reason: cut.reason.clone(),
+                });
+            }
             return Err(match &self.topic {
                 Some(t) => LogError::NoTopic {
                     topic: t.clone(),
@@ -430,6 +434,19 @@ impl<M: Readable, R: Read> TopicReader<M, R> {
             });
         }
         Ok(None)
+    }
+}
+
+/// A channel as an error lists it: topic, type, and the encoding when it is not CDR (the only
+/// one fo decodes).
+fn listing(c: &ChannelInfo, schema: &str) -> String {
+    if c.encoding == "cdr" {
+        format!("{} [{schema}]", c.topic)
+    } else {
+        format!(
+            "{} [{schema}, {} encoded: fo reads cdr]",
+            c.topic, c.encoding
+        )
     }
 }
 

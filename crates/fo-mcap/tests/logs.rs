@@ -186,7 +186,7 @@ fn a_cut_log_is_read_to_its_last_complete_chunk() {
                 }
                 Ok(None) => break,
                 // Cut before the channel record: nothing to read, named as such.
-                Err(LogError::NoTopicOfType { .. }) if cut < first_chunk_end => break,
+                Err(LogError::CutBeforeData { .. }) if cut < first_chunk_end => break,
                 Err(e) => panic!("cut {cut}: {e}"),
             }
         }

@@ -40,15 +40,31 @@ pub struct Args {
     #[arg(long, value_name = "HZ", allow_hyphen_values = true, value_parser = args::rate_hz)]
     pub rate_hz: Option<f64>,
     /// Share of future readings each interval is to hold, in (0, 1).
-    #[arg(long, value_name = "P", default_value_t = 0.99, value_parser = args::fraction)]
+    #[arg(long, value_name = "P", default_value_t = 0.99, value_parser = open_fraction)]
     pub coverage: f64,
     /// Confidence that it does, in (0, 1).
-    #[arg(long, value_name = "G", default_value_t = 0.95, value_parser = args::fraction)]
+    #[arg(long, value_name = "G", default_value_t = 0.95, value_parser = open_fraction)]
     pub confidence: f64,
+    /// Take the final state of a push without a `/fo/push` event (a CSV trace, another cell's
+    /// recording) from its landing jump, when one state alone lands with a jump near it.
+    /// Off by default: the jump of a landing that follows an unstable edge's step is not the
+    /// model's, and such pushes would be counted for the wrong state.
+    #[arg(long)]
+    pub states_from_jumps: bool,
     /// Fewest pushes of a state and direction to calibrate it (at least 2); fewer leave it to
     /// the model's interval.
     #[arg(long, value_name = "N", default_value_t = 5, value_parser = args::count_usize::<2, 1_000_000>)]
     pub min_pushes: usize,
+}
+
+/// A number strictly between 0 and 1.
+fn open_fraction(value: &str) -> std::result::Result<f64, String> {
+    let x = args::finite(value)?;
+    if x > 0.0 && x < 1.0 {
+        Ok(x)
+    } else {
+        Err("must be more than 0 and less than 1".to_owned())
+    }
 }
 
 /// The reading of one push to calibrate with: its direction, force and landing jump.
@@ -92,6 +108,7 @@ fn simulated_events(path: &Path) -> Result<Vec<PushEvent>> {
 fn pushes_of(
     path: &Path,
     args: &Args,
+    part_name: &str,
     flags: &StreamFlags,
     out: &mut Vec<RecordedPush>,
 ) -> Result<usize> {
@@ -99,6 +116,12 @@ fn pushes_of(
     if is_mcap(path)? {
         let events = simulated_events(path)?;
         let mut rec = Recording::open(path, args.topic.as_deref(), flags)?;
+        // fo's logs name their part: a log of another part calibrates nothing of this one.
+        if let Some(logged) = rec.metadata_part()
+            && logged != part_name
+        {
+            bail!("{name}: a log of part {logged:?}, not {part_name:?}");
+        }
         let mut observations = Vec::new();
         while let Some((p, _)) = rec.next_push(false)? {
             observations.push(p.observation);
@@ -115,7 +138,7 @@ fn pushes_of(
         } else {
             if !events.is_empty() {
                 eprintln!(
-                    "fo: warning: {name}: {} push events for {} pushes: states from the landing jumps",
+                    "fo: warning: {name}: {} push events for {} pushes: the events are not used",
                     events.len(),
                     observations.len()
                 );
@@ -182,10 +205,29 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         rate_hz: args.rate_hz,
         ..StreamFlags::default()
     };
+    for (k, a) in args.inputs.iter().enumerate() {
+        let same = |b: &PathBuf| match (a.canonicalize(), b.canonicalize()) {
+            (Ok(x), Ok(y)) => x == y,
+            _ => a == b,
+        };
+        if args.inputs[..k].iter().any(same) {
+            bail!(
+                "{}: given twice (its pushes would count twice)",
+                a.display()
+            );
+        }
+    }
     let mut pushes = Vec::new();
     let mut unread = 0;
     for path in &args.inputs {
-        unread += pushes_of(path, args, &flags, &mut pushes)?;
+        unread += pushes_of(path, args, part.name(), &flags, &mut pushes)?;
+    }
+    let unknown = pushes.iter().filter(|p| p.state.is_none()).count();
+    if !args.states_from_jumps && unknown > 0 {
+        eprintln!(
+            "fo: warning: {unknown} push(es) have no push event to say their final state: left out (--states-from-jumps takes it from the landing jump)"
+        );
+        pushes.retain(|p| p.state.is_some());
     }
     let config = CalibrationConfig {
         coverage: args.coverage,
@@ -249,7 +291,8 @@ fn describe(u: &Unfit) -> String {
             direction,
             jump_m,
         } => format!(
-            "push {push}: {direction}, jump {:+.2} mm: no state lands so",
+            "push {}: {direction}, jump {:+.2} mm: no state lands so",
+            push + 1,
             jump_m * 1e3
         ),
         Unfit::Ambiguous {
@@ -258,15 +301,19 @@ fn describe(u: &Unfit) -> String {
             jump_m,
             states,
         } => format!(
-            "push {push}: {direction}, jump {:+.2} mm: could be states {states:?}",
+            "push {}: {direction}, jump {:+.2} mm: could be states {states:?}",
+            push + 1,
             jump_m * 1e3
         ),
         Unfit::Impossible {
             push,
             state,
             direction,
-        } => format!("push {push}: state {state} cannot be reached {direction}"),
-        Unfit::BadForce { push, force_n } => format!("push {push}: force {force_n} N"),
+        } => format!(
+            "push {}: state {state} cannot be reached {direction}",
+            push + 1
+        ),
+        Unfit::BadForce { push, force_n } => format!("push {}: force {force_n} N", push + 1),
         Unfit::Outlier {
             state,
             direction,

@@ -107,9 +107,11 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             args.facing_deg
         );
     }
-    if let Some(trace) = &args.trace {
-        load::distinct_outputs(&[("part", &args.part)], &[("--trace", trace)])?;
-    }
+    let outputs: Vec<(&str, &std::path::Path)> = [("--trace", &args.trace), ("--mcap", &args.mcap)]
+        .into_iter()
+        .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
+        .collect();
+    load::distinct_outputs(&[("part", &args.part)], &outputs)?;
     let part = load::part(&args.part)?;
     let config = SimConfig::default();
     let pusher = Pusher::with_matched_sensor(&Mechanics::new(&part), &config)?;

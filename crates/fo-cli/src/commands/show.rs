@@ -178,6 +178,13 @@ fn output_file(args: &Args) -> PathBuf {
 pub fn run(args: &Args) -> Result<ExitCode> {
     let path = &args.input;
     let name = || path.display().to_string();
+    if let Some(out) = &args.output
+        && !out.is_dir()
+    {
+        let mut inputs = vec![("input", path.as_path())];
+        inputs.extend(args.plan.as_deref().map(|p| ("--plan", p)));
+        crate::load::distinct_outputs(&inputs, &[("-o", out)])?;
+    }
     let bytes = std::fs::read(path).with_context(name)?;
     let kind = detect(path, &bytes)?;
     check_flags(args, kind)?;

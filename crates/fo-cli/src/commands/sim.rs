@@ -70,7 +70,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE.mcap")]
     pub mcap: Option<PathBuf>,
     /// Log only the first K trials (default: all).
-    #[arg(long, value_name = "K", requires = "mcap")]
+    #[arg(long, value_name = "K", requires = "mcap", value_parser = args::count_usize::<1, { usize::MAX as u64 }>)]
     pub mcap_trials: Option<usize>,
 }
 
@@ -246,8 +246,16 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             b.inc(1);
         }
     };
-    if args.mcap_trials == Some(0) {
-        bail!("--mcap-trials 0: log at least one trial (or leave out --mcap)");
+    if let Some(path) = &args.mcap {
+        let mut inputs = vec![("part", args.part.as_path())];
+        inputs.extend(args.plan.as_deref().map(|p| ("--plan", p)));
+        inputs.extend(args.readings.as_deref().map(|p| ("--readings", p)));
+        inputs.extend(args.uncertainty.as_deref().map(|p| ("--uncertainty", p)));
+        let cell = Path::new(&args.cell);
+        if cell.exists() {
+            inputs.push(("--cell", cell));
+        }
+        load::distinct_outputs(&inputs, &[("--mcap", path)])?;
     }
     let mut log = match &args.mcap {
         Some(path) => Some(

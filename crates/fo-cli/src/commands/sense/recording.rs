@@ -168,6 +168,15 @@ impl Recording {
         samples
     }
 
+    /// The part a fo log names in its `fo` metadata record.
+    pub fn metadata_part(&self) -> Option<&str> {
+        self.reader
+            .metadata()
+            .get("fo")
+            .and_then(|m| m.get("part"))
+            .map(String::as_str)
+    }
+
     /// Samples read so far.
     pub fn samples_read(&self) -> u64 {
         self.reader.messages()
