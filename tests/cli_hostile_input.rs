@@ -556,3 +556,51 @@ fn short_traces_and_repeated_times_are_anomalies() {
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(text.contains("repeat the time stamp before them"), "{text}");
 }
+
+#[cfg(unix)]
+#[test]
+fn inputs_read_whole_are_capped() {
+    // Plans, readings, uncertainty models, reports and cell files that never end.
+    let zero = scratch("zero.json");
+    let _ = std::fs::remove_file(&zero);
+    std::os::unix::fs::symlink("/dev/zero", &zero).expect("symlink");
+    let z = zero.to_str().expect("utf-8");
+    for args in [
+        vec!["sim", "parts/hammer.toml", "--plan", z],
+        vec![
+            "sim",
+            "parts/hammer.toml",
+            "--sensor",
+            "direction",
+            "--cell",
+            z,
+        ],
+        vec!["show", z],
+        vec![
+            "plan",
+            "parts/hammer.toml",
+            "--sensor",
+            "force",
+            "--readings",
+            z,
+        ],
+        vec![
+            "plan",
+            "parts/hammer.toml",
+            "--sensor",
+            "force",
+            "--uncertainty",
+            z,
+        ],
+    ] {
+        let started = std::time::Instant::now();
+        let out = fo(&args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        assert!(
+            stderr(&out).contains("zero.json"),
+            "{args:?}: {}",
+            stderr(&out)
+        );
+        assert!(started.elapsed().as_secs() < 10, "{args:?}");
+    }
+}

@@ -6,6 +6,33 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, bail};
 use fo_geom::Part;
 
+/// Largest text input read whole (plans, readings, uncertainty models, reports): 64 MiB.
+pub const MAX_TEXT_BYTES: u64 = 64 << 20;
+
+/// The bytes of an input read whole, at most [`MAX_TEXT_BYTES`] of them (a file that never
+/// ends, `/dev/zero` say, is refused rather than read until memory runs out). `name` is how
+/// the user named it, for the error.
+pub fn bytes(path: &Path, name: &str) -> Result<Vec<u8>> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+    let mut out = Vec::new();
+    file.take(MAX_TEXT_BYTES + 1)
+        .read_to_end(&mut out)
+        .map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+    if out.len() as u64 > MAX_TEXT_BYTES {
+        bail!(
+            "{name}: more than {} MiB: not a file fo reads whole",
+            MAX_TEXT_BYTES >> 20
+        );
+    }
+    Ok(out)
+}
+
+/// [`bytes`] as UTF-8 text.
+pub fn text(path: &Path, name: &str) -> Result<String> {
+    String::from_utf8(bytes(path, name)?).map_err(|_| anyhow::anyhow!("{name}: not UTF-8 text"))
+}
+
 /// Loads and validates a part file (TOML, or JSON by extension).
 pub fn part(path: &Path) -> Result<Part> {
     Ok(Part::from_path(path)?)

@@ -182,10 +182,24 @@ impl CellConfig {
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self, SimError> {
         let path = path.as_ref();
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| SimError::CellFile {
+        // A cell file is a few lines: one that never ends (a link to /dev/zero) is refused.
+        let mut text = String::new();
+        let read = std::fs::File::open(path).and_then(|f| {
+            std::io::Read::read_to_string(
+                &mut std::io::Read::take(f, MAX_CELL_FILE_BYTES + 1),
+                &mut text,
+            )
+        });
+        read.map_err(|e| SimError::CellFile {
             file: origin.clone(),
             why: e.to_string(),
         })?;
+        if text.len() as u64 > MAX_CELL_FILE_BYTES {
+            return Err(SimError::CellFile {
+                file: origin,
+                why: "more than 1 MiB: not a cell file".to_owned(),
+            });
+        }
         Self::from_toml_str(&text, &origin)
     }
 
@@ -387,6 +401,9 @@ pub struct PushRecording {
     /// The part's true pose over the push ([`crate::push::POSE_PERIOD_S`] apart).
     pub poses: Vec<TimedPose>,
 }
+
+/// Largest cell file read (bytes).
+pub const MAX_CELL_FILE_BYTES: u64 = 1 << 20;
 
 /// The rapier cell: one part, pushed again and again as a plan says.
 #[derive(Debug)]

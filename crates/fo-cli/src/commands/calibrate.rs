@@ -177,7 +177,7 @@ fn pushes_of(
 /// The intervals of a readings file for `part`, to plan with (`--readings`).
 pub fn readings_intervals(path: &Path, part: &Part) -> Result<ForceIntervals> {
     let name = || format!("--readings {}", path.display());
-    let text = std::fs::read_to_string(path).with_context(name)?;
+    let text = load::text(path, &name())?;
     let file: ReadingsFile =
         toml::from_str(&text).map_err(|e| anyhow!("{}: {}", name(), e.message()))?;
     file.intervals(&part.content_hash(), &path.display().to_string())

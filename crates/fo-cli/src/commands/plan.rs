@@ -120,7 +120,7 @@ pub fn with_uncertainty(
     if planner.sensor().kind() != SensorKind::Force {
         bail!("{}: applies only to --sensor force", name());
     }
-    let text = std::fs::read_to_string(path).with_context(name)?;
+    let text = crate::load::text(path, &name())?;
     let model: fo_plan::Uncertainty =
         toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", name(), e.message()))?;
     let (intervals, report) = model

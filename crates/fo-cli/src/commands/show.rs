@@ -185,7 +185,12 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         inputs.extend(args.plan.as_deref().map(|p| ("--plan", p)));
         crate::load::distinct_outputs(&inputs, &[("-o", out)])?;
     }
-    let bytes = std::fs::read(path).with_context(name)?;
+    // An MCAP log is streamed later; anything else is read whole, capped.
+    let bytes = if crate::commands::sense::recording::is_mcap(path)? {
+        MCAP_MAGIC.to_vec()
+    } else {
+        crate::load::bytes(path, &name())?
+    };
     let kind = detect(path, &bytes)?;
     check_flags(args, kind)?;
     match kind {
@@ -201,8 +206,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             let report = SimReport::from_json(&text).with_context(name)?;
             let plan = match &args.plan {
                 Some(p) => {
-                    let text = std::fs::read_to_string(p)
-                        .with_context(|| format!("--plan {}", p.display()))?;
+                    let text = crate::load::text(p, &format!("--plan {}", p.display()))?;
                     Some(
                         Plan::from_json(&text)
                             .with_context(|| format!("--plan {}", p.display()))?,

@@ -430,7 +430,7 @@ fn load_plan(
     cell: &CellConfig,
 ) -> Result<(Plan, Planner)> {
     let name = || format!("--plan {}", path.display());
-    let text = std::fs::read_to_string(path).with_context(name)?;
+    let text = load::text(path, &name())?;
     let plan = Plan::from_json(&text).with_context(name)?;
     let loaded = mechanics.part();
     let reads_force = plan.sensor.kind == fo_plan::SensorKind::Force;
