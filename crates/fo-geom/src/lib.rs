@@ -51,6 +51,7 @@ pub mod pressure;
 pub mod push;
 pub mod quadrature;
 pub mod ranges;
+mod sliding;
 pub mod symmetry;
 
 pub use error::{GeomError, PartError, PartErrorKind};

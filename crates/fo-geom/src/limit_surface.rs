@@ -4,18 +4,19 @@
 
 use nalgebra::{Matrix2, Matrix3, Point2, Vector2, Vector3};
 
+use std::sync::OnceLock;
+
 use crate::Part;
 use crate::angle::unit;
 use crate::error::GeomError;
-use crate::pressure::{SupportPatch, support_patches};
+use crate::pressure::Pressure;
 use crate::push::{PushModel, Rotation};
+use crate::sliding;
 
-/// Settings of the limit-surface integration and solve.
+/// Settings of the limit-surface inverse solve. The friction integrals themselves are exact
+/// (closed forms over the loaded region's edges) and take no setting.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LimitSurfaceConfig {
-    /// Quadrature resolution: about this many area cells over the outline (see
-    /// [`crate::quadrature::cells`]). Default 4000: ideal forces converge to about 1e-3 relative.
-    pub cells: usize,
     /// The inverse solve stops when the wrench found is within this angle of the one asked for
     /// (rad). Default 1e-9.
     pub tolerance_rad: f64,
@@ -26,7 +27,6 @@ pub struct LimitSurfaceConfig {
 impl Default for LimitSurfaceConfig {
     fn default() -> Self {
         Self {
-            cells: 4000,
             tolerance_rad: 1e-9,
             max_iterations: 200,
         }
@@ -94,19 +94,26 @@ impl IdealForces {
     }
 }
 
-/// A sample of the support: offset from the centre of mass in units of `scale` and its
-/// friction weight μ·N (N).
+/// A quadrature point of the far-field rule: offset from the centre of mass in units of
+/// `scale` and its friction weight μ·N (N), signed (the fan triangles of a non-convex region
+/// overlap with both signs).
 #[derive(Debug, Clone, Copy)]
 struct Sample {
     q: Vector2<f64>,
     weight_n: f64,
 }
 
-/// The limit surface of one part: its friction-weighted support samples.
+/// The limit surface of one part: its loaded region and the friction it carries.
 #[derive(Debug, Clone)]
 pub struct LimitSurface {
-    patches: Vec<SupportPatch>,
-    samples: Vec<Sample>,
+    /// Loaded region in q = (r − c)/scale, counter-clockwise.
+    loaded_q: Vec<Vector2<f64>>,
+    /// Friction weight per q-area: μ·w(q) = density·(a + b·q) (N per unit q-area).
+    density_n: f64,
+    a: f64,
+    b: Vector2<f64>,
+    /// The far-field rule, built on first use.
+    far: OnceLock<Vec<Sample>>,
     center_of_mass: Point2<f64>,
     scale_m: f64,
     sliding_friction_n: f64,
@@ -116,30 +123,22 @@ pub struct LimitSurface {
 impl LimitSurface {
     /// Builds the limit surface of `part` with the pressure of [`crate::pressure`].
     pub fn new(part: &Part, config: &LimitSurfaceConfig) -> Result<Self, GeomError> {
+        let pressure = Pressure::new(part)?;
         let scale_m = part.extent_m();
-        let patches = support_patches(part, config.cells)?;
-        let c = part.center_of_mass();
-        let samples = patches
-            .iter()
-            .map(|p| Sample {
-                q: (p.center_m - c) / scale_m,
-                weight_n: part.friction() * p.normal_force_n,
-            })
-            .collect();
+        let (a, b) = pressure.linear_q();
+        // ∫ (a + b·q) dq = A/L² (the pressure's mean over the outline is m·g/A).
+        let area_q = part.area_m2() / (scale_m * scale_m);
         Ok(Self {
-            patches,
-            samples,
-            center_of_mass: c,
+            loaded_q: pressure.loaded_q().to_vec(),
+            density_n: part.sliding_friction_n() / area_q,
+            a,
+            b,
+            far: OnceLock::new(),
+            center_of_mass: part.center_of_mass(),
             scale_m,
             sliding_friction_n: part.sliding_friction_n(),
             config: *config,
         })
-    }
-
-    /// The support patches and the normal force each carries.
-    #[must_use]
-    pub fn patches(&self) -> &[SupportPatch] {
-        &self.patches
     }
 
     /// μ·m·g (N): the friction of a pure translation, the largest force on the limit surface.
@@ -157,32 +156,74 @@ impl LimitSurface {
         )
     }
 
-    /// Friction wrench, its power and (optionally) its Hessian, for a nondimensional twist.
-    /// Per sample the velocity is v = (v_x − ω q_y, v_y + ω q_x) and the friction force μN·v̂.
-    /// The speed is smoothed as s = √(|v|² + ε²) with ε = `smoothing` (nondimensional) so that
-    /// the power is twice differentiable; ε = 0 gives the exact sum.
-    fn evaluate(
+    /// Friction wrench F(V) = ∫ μw·Jᵀ·v̂ dq (J(q)ᵀ = [1 0; 0 1; −q_y q_x], v = J·V), the
+    /// dissipated power P(V) = ∫ μw·|v| dq (F = ∇P) and, optionally, its Hessian, for a
+    /// nondimensional twist V. Exact ([`Self::evaluate_rotation`]) unless the centre of rotation
+    /// is far outside the part ([`Self::evaluate_far`]).
+    fn evaluate(&self, v: &Vector3<f64>, with_hessian: bool) -> (Vector3<f64>, f64, Matrix3<f64>) {
+        if v.z == 0.0 || v.xy().norm() > FAR_ROTATION_CENTER * v.z.abs() {
+            self.evaluate_far(v, with_hessian)
+        } else {
+            self.evaluate_rotation(v, with_hessian)
+        }
+    }
+
+    /// [`Self::evaluate`] through the closed forms of [`crate::sliding`]. With ω = V_z ≠ 0 the
+    /// centre of rotation is q_c = (−V_y, V_x)/ω (paper §7.2.1) and, with d = q − q_c,
+    /// v = ω·k̂×d, so v̂ = sgn(ω)·k̂×d/|d| and q × v̂ = sgn(ω)·(|d| + q_c·d/|d|):
+    ///
+    /// - F = sgn(ω)·(k̂ × ∫μw·d/|d|, ∫μw·|d| + q_c·∫μw·d/|d|),
+    /// - P = |ω|·∫μw·|d|,
+    /// - ∇²P = A·(∫μw·d dᵀ/|d|³)·Aᵀ/|ω| with Jᵀd = A·d, A = [1 0; 0 1; −q_cy q_cx]
+    ///   (I − v̂v̂ᵀ = d̂d̂ᵀ in the plane).
+    fn evaluate_rotation(
         &self,
         v: &Vector3<f64>,
-        smoothing: f64,
         with_hessian: bool,
     ) -> (Vector3<f64>, f64, Matrix3<f64>) {
-        let eps2 = smoothing * smoothing;
+        let qc = Vector2::new(-v.y / v.z, v.x / v.z);
+        // μw = density·(a + b·q) = α + β·d.
+        let alpha = self.density_n * (self.a + self.b.dot(&qc));
+        let beta = self.b * self.density_n;
+        let i = sliding::rotation_integrals(&self.loaded_q, &qc, alpha, &beta, with_hessian);
+        let sign = v.z.signum();
+        let m = i.direction;
+        let wrench = Vector3::new(-m.y, m.x, i.distance + qc.dot(&m)) * sign;
+        let power = v.z.abs() * i.distance;
+        let hessian = if with_hessian {
+            let a = nalgebra::Matrix3x2::new(1.0, 0.0, 0.0, 1.0, -qc.y, qc.x);
+            a * i.curvature * a.transpose() / v.z.abs()
+        } else {
+            Matrix3::zeros()
+        };
+        (wrench, power, hessian)
+    }
+
+    /// [`Self::evaluate`] by a product Gauss rule on the fan of triangles from the centre of
+    /// mass to the loaded region's edges, for a centre of rotation more than
+    /// [`FAR_ROTATION_CENTER`] extents away (or a translation). There the integrand is analytic
+    /// over the part, and the 5 × 5 collapsed Gauss–Legendre rule (exact to degree 8) is accurate
+    /// to about (1/[`FAR_ROTATION_CENTER`])⁹ relative, where the closed forms would lose digits
+    /// to cancellation between edges that are all about equally far.
+    fn evaluate_far(
+        &self,
+        v: &Vector3<f64>,
+        with_hessian: bool,
+    ) -> (Vector3<f64>, f64, Matrix3<f64>) {
         let mut wrench = Vector3::zeros();
         let mut power = 0.0;
         let mut hessian = Matrix3::zeros();
-        for s in &self.samples {
+        for s in self.far_samples() {
             let vel = Vector2::new(v.x - v.z * s.q.y, v.y + v.z * s.q.x);
-            let speed2 = vel.norm_squared() + eps2;
-            if speed2 <= 0.0 {
-                continue; // the centre of rotation itself: no direction, measure zero
+            let speed = vel.norm();
+            if !(speed > 0.0) {
+                continue;
             }
-            let speed = speed2.sqrt();
             power += s.weight_n * speed;
             let dir = vel / speed;
             wrench += Vector3::new(dir.x, dir.y, s.q.perp(&dir)) * s.weight_n;
             if with_hessian {
-                // ∂²s/∂v² = (I − v vᵀ/s²)/s, pulled back through v = J·V.
+                // ∂²s/∂v² = (I − v̂ v̂ᵀ)/s, pulled back through v = J·V.
                 let jx = Vector3::new(1.0, 0.0, -s.q.y);
                 let jy = Vector3::new(0.0, 1.0, s.q.x);
                 let (a, b, c) = (1.0 - dir.x * dir.x, -dir.x * dir.y, 1.0 - dir.y * dir.y);
@@ -196,6 +237,31 @@ impl LimitSurface {
         (wrench, power, hessian)
     }
 
+    /// The far-field rule's points: per edge (p, q) of the loaded region, the triangle
+    /// (0, p, q) mapped from the unit square by (u, v) ↦ u·((1 − v)·p + v·q), area element
+    /// (p × q)·u du dv, 5-point Gauss–Legendre in u and v.
+    fn far_samples(&self) -> &[Sample] {
+        self.far.get_or_init(|| {
+            let n = self.loaded_q.len();
+            let mut samples = Vec::with_capacity(25 * n);
+            for i in 0..n {
+                let (p, q) = (self.loaded_q[i], self.loaded_q[(i + 1) % n]);
+                let jacobian = p.perp(&q);
+                for (xu, wu) in GAUSS_5 {
+                    for (xv, wv) in GAUSS_5 {
+                        let point = (p * (1.0 - xv) + q * xv) * xu;
+                        let w = self.density_n * (self.a + self.b.dot(&point));
+                        samples.push(Sample {
+                            q: point,
+                            weight_n: w * jacobian * xu * wu * wv,
+                        });
+                    }
+                }
+            }
+            samples
+        })
+    }
+
     fn wrench_from_nd(&self, w: &Vector3<f64>) -> Wrench {
         Wrench {
             force_n: Vector2::new(w.x, w.y),
@@ -203,11 +269,11 @@ impl LimitSurface {
         }
     }
 
-    /// Friction wrench of a motion (paper eq. 7): Σ μ·N_k·unit(v_k), with moment about the
+    /// Friction wrench of a motion (paper eq. 7): ∫ μ·p·unit(v) dA, with moment about the
     /// centre of mass. The wrench the pusher must apply to keep the part moving quasi-statically.
     #[must_use]
     pub fn wrench_for_twist(&self, twist: &Twist) -> Wrench {
-        self.wrench_from_nd(&self.evaluate(&self.to_nd(twist), 0.0, false).0)
+        self.wrench_from_nd(&self.evaluate(&self.to_nd(twist), false).0)
     }
 
     /// Friction wrench of a rotation about `center_m` (part frame), CCW when `ccw`.
@@ -246,9 +312,8 @@ impl LimitSurface {
         };
         let e1 = (seed - w_hat * w_hat.dot(&seed)).normalize();
         let e2 = w_hat.cross(&e1);
-        let eps = SMOOTHING;
         let mut v = w_hat;
-        let (mut f, mut p, mut h) = self.evaluate(&v, eps, true);
+        let (mut f, mut p, mut h) = self.evaluate(&v, true);
         let mut residual = angle_between(&f, &w_hat);
         for _ in 0..self.config.max_iterations {
             if residual <= self.config.tolerance_rad {
@@ -268,7 +333,7 @@ impl LimitSurface {
             let mut next = None;
             while t > 1e-9 {
                 let candidate = v + (e1 * dz.x + e2 * dz.y) * t;
-                let (fc, pc, _) = self.evaluate(&candidate, eps, false);
+                let (fc, pc, _) = self.evaluate(&candidate, false);
                 if pc <= p + 1e-4 * t * dz.dot(&g)
                     || (pc <= p * (1.0 + 1e-14) && angle_between(&fc, &w_hat) < residual)
                 {
@@ -279,7 +344,7 @@ impl LimitSurface {
             }
             let Some(candidate) = next else { break };
             v = candidate;
-            (f, p, h) = self.evaluate(&v, eps, true);
+            (f, p, h) = self.evaluate(&v, true);
             residual = angle_between(&f, &w_hat);
         }
         if residual > ACCEPT_RESIDUAL_RAD.max(self.config.tolerance_rad) {
@@ -324,12 +389,24 @@ impl LimitSurface {
     }
 }
 
-/// Speed smoothing of the inverse solve (nondimensional, relative to the part extent per unit
-/// time): far below the quadrature spacing, so its bias is negligible.
-const SMOOTHING: f64 = 1e-7;
 /// A solve that stalls above its tolerance is still accepted below this residual (rad): the force
-/// is then exact to about this relative error, far inside the quadrature error.
+/// is then exact to about this relative error.
 const ACCEPT_RESIDUAL_RAD: f64 = 1e-6;
+
+/// Centres of rotation farther than this from the centre of mass (in part extents) are
+/// integrated by the far-field rule ([`LimitSurface::evaluate_far`]). The closed forms lose
+/// about this factor squared of relative precision to cancellation (1e-13 at 30), the far-field
+/// rule is accurate to about its ninth power's inverse (5e-14).
+const FAR_ROTATION_CENTER: f64 = 30.0;
+
+/// 5-point Gauss–Legendre rule on [0, 1]: (node, weight).
+const GAUSS_5: [(f64, f64); 5] = [
+    (0.046_910_077_030_668_00, 0.118_463_442_528_094_54),
+    (0.230_765_344_947_158_45, 0.239_314_335_249_683_23),
+    (0.5, 0.284_444_444_444_444_45),
+    (0.769_234_655_052_841_6, 0.239_314_335_249_683_23),
+    (0.953_089_922_969_332, 0.118_463_442_528_094_54),
+];
 
 /// Angle between two 3-vectors (rad), robust near zero.
 fn angle_between(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {

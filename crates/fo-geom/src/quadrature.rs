@@ -1,61 +1,89 @@
-//! Area quadrature over an outline: ear-clipping triangulation, each triangle split into N²
-//! congruent sub-triangles, one centroid point per sub-triangle (exact for linear integrands).
+//! Area quadrature over an outline: a grid of equal squares clipped to the outline, one point per
+//! piece at its centroid (exact for linear integrands). Every piece lies in one grid square, so
+//! the rule's resolution is the grid's however many vertices the outline has and however thin
+//! its triangles would be.
 
-use nalgebra::Point2;
+use nalgebra::{Matrix2, Point2, Vector2};
 
 use crate::polygon;
 
-/// One quadrature cell: a sub-triangle's centroid and area.
+/// One quadrature cell: the centroid and area of an outline's piece in one grid square.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Cell {
     /// Centroid of the cell (m, part frame).
     pub center_m: Point2<f64>,
     /// Area of the cell (m²).
     pub area_m2: f64,
+    /// Second moment of the cell about its centroid, ∫(r − center)(r − center)ᵀ dA (m⁴): with
+    /// it a linear weight's first moment over the cell is exact too.
+    pub second_moment_m4: Matrix2<f64>,
 }
 
-/// About `target` cells covering a simple counter-clockwise `outline` (m); see
-/// [`cells_of_triangles`].
+/// About `target` cells covering a counter-clockwise `outline` (m): squares of side
+/// h = √(area / `target`) from the outline's bounding box, each clipped to the outline
+/// (Sutherland–Hodgman, first into columns, then each column into rows). A square that the
+/// outline crosses more than once gives one cell for all its pieces (their joint centroid and
+/// area), which is still exact for linear integrands. The outline may run back and forth along
+/// a line, as [`crate::pressure::Pressure::loaded_region_m`] does.
 #[must_use]
 pub fn cells(outline: &[Point2<f64>], target: usize) -> Vec<Cell> {
-    cells_of_triangles(&polygon::triangulate(outline), target)
-}
-
-/// About `target` cells covering counter-clockwise `triangles` (m): every triangle is split N
-/// ways along its edges, N proportional to its longest edge, so all cells have about the same
-/// diameter h and the centroid rule's error is O(h²).
-#[must_use]
-pub fn cells_of_triangles(triangles: &[[Point2<f64>; 3]], target: usize) -> Vec<Cell> {
-    let longest =
-        |[a, b, c]: &[Point2<f64>; 3]| (b - a).norm().max((c - b).norm()).max((a - c).norm());
-    let sum_sq: f64 = triangles.iter().map(|t| longest(t).powi(2)).sum();
-    let max_edge_m = (sum_sq / target.max(1) as f64).sqrt();
-    let mut out = Vec::with_capacity(target + 2 * triangles.len());
-    for t in triangles {
-        let [a, b, c] = *t;
-        let longest = longest(t);
-        if longest.is_nan() || longest <= 0.0 {
+    let area = polygon::signed_area(outline);
+    if outline.len() < 3 || !(area > 0.0) {
+        return Vec::new();
+    }
+    let (mut lo, mut hi) = (outline[0], outline[0]);
+    for p in outline {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    let side_m = (area / target.max(1) as f64).sqrt();
+    // ok: both are finite and positive, and the count is at most the box over one square.
+    let columns = (((hi.x - lo.x) / side_m).ceil() as usize).max(1);
+    let rows = (((hi.y - lo.y) / side_m).ceil() as usize).max(1);
+    let mut out = Vec::with_capacity(target + 2 * (columns + rows));
+    let tiny = 1e-12 * side_m * side_m;
+    for i in 0..columns {
+        let x0 = lo.x + side_m * i as f64;
+        let x1 = if i + 1 == columns { hi.x } else { x0 + side_m };
+        let strip = clip(&clip(outline, Vector2::x(), x0), -Vector2::x(), -x1);
+        if strip.len() < 3 {
             continue;
         }
-        let n = (longest / max_edge_m).ceil().max(1.0) as usize;
-        let area = polygon::signed_area(&[a, b, c]) / (n * n) as f64;
-        let (u, v) = ((b - a) / n as f64, (c - a) / n as f64);
-        let node = |i: usize, j: usize| a + u * i as f64 + v * j as f64;
-        for i in 0..n {
-            for j in 0..(n - i) {
-                let (p, q, r) = (node(i, j), node(i + 1, j), node(i, j + 1));
-                out.push(Cell {
-                    center_m: Point2::from((p.coords + q.coords + r.coords) / 3.0),
-                    area_m2: area,
-                });
-                if i + j + 1 < n {
-                    let s = node(i + 1, j + 1);
-                    out.push(Cell {
-                        center_m: Point2::from((q.coords + s.coords + r.coords) / 3.0),
-                        area_m2: area,
-                    });
-                }
+        for j in 0..rows {
+            let y0 = lo.y + side_m * j as f64;
+            let y1 = if j + 1 == rows { hi.y } else { y0 + side_m };
+            let piece = clip(&clip(&strip, Vector2::y(), y0), -Vector2::y(), -y1);
+            if piece.len() < 3 {
+                continue;
             }
+            let m = polygon::moments(&piece);
+            if m.area > tiny {
+                let g = m.first / m.area;
+                out.push(Cell {
+                    center_m: Point2::from(g),
+                    area_m2: m.area,
+                    second_moment_m4: m.second - g * g.transpose() * m.area,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// The part of `poly` where n·p ≥ `offset` (Sutherland–Hodgman against one half-plane).
+fn clip(poly: &[Point2<f64>], normal: Vector2<f64>, offset: f64) -> Vec<Point2<f64>> {
+    let n = poly.len();
+    let value = |p: &Point2<f64>| normal.dot(&p.coords) - offset;
+    let mut out = Vec::with_capacity(n + 2);
+    for i in 0..n {
+        let (p, q) = (poly[i], poly[(i + 1) % n]);
+        let (vp, vq) = (value(&p), value(&q));
+        if vp >= 0.0 {
+            out.push(p);
+        }
+        if (vp >= 0.0) != (vq >= 0.0) {
+            let t = vp / (vp - vq);
+            out.push(p + (q - p) * t);
         }
     }
     out
@@ -65,9 +93,8 @@ pub fn cells_of_triangles(triangles: &[[Point2<f64>; 3]], target: usize) -> Vec<
 mod tests {
     use super::*;
 
-    #[test]
-    fn cells_preserve_area_and_first_moment() {
-        let l: Vec<Point2<f64>> = [
+    fn l_shape() -> Vec<Point2<f64>> {
+        [
             [0.0, 0.0],
             [6.0, 0.0],
             [6.0, 1.0],
@@ -77,7 +104,12 @@ mod tests {
         ]
         .iter()
         .map(|p| Point2::new(p[0], p[1]))
-        .collect();
+        .collect()
+    }
+
+    #[test]
+    fn cells_preserve_area_and_first_moment() {
+        let l = l_shape();
         let cells = cells(&l, 500);
         let area: f64 = cells.iter().map(|c| c.area_m2).sum();
         let moment = cells.iter().fold(nalgebra::Vector2::zeros(), |m, c| {
@@ -86,6 +118,33 @@ mod tests {
         assert!((area - 9.0).abs() < 1e-12);
         let g = polygon::centroid(&l);
         assert!((moment / area - g.coords).norm() < 1e-12);
-        assert!(cells.len() > 100);
+        assert!(cells.len() > 400 && cells.len() < 600, "{}", cells.len());
+    }
+
+    #[test]
+    fn cells_stay_inside_one_square_of_a_many_vertex_outline() {
+        // A disc drawn with 5000 vertices: its ear-clipping triangles are slivers, the grid's
+        // cells are not: no cell is larger than one square, and the cell count does not grow
+        // with the vertex count.
+        let disc = |n: usize| -> Vec<Point2<f64>> {
+            (0..n)
+                .map(|k| {
+                    let a = std::f64::consts::TAU * k as f64 / n as f64;
+                    Point2::new(a.cos(), a.sin())
+                })
+                .collect()
+        };
+        let coarse = cells(&disc(16), 400);
+        let fine = cells(&disc(5000), 400);
+        let area: f64 = fine.iter().map(|c| c.area_m2).sum();
+        assert!((area - polygon::signed_area(&disc(5000))).abs() < 1e-12);
+        let side = (area / 400.0).sqrt();
+        assert!(fine.iter().all(|c| c.area_m2 <= side * side * (1.0 + 1e-9)));
+        assert!(
+            coarse.len().abs_diff(fine.len()) < 40,
+            "{} vs {}",
+            coarse.len(),
+            fine.len()
+        );
     }
 }

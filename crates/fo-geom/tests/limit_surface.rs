@@ -38,15 +38,8 @@ fn regular(n: usize, radius: f64) -> Vec<Point2<f64>> {
         .collect()
 }
 
-fn surface(p: &Part, cells: usize) -> LimitSurface {
-    LimitSurface::new(
-        p,
-        &LimitSurfaceConfig {
-            cells,
-            ..LimitSurfaceConfig::default()
-        },
-    )
-    .expect("limit surface")
+fn surface(p: &Part) -> LimitSurface {
+    LimitSurface::new(p, &LimitSurfaceConfig::default()).expect("limit surface")
 }
 
 fn mu_m_g() -> f64 {
@@ -86,10 +79,10 @@ fn disk_spinning_about_its_centre_resists_with_two_thirds_mu_m_g_r() {
     let n = 64;
     assert!((regular_polygon_moment(n, r) / disk_moment - 1.0).abs() < 1e-3);
     let disk = part(regular(n, r), None);
-    let w = surface(&disk, 16_000).wrench_for_rotation_center(Point2::origin(), true);
+    let w = surface(&disk).wrench_for_rotation_center(Point2::origin(), true);
     let polygon = regular_polygon_moment(n, r);
     assert!(
-        (w.moment_nm / polygon - 1.0).abs() < 5e-4,
+        (w.moment_nm / polygon - 1.0).abs() < 1e-12,
         "{} vs {polygon}",
         w.moment_nm
     );
@@ -98,8 +91,8 @@ fn disk_spinning_about_its_centre_resists_with_two_thirds_mu_m_g_r() {
         "{} vs {disk_moment}",
         w.moment_nm
     );
-    // No net force, up to the quadrature error of an unsymmetric triangulation.
-    assert!(w.force_n.norm() < 1e-3 * mu_m_g(), "{}", w.force_n.norm());
+    // No net force.
+    assert!(w.force_n.norm() < 1e-12 * mu_m_g(), "{}", w.force_n.norm());
 }
 
 #[test]
@@ -107,10 +100,10 @@ fn square_spinning_matches_closed_form() {
     let a = 0.025;
     let square = part(rectangle(a, a), None);
     let expected = mu_m_g() * a * (2f64.sqrt() + (1.0 + 2f64.sqrt()).ln()) / 6.0;
-    let w = surface(&square, 16_000).wrench_for_rotation_center(Point2::origin(), false);
+    let w = surface(&square).wrench_for_rotation_center(Point2::origin(), false);
     // Clockwise rotation: the friction moment is negative.
     assert!(
-        (-w.moment_nm / expected - 1.0).abs() < 5e-4,
+        (-w.moment_nm / expected - 1.0).abs() < 1e-12,
         "{} vs {expected}",
         w.moment_nm
     );
@@ -124,43 +117,42 @@ fn square_spinning_matches_closed_form() {
 fn rectangle_spinning_matches_closed_form() {
     for (w, h) in [(0.04, 0.02), (0.06, 0.015), (0.01, 0.05)] {
         let rect = part(rectangle(w, h), None);
-        let m = surface(&rect, 16_000)
+        let m = surface(&rect)
             .wrench_for_rotation_center(Point2::origin(), true)
             .moment_nm;
         let expected = rectangle_moment(w, h);
         assert!(
-            (m / expected - 1.0).abs() < 5e-4,
+            (m / expected - 1.0).abs() < 1e-12,
             "{w}×{h}: {m} vs {expected}"
         );
     }
 }
 
 #[test]
-fn quadrature_converges_on_the_square() {
+fn the_wrench_does_not_depend_on_how_the_outline_is_drawn() {
+    // The square with every side split into 1, 7 and 250 collinear pieces (the hull and the
+    // area are the same): the friction integrals are exact, so the wrench about an off-centre
+    // point agrees to round-off.
     let a = 0.025;
-    let square = part(rectangle(a, a), None);
-    let expected = mu_m_g() * a * (2f64.sqrt() + (1.0 + 2f64.sqrt()).ln()) / 6.0;
-    // Spin about an off-centre point so the singular cell is not symmetric.
+    let split = |k: usize| -> Vec<Point2<f64>> {
+        let corners = rectangle(a, a);
+        (0..4)
+            .flat_map(|i| {
+                let (p, q) = (corners[i], corners[(i + 1) % 4]);
+                (0..k).map(move |j| p + (q - p) * (j as f64 / k as f64))
+            })
+            .collect()
+    };
     let center = Point2::new(0.0031, -0.0017);
-    let reference = surface(&square, 64_000).wrench_for_rotation_center(center, true);
-    let errors: Vec<f64> = [250, 1000, 4000, 16_000]
-        .iter()
-        .map(|&cells| {
-            let w = surface(&square, cells).wrench_for_rotation_center(center, true);
-            ((w.force_n - reference.force_n).norm() / mu_m_g())
-                .max((w.moment_nm - reference.moment_nm).abs() / expected)
-        })
-        .collect();
-    for pair in errors.windows(2) {
+    let reference = surface(&part(split(1), None)).wrench_for_rotation_center(center, true);
+    for k in [7, 250] {
+        let w = surface(&part(split(k), None)).wrench_for_rotation_center(center, true);
         assert!(
-            pair[1] < pair[0],
-            "error must shrink with refinement: {errors:?}"
+            (w.force_n - reference.force_n).norm() < 1e-12 * mu_m_g(),
+            "{k}: {w:?} vs {reference:?}"
         );
+        assert!((w.moment_nm - reference.moment_nm).abs() < 1e-12 * mu_m_g() * a);
     }
-    assert!(errors[3] < 1e-3, "{errors:?}");
-    // And the spin about the centre reaches the closed form.
-    let centre = surface(&square, 64_000).wrench_for_rotation_center(Point2::origin(), true);
-    assert!((centre.moment_nm / expected - 1.0).abs() < 2e-4);
 }
 
 #[test]
@@ -179,7 +171,7 @@ fn pure_translation_gives_mu_m_g_in_the_direction_of_motion() {
         .collect(),
         None,
     );
-    let s = surface(&l, 4000);
+    let s = surface(&l);
     for angle in [0.0, 1.0, 2.5, 4.0] {
         let v = Vector2::new(f64::cos(angle), f64::sin(angle));
         let w = s.wrench_for_twist(&Twist {
@@ -197,7 +189,7 @@ fn pure_translation_gives_mu_m_g_in_the_direction_of_motion() {
 #[test]
 fn inverse_solve_recovers_the_centre_of_rotation() {
     let p = part(rectangle(0.04, 0.02), Some(Point2::new(0.004, -0.002)));
-    let s = surface(&p, 4000);
+    let s = surface(&p);
     for (cx, cy, ccw) in [
         (0.05, 0.01, true),
         (-0.003, 0.004, false),
@@ -220,7 +212,7 @@ fn inverse_solve_recovers_the_centre_of_rotation() {
 #[test]
 fn force_through_the_centre_of_mass_translates() {
     let p = part(regular(7, 0.02), None);
-    let s = surface(&p, 4000);
+    let s = surface(&p);
     let motion = s
         .motion_for_wrench(&Wrench {
             force_n: Vector2::new(-1.0, 0.3),
@@ -247,7 +239,7 @@ fn every_off_centre_vertex_contact_pushes_below_mu_m_g() {
     ];
     for p in &parts {
         let model = PushModel::new(p);
-        let s = surface(p, 2000);
+        let s = surface(p);
         for (state, f) in model
             .states()
             .iter()
@@ -270,7 +262,7 @@ fn rectangle_ideal_forces_are_mirror_symmetric() {
     // A centred rectangle's CW and CCW landings are mirror images; opposite sides are equal.
     let p = part(rectangle(0.04, 0.02), None);
     let model = PushModel::new(&p);
-    let f = surface(&p, 4000).ideal_forces(&model).expect("forces");
+    let f = surface(&p).ideal_forces(&model).expect("forces");
     for j in 0..4 {
         assert!((f[j].cw_n - f[j].ccw_n).abs() < 1e-6 * mu_m_g());
         assert!((f[j].cw_n - f[(j + 2) % 4].cw_n).abs() < 1e-6 * mu_m_g());
@@ -316,7 +308,7 @@ fn thin_rod_pushed_at_its_end_gives_sqrt2_minus_one_mu_m_g() {
     assert!((thin_rod_force(l, 0.0, l / 2.0) - (2f64.sqrt() - 1.0)).abs() < 1e-12);
     let rod = part(rectangle(l, 0.0005), None);
     let model = PushModel::new(&rod);
-    let forces = surface(&rod, 8000).ideal_forces(&model).expect("forces");
+    let forces = surface(&rod).ideal_forces(&model).expect("forces");
     // States 1 and 3 lie on the long sides; the contact before landing is a rod end.
     for j in [1, 3] {
         for f in [forces[j].cw_n, forces[j].ccw_n] {
@@ -338,7 +330,7 @@ fn offset_rod_tells_cw_from_ccw() {
         .iter()
         .find(|s| (s.psi_rad.to_degrees() - 90.0).abs() < 1e-6)
         .unwrap();
-    let f = surface(&rod, 8000).ideal_forces(&model).expect("forces")[top.id];
+    let f = surface(&rod).ideal_forces(&model).expect("forces")[top.id];
     let (cw, ccw) = (
         thin_rod_force(l, e, l / 2.0),
         thin_rod_force(l, e, -l / 2.0),
@@ -360,16 +352,41 @@ fn offset_rod_tells_cw_from_ccw() {
 }
 
 #[test]
-fn clipped_pressure_converges_near_a_corner() {
-    // Centre of mass 0.5 mm from a corner of a 40 × 20 mm block: the pressure is clipped to a
-    // small loaded region near the corner. Coarse and fine quadrature must agree.
-    let p = part(rectangle(0.04, 0.02), Some(Point2::new(-0.0195, -0.0095)));
-    let model = PushModel::new(&p);
-    let coarse = surface(&p, 2000).ideal_forces(&model).expect("forces");
-    let fine = surface(&p, 32_000).ideal_forces(&model).expect("forces");
-    for (a, b) in coarse.iter().zip(&fine) {
-        for (x, y) in [(a.cw_n, b.cw_n), (a.ccw_n, b.ccw_n)] {
-            assert!((x - y).abs() < 5e-3 * mu_m_g(), "{x} vs {y}");
-        }
+fn clipped_pressure_loads_only_the_corner_triangle() {
+    // Centre of mass 2 × 3 mm from a corner of a 40 × 20 mm block: the rigid-bed pressure is
+    // clipped to the right triangle with legs 8 and 12 mm at that corner (its linear pressure,
+    // zero on the hypotenuse, has its resultant at a quarter of the legs). The triangle on its
+    // own with the same centre of mass carries the same pressure, so every motion meets the
+    // same friction.
+    let corner = Point2::new(-0.02, -0.01);
+    let com = corner + Vector2::new(0.002, 0.003);
+    let block = surface(&part(rectangle(0.04, 0.02), Some(com)));
+    let triangle = surface(&part(
+        vec![
+            corner,
+            corner + Vector2::new(0.008, 0.0),
+            corner + Vector2::new(0.0, 0.012),
+        ],
+        Some(com),
+    ));
+    for (center, ccw) in [
+        (Point2::new(0.0, 0.0), true),
+        (com + Vector2::new(0.001, 0.0005), false),
+        (Point2::new(-0.05, 0.2), true),
+    ] {
+        let (a, b) = (
+            block.wrench_for_rotation_center(center, ccw),
+            triangle.wrench_for_rotation_center(center, ccw),
+        );
+        // The moment about a far centre of rotation is a difference of two large terms: equal
+        // to 1e-10 of μmg times the part's size.
+        assert!(
+            (a.force_n - b.force_n).norm() < 1e-10 * mu_m_g(),
+            "{a:?} vs {b:?}"
+        );
+        assert!(
+            (a.moment_nm - b.moment_nm).abs() < 1e-10 * mu_m_g() * 0.04,
+            "{a:?} vs {b:?}"
+        );
     }
 }

@@ -10,10 +10,7 @@ use nalgebra::{Isometry2, Point2, Vector2};
 use proptest::prelude::*;
 
 fn forces(part: &Part, model: &PushModel) -> Vec<(f64, f64)> {
-    let config = LimitSurfaceConfig {
-        cells: 1500,
-        ..LimitSurfaceConfig::default()
-    };
+    let config = LimitSurfaceConfig::default();
     LimitSurface::new(part, &config)
         .and_then(|s| s.ideal_forces(model))
         .expect("ideal forces")

@@ -68,7 +68,7 @@ proptest! {
         let part = l_bracket();
         let patches = fo_geom::pressure::support_patches(&part, 4000).expect("patches");
         let friction = BeltFriction::new(&patches, part.center_of_mass(), part.friction(), 1e-9);
-        let surface = LimitSurface::new(&part, &LimitSurfaceConfig { cells: 4000, ..LimitSurfaceConfig::default() })
+        let surface = LimitSurface::new(&part, &LimitSurfaceConfig::default())
             .expect("surface");
         let belt = Vector2::new(0.015, 0.0);
         let got = friction.wrench(alpha, v + belt, w, belt);

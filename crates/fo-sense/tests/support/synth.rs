@@ -211,10 +211,7 @@ impl Bench {
         spec.mass_kg = mass_kg;
         let part = Part::new(spec).expect("a shipped part stays valid with another mass");
         let model = PushModel::new(&part);
-        let config = LimitSurfaceConfig {
-            cells: 1000,
-            ..LimitSurfaceConfig::default()
-        };
+        let config = LimitSurfaceConfig::default();
         let surface = LimitSurface::new(&part, &config).expect("limit surface of a shipped part");
         Self {
             part,
