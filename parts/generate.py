@@ -55,3 +55,39 @@ angles = sorted(2 * math.pi * (k + rng.uniform(-0.3, 0.3)) / n for k in range(n)
 outline = [(40.0 * (1 + rng.uniform(-0.01, 0.01)) * math.cos(a), 40.0 * (1 + rng.uniform(-0.01, 0.01)) * math.sin(a))
            for a in angles]
 write("rough-disc-40", "Rough-cut 80 mm disc blank with 40 uneven facets.", outline, 0.8, 0.4)
+
+
+def filleted(corners, radii, per_fillet):
+    """The CCW polygon `corners` with every corner i rounded by an arc of radius radii[i]
+    tangent to both sides, drawn with `per_fillet` vertices from tangent point to tangent point
+    (a convex corner's centre lies inside the part, a reflex corner's outside)."""
+    n = len(corners)
+    out = []
+    for i in range(n):
+        (px, py), (vx, vy), (qx, qy) = corners[i - 1], corners[i], corners[(i + 1) % n]
+        u1 = ((vx - px), (vy - py))
+        u2 = ((qx - vx), (qy - vy))
+        l1, l2 = math.hypot(*u1), math.hypot(*u2)
+        u1, u2 = (u1[0] / l1, u1[1] / l1), (u2[0] / l2, u2[1] / l2)
+        turn = math.atan2(u1[0] * u2[1] - u1[1] * u2[0], u1[0] * u2[0] + u1[1] * u2[1])
+        r = radii[i]
+        t = r * math.tan(abs(turn) / 2)
+        t1 = (vx - u1[0] * t, vy - u1[1] * t)
+        side = 1.0 if turn > 0 else -1.0  # left normal of u1 for a convex (left) turn
+        centre = (t1[0] - u1[1] * r * side, t1[1] + u1[0] * r * side)
+        a0 = math.atan2(t1[1] - centre[1], t1[0] - centre[0])
+        for j in range(per_fillet):
+            a = a0 + turn * j / (per_fillet - 1)
+            out.append((centre[0] + r * math.cos(a), centre[1] + r * math.sin(a)))
+    return out
+
+
+# Filleted parts as CAD exports them: every corner an arc of many short sides. The rectangle
+# is mirror symmetric (its CW and CCW forces must agree); the bracket is not.
+write("filleted-rect-40x20",
+      "A 40 × 20 mm plate with 5 mm corner fillets, drawn with 64 vertices (16 per fillet).",
+      filleted([(0.0, 0.0), (40.0, 0.0), (40.0, 20.0), (0.0, 20.0)], [5.0] * 4, 16), 0.2, 0.3)
+write("filleted-l-bracket",
+      "The 60 × 40 mm L bracket with 10 mm legs, 3 mm outer and 2 mm inner fillets (96 vertices).",
+      filleted([(0.0, 0.0), (60.0, 0.0), (60.0, 10.0), (10.0, 10.0), (10.0, 40.0), (0.0, 40.0)],
+               [3.0, 3.0, 3.0, 2.0, 3.0, 3.0], 16), 0.2, 0.37)

@@ -327,25 +327,30 @@ impl LimitSurface {
             if dz.dot(&g).is_nan() || dz.dot(&g) >= 0.0 {
                 dz = -g; // not a descent direction (round-off): fall back to the gradient
             }
-            // Backtracking: accept sufficient decrease of the smoothed power (Armijo) or, once
+            // Backtracking: accept sufficient decrease of the power (Armijo) or, once
             // the power is flat to round-off, a decrease of the residual angle itself.
             let mut t = 1.0;
             let mut next = None;
             while t > 1e-9 {
                 let candidate = v + (e1 * dz.x + e2 * dz.y) * t;
-                let (fc, pc, _) = self.evaluate(&candidate, false);
-                if pc <= p + 1e-4 * t * dz.dot(&g)
-                    || (pc <= p * (1.0 + 1e-14) && angle_between(&fc, &w_hat) < residual)
-                {
-                    next = Some(candidate);
+                // The full step is nearly always taken: evaluate it with its Hessian at once.
+                let (fc, pc, hc) = self.evaluate(&candidate, t == 1.0);
+                let rc = angle_between(&fc, &w_hat);
+                if pc <= p + 1e-4 * t * dz.dot(&g) || (pc <= p * (1.0 + 1e-14) && rc < residual) {
+                    next = Some((candidate, fc, pc, hc, rc));
                     break;
                 }
                 t /= 2.0;
             }
-            let Some(candidate) = next else { break };
-            v = candidate;
-            (f, p, h) = self.evaluate(&v, true);
-            residual = angle_between(&f, &w_hat);
+            let Some((candidate, fc, pc, hc, rc)) = next else {
+                break;
+            };
+            (v, f, p, residual) = (candidate, fc, pc, rc);
+            h = if t == 1.0 {
+                hc
+            } else {
+                self.evaluate(&v, true).2
+            };
         }
         if residual > ACCEPT_RESIDUAL_RAD.max(self.config.tolerance_rad) {
             return Err(GeomError::LimitSurfaceDidNotConverge {

@@ -8,9 +8,8 @@ use crate::{GeomError, IdealForces, LimitSurface, LimitSurfaceConfig, Part, Push
 
 /// The part, its [`PushModel`] and its ideal forces per stable state.
 ///
-/// The push model is built at once (it is cheap); the ideal forces are integrated over the
-/// limit surface on first use (tens of milliseconds) and kept, so a direction-only planner
-/// never pays for them.
+/// The push model is built at once (it is cheap); the ideal forces are computed from the
+/// limit surface on first use and kept, so a direction-only planner never pays for them.
 ///
 /// ```
 /// use fo_geom::{Mechanics, Part, Rotation};

@@ -87,6 +87,13 @@ impl Pressure {
         self.mean_pa * (self.a + self.b.dot(&q)).max(0.0)
     }
 
+    /// The gradient of the pressure over the loaded region (Pa/m): there
+    /// p(r) = p(c) + ∇p·(r − c), c the centre of mass.
+    #[must_use]
+    pub fn gradient_pa_m(&self) -> Vector2<f64> {
+        self.b * (self.mean_pa / self.scale_m)
+    }
+
     /// The loaded region (p > 0) as the outline clipped by the pressure's half-plane (m, part
     /// frame, counter-clockwise). For a non-convex outline cut in several pieces the boundary
     /// runs back and forth along the cut between them: area integrals over it are those of the
@@ -124,7 +131,7 @@ impl Pressure {
 /// resultant through the centre of mass exactly, up to round-off.
 pub fn support_patches(part: &Part, cells: usize) -> Result<Vec<SupportPatch>, GeomError> {
     let pressure = Pressure::new(part)?;
-    let gradient_pa_m = pressure.b * (pressure.mean_pa / pressure.scale_m);
+    let gradient_pa_m = pressure.gradient_pa_m();
     Ok(quadrature::cells(&pressure.loaded_region_m(), cells)
         .iter()
         .filter_map(|k| {

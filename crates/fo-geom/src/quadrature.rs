@@ -20,7 +20,7 @@ pub struct Cell {
 }
 
 /// About `target` cells covering a counter-clockwise `outline` (m): squares of side
-/// h = √(area / `target`) from the outline's bounding box, each clipped to the outline
+/// h = √(area / `target`) in a grid centred on the outline's bounding box, each clipped to the outline
 /// (Sutherland–Hodgman, first into columns, then each column into rows). A square that the
 /// outline crosses more than once gives one cell for all its pieces (their joint centroid and
 /// area), which is still exact for linear integrands. The outline may run back and forth along
@@ -40,18 +40,25 @@ pub fn cells(outline: &[Point2<f64>], target: usize) -> Vec<Cell> {
     // ok: both are finite and positive, and the count is at most the box over one square.
     let columns = (((hi.x - lo.x) / side_m).ceil() as usize).max(1);
     let rows = (((hi.y - lo.y) / side_m).ceil() as usize).max(1);
+    // The grid centred on the box, so that an outline symmetric about the box's axes gets
+    // symmetric cells.
+    let x_start = (lo.x + hi.x - side_m * columns as f64) / 2.0;
+    let y_start = (lo.y + hi.y - side_m * rows as f64) / 2.0;
     let mut out = Vec::with_capacity(target + 2 * (columns + rows));
     let tiny = 1e-12 * side_m * side_m;
     for i in 0..columns {
-        let x0 = lo.x + side_m * i as f64;
-        let x1 = if i + 1 == columns { hi.x } else { x0 + side_m };
-        let strip = clip(&clip(outline, Vector2::x(), x0), -Vector2::x(), -x1);
+        let x0 = x_start + side_m * i as f64;
+        let strip = clip(
+            &clip(outline, Vector2::x(), x0),
+            -Vector2::x(),
+            -(x0 + side_m),
+        );
         if strip.len() < 3 {
             continue;
         }
         for j in 0..rows {
-            let y0 = lo.y + side_m * j as f64;
-            let y1 = if j + 1 == rows { hi.y } else { y0 + side_m };
+            let y0 = y_start + side_m * j as f64;
+            let y1 = y0 + side_m;
             let piece = clip(&clip(&strip, Vector2::y(), y0), -Vector2::y(), -y1);
             if piece.len() < 3 {
                 continue;

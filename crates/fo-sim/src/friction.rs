@@ -339,6 +339,70 @@ mod tests {
         assert!(w.force_n.norm() < 1e-9);
     }
 
+    /// A 40 × 20 mm rectangle with 5 mm fillets drawn with `vertices` vertices on the arcs.
+    fn filleted(vertices: usize) -> Part {
+        let (w, h, r) = (0.04, 0.02, 0.005);
+        let per = vertices / 4;
+        let centres = [(w - r, h - r), (r, h - r), (r, r), (w - r, r)];
+        let outline = centres
+            .iter()
+            .enumerate()
+            .flat_map(|(k, &(cx, cy))| {
+                (0..per).map(move |j| {
+                    let a = std::f64::consts::FRAC_PI_2 * (k as f64 + j as f64 / (per - 1) as f64);
+                    Point2::new(cx + r * a.cos(), cy + r * a.sin())
+                })
+            })
+            .collect();
+        Part::new(PartSpec {
+            name: "filleted".into(),
+            outline_m: outline,
+            center_of_mass_m: None,
+            mass_kg: 0.2,
+            friction: 0.3,
+        })
+        .expect("valid")
+    }
+
+    #[test]
+    fn patches_do_not_depend_on_how_finely_the_outline_is_drawn() {
+        // The simulator's default 4 mm patches on a filleted rectangle drawn with 64 and with
+        // 4096 vertices: the same friction for a turn about a point near a corner (within the
+        // patches' quadrature error of the exact limit surface), and, the rectangle being
+        // mirror symmetric, no sideways force or moment for a spin about its centre.
+        let mut spun = Vec::new();
+        for vertices in [64, 4096] {
+            let part = filleted(vertices);
+            let f = friction_of(&part, crate::conveyor::patch_count(&part, 0.004));
+            let surface =
+                LimitSurface::new(&part, &LimitSurfaceConfig::default()).expect("surface");
+            let c = part.center_of_mass();
+            let pivot = Point2::new(0.034, 0.016);
+            let omega = 1.5;
+            // Part frame = world frame (angle 0); the pivot is at rest.
+            let v = -Vector2::new(-(pivot - c).y, (pivot - c).x) * omega;
+            let w = f.wrench(0.0, v, omega, Vector2::zeros());
+            let exact = surface.wrench_for_twist(&Twist {
+                velocity_m_s: v,
+                angular_rad_s: omega,
+            });
+            let mu_m_g = part.sliding_friction_n();
+            assert!(
+                (w.force_n + exact.force_n).norm() < 1e-2 * mu_m_g,
+                "{vertices}: {w:?} vs {exact:?}"
+            );
+            assert!((w.moment_nm + exact.moment_nm).abs() < 1e-2 * mu_m_g * 0.02);
+            spun.push(w);
+            let spin = f.wrench(0.0, Vector2::zeros(), omega, Vector2::zeros());
+            assert!(spin.force_n.norm() < 1e-12 * mu_m_g, "{vertices}: {spin:?}");
+        }
+        let mu_m_g = filleted(64).sliding_friction_n();
+        assert!(
+            (spun[0].force_n - spun[1].force_n).norm() < 1e-2 * mu_m_g,
+            "{spun:?}"
+        );
+    }
+
     #[test]
     fn matches_the_limit_surface_for_a_general_motion() {
         // The belt-relative twist expressed in the part frame must give (minus) the limit

@@ -62,7 +62,8 @@ proptest! {
 
     /// For any belt-relative motion and orientation, the belt's friction on the part is minus
     /// the limit surface's friction wrench of that motion (DESIGN.md: same pressure), rotated
-    /// into the world.
+    /// into the world, up to the quadrature error of 4000 patches (the limit surface's
+    /// integrals are exact).
     #[test]
     fn belt_friction_is_the_limit_surface_wrench((v, w) in strategies::twist(), alpha in -3.2..3.2f64) {
         let part = l_bracket();
@@ -75,8 +76,8 @@ proptest! {
         let rot = Rotation2::new(alpha);
         let want = surface.wrench_for_twist(&Twist { velocity_m_s: rot.inverse() * v, angular_rad_s: w });
         let scale = part.sliding_friction_n();
-        prop_assert!((got.force_n + rot * want.force_n).norm() < 1e-9 * scale, "{got:?} {want:?}");
-        prop_assert!((got.moment_nm + want.moment_nm).abs() < 1e-9 * scale * 0.06);
+        prop_assert!((got.force_n + rot * want.force_n).norm() < 1e-3 * scale, "{got:?} {want:?}");
+        prop_assert!((got.moment_nm + want.moment_nm).abs() < 1e-3 * scale * 0.06);
     }
 
     /// An ideal sensor's wrench gives back the contact location by y = (x_f·f_y − m_z)/f_x
