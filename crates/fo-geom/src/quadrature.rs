@@ -28,7 +28,7 @@ pub struct Cell {
 #[must_use]
 pub fn cells(outline: &[Point2<f64>], target: usize) -> Vec<Cell> {
     let area = polygon::signed_area(outline);
-    if outline.len() < 3 || !(area > 0.0) {
+    if outline.len() < 3 || area.is_nan() || area <= 0.0 {
         return Vec::new();
     }
     let (mut lo, mut hi) = (outline[0], outline[0]);

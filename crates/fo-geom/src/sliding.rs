@@ -56,7 +56,7 @@ pub(crate) fn rotation_integrals(
         let p1 = polygon[(i + 1) % count] - center;
         let e = p1 - p0;
         let len = e.norm();
-        if !(len > 0.0) {
+        if len.is_nan() || len == 0.0 {
             continue;
         }
         let u = e / len;
