@@ -52,6 +52,7 @@ pub mod pressure;
 pub mod push;
 pub mod quadrature;
 pub mod ranges;
+mod sliding;
 pub mod sweep;
 pub mod symmetry;
 

@@ -1,9 +1,7 @@
 //! Outlines of many vertices (a finely sampled CAD export, a zigzag edge): validated in
-//! O(n log n) and integrated on a grid past `GRID_QUADRATURE_VERTICES`, with the forces and
-//! support of the same shape drawn with few vertices.
+//! O(n log n), with the forces and support of the same shape drawn with few vertices.
 
 use fo_geom::pressure::support_patches;
-use fo_geom::quadrature::GRID_QUADRATURE_VERTICES;
 use fo_geom::{Mechanics, Part, PartErrorKind, PartSpec};
 use nalgebra::Point2;
 
@@ -35,7 +33,7 @@ fn fine_rectangle(per_side: usize) -> Vec<Point2<f64>> {
 fn a_rectangle_drawn_with_many_vertices_has_the_forces_of_four() {
     let coarse = part("coarse", fine_rectangle(1)).expect("valid");
     let fine = part("fine", fine_rectangle(100)).expect("valid");
-    assert!(fine.outline().len() > GRID_QUADRATURE_VERTICES);
+    assert_eq!(fine.outline().len(), 400);
     assert_eq!(fine.hull().len(), 4);
     assert!((fine.area_m2() - 8e-4).abs() < 1e-15);
     let (a, b) = (Mechanics::new(&coarse), Mechanics::new(&fine));
