@@ -420,14 +420,20 @@ pub fn facing_clear_of_events(model: &PushModel, margin_rad: f64, rng: &mut Rng)
         events.extend([s.psi_rad, s.basin.lo_rad, s.basin.hi_rad]);
     }
     events.extend(model.unstable_edges().iter().map(|e| e.normal_rad));
+    // A part with many short facets (a filleted corner) may have no angle that far from all
+    // of them: the margin halves after every thousand draws.
+    let mut margin = margin_rad;
     loop {
-        let phi = rng.range(0.0, TAU);
-        if events
-            .iter()
-            .all(|&e| fo_geom::angle::circular_distance(phi, e) > margin_rad)
-        {
-            return phi;
+        for _ in 0..1000 {
+            let phi = rng.range(0.0, TAU);
+            if events
+                .iter()
+                .all(|&e| fo_geom::angle::circular_distance(phi, e) > margin)
+            {
+                return phi;
+            }
         }
+        margin *= 0.5;
     }
 }
 
