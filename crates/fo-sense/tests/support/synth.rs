@@ -404,6 +404,14 @@ pub fn shipped_parts() -> Vec<Part> {
         .expect("parts/ directory")
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        // The filleted parts roll over their corners' facets in steps of a few tenths of a
+        // millimetre, below any detector's floor: the generator's every-vertex-a-step truth
+        // does not hold for them (fo-sim's pushes check them as real pushes).
+        .filter(|p| {
+            !p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("filleted-"))
+        })
         .collect();
     paths.sort();
     paths
