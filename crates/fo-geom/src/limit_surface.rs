@@ -210,31 +210,7 @@ impl LimitSurface {
         v: &Vector3<f64>,
         with_hessian: bool,
     ) -> (Vector3<f64>, f64, Matrix3<f64>) {
-        let mut wrench = Vector3::zeros();
-        let mut power = 0.0;
-        let mut hessian = Matrix3::zeros();
-        for s in self.far_samples() {
-            let vel = Vector2::new(v.x - v.z * s.q.y, v.y + v.z * s.q.x);
-            let speed = vel.norm();
-            if speed.is_nan() || speed == 0.0 {
-                continue;
-            }
-            power += s.weight_n * speed;
-            let dir = vel / speed;
-            wrench += Vector3::new(dir.x, dir.y, s.q.perp(&dir)) * s.weight_n;
-            if with_hessian {
-                // ∂²s/∂v² = (I − v̂ v̂ᵀ)/s, pulled back through v = J·V.
-                let jx = Vector3::new(1.0, 0.0, -s.q.y);
-                let jy = Vector3::new(0.0, 1.0, s.q.x);
-                let (a, b, c) = (1.0 - dir.x * dir.x, -dir.x * dir.y, 1.0 - dir.y * dir.y);
-                let k = s.weight_n / speed;
-                hessian += (jx * jx.transpose() * a
-                    + (jx * jy.transpose() + jy * jx.transpose()) * b
-                    + jy * jy.transpose() * c)
-                    * k;
-            }
-        }
-        (wrench, power, hessian)
+        evaluate_samples(self.far_samples(), v, with_hessian)
     }
 
     /// The far-field rule's points: per edge (p, q) of the loaded region, the triangle
@@ -311,47 +287,19 @@ impl LimitSurface {
             Vector3::y()
         };
         let e1 = (seed - w_hat * w_hat.dot(&seed)).normalize();
-        let e2 = w_hat.cross(&e1);
-        let mut v = w_hat;
-        let (mut f, mut p, mut h) = self.evaluate(&v, true);
-        let mut residual = angle_between(&f, &w_hat);
-        for _ in 0..self.config.max_iterations {
-            if residual <= self.config.tolerance_rad {
-                break;
-            }
-            let g = Vector2::new(e1.dot(&f), e2.dot(&f));
-            let he1 = h * e1;
-            let he2 = h * e2;
-            let hz = Matrix2::new(e1.dot(&he1), e1.dot(&he2), e2.dot(&he1), e2.dot(&he2));
-            let mut dz = hz.lu().solve(&(-g)).unwrap_or(-g);
-            if dz.dot(&g).is_nan() || dz.dot(&g) >= 0.0 {
-                dz = -g; // not a descent direction (round-off): fall back to the gradient
-            }
-            // Backtracking: accept sufficient decrease of the power (Armijo) or, once
-            // the power is flat to round-off, a decrease of the residual angle itself.
-            let mut t = 1.0;
-            let mut next = None;
-            while t > 1e-9 {
-                let candidate = v + (e1 * dz.x + e2 * dz.y) * t;
-                // The full step is nearly always taken: evaluate it with its Hessian at once.
-                let (fc, pc, hc) = self.evaluate(&candidate, t == 1.0);
-                let rc = angle_between(&fc, &w_hat);
-                if pc <= p + 1e-4 * t * dz.dot(&g) || (pc <= p * (1.0 + 1e-14) && rc < residual) {
-                    next = Some((candidate, fc, pc, hc, rc));
-                    break;
-                }
-                t /= 2.0;
-            }
-            let Some((candidate, fc, pc, hc, rc)) = next else {
-                break;
-            };
-            (v, f, p, residual) = (candidate, fc, pc, rc);
-            h = if t == 1.0 {
-                hc
-            } else {
-                self.evaluate(&v, true).2
-            };
-        }
+        let plane = Plane {
+            w_hat,
+            e1,
+            e2: w_hat.cross(&e1),
+        };
+        let eval = |v: &Vector3<f64>, hessian: bool| self.evaluate(v, hessian);
+        let Solved { v, f, residual } = newton(
+            &plane,
+            w_hat,
+            eval,
+            self.config.tolerance_rad,
+            self.config.max_iterations,
+        );
         if residual > ACCEPT_RESIDUAL_RAD.max(self.config.tolerance_rad) {
             return Err(GeomError::LimitSurfaceDidNotConverge {
                 residual_rad: residual,
@@ -379,20 +327,59 @@ impl LimitSurface {
         Ok(self.motion_for_wrench(&applied)?.wrench.force_n.norm())
     }
 
-    /// Ideal forces of every stable state, CW and CCW (DESIGN.md "Ideal forces").
+    /// Ideal forces of every stable state, CW and CCW (DESIGN.md "Ideal forces"). The 2n solves
+    /// are independent; for outlines of thousands of loaded edges, where each takes
+    /// milliseconds, they are shared among the available cores.
     pub fn ideal_forces(&self, model: &PushModel) -> Result<Vec<IdealForces>, GeomError> {
-        model
+        let jobs: Vec<(Point2<f64>, f64)> = model
             .states()
             .iter()
-            .map(|s| {
-                Ok(IdealForces {
-                    cw_n: self.ideal_force(s.contact_vertex(Rotation::Cw), s.psi_rad)?,
-                    ccw_n: self.ideal_force(s.contact_vertex(Rotation::Ccw), s.psi_rad)?,
-                })
+            .flat_map(|s| [Rotation::Cw, Rotation::Ccw].map(|r| (s.contact_vertex(r), s.psi_rad)))
+            .collect();
+        let solve = |jobs: &[(Point2<f64>, f64)]| -> Result<Vec<f64>, GeomError> {
+            jobs.iter()
+                .map(|&(contact, psi)| self.ideal_force(contact, psi))
+                .collect()
+        };
+        let threads = if self.loaded_q.len() > PARALLEL_EDGES {
+            std::thread::available_parallelism()
+                .map_or(1, std::num::NonZero::get)
+                .min(jobs.len())
+        } else {
+            1
+        };
+        let forces = if threads <= 1 {
+            solve(&jobs)?
+        } else {
+            let chunk = jobs.len().div_ceil(threads);
+            std::thread::scope(|scope| {
+                let handles: Vec<_> = jobs
+                    .chunks(chunk)
+                    .map(|part| scope.spawn(move || solve(part)))
+                    .collect();
+                let mut forces = Vec::with_capacity(jobs.len());
+                for handle in handles {
+                    match handle.join() {
+                        Ok(part) => forces.extend(part?),
+                        Err(panic) => std::panic::resume_unwind(panic),
+                    }
+                }
+                Ok::<_, GeomError>(forces)
+            })?
+        };
+        Ok(forces
+            .chunks_exact(2)
+            .map(|pair| IdealForces {
+                cw_n: pair[0],
+                ccw_n: pair[1],
             })
-            .collect()
+            .collect())
     }
 }
+
+/// Loaded edges above which [`LimitSurface::ideal_forces`] runs its solves on several threads:
+/// an integral then costs more than a thread's start.
+const PARALLEL_EDGES: usize = 4096;
 
 /// A solve that stalls above its tolerance is still accepted below this residual (rad): the force
 /// is then exact to about this relative error.
@@ -412,6 +399,115 @@ const GAUSS_5: [(f64, f64); 5] = [
     (0.7692346550528415, 0.23931433524968324),
     (0.9530899229693319, 0.11846344252809454),
 ];
+
+/// The plane W·V = 0 of the inverse solve: the unit applied wrench ŵ and an orthonormal basis
+/// (e1, e2) of its orthogonal complement (nondimensional).
+struct Plane {
+    w_hat: Vector3<f64>,
+    e1: Vector3<f64>,
+    e2: Vector3<f64>,
+}
+
+/// Where [`newton`] stopped: the twist, its friction wrench and the angle between that wrench and
+/// the applied one (rad).
+struct Solved {
+    v: Vector3<f64>,
+    f: Vector3<f64>,
+    residual: f64,
+}
+
+/// Newton's method with backtracking for "minimise the power P(V) on the affine plane through
+/// `start` parallel to W·V = 0" ([`LimitSurface::motion_for_wrench`]), with `evaluate` giving
+/// F = ∇P, P and ∇²P, until F is within `tolerance_rad` of ŵ.
+fn newton(
+    plane: &Plane,
+    start: Vector3<f64>,
+    evaluate: impl Fn(&Vector3<f64>, bool) -> (Vector3<f64>, f64, Matrix3<f64>),
+    tolerance_rad: f64,
+    max_iterations: usize,
+) -> Solved {
+    let (w_hat, e1, e2) = (plane.w_hat, plane.e1, plane.e2);
+    let mut v = start;
+    let (mut f, mut p, mut h) = evaluate(&v, true);
+    let mut residual = angle_between(&f, &w_hat);
+    for _ in 0..max_iterations {
+        if residual <= tolerance_rad {
+            break;
+        }
+        let g = Vector2::new(e1.dot(&f), e2.dot(&f));
+        let he1 = h * e1;
+        let he2 = h * e2;
+        let hz = Matrix2::new(e1.dot(&he1), e1.dot(&he2), e2.dot(&he1), e2.dot(&he2));
+        let mut dz = hz.lu().solve(&(-g)).unwrap_or(-g);
+        if dz.dot(&g).is_nan() || dz.dot(&g) >= 0.0 {
+            dz = -g; // not a descent direction (round-off): fall back to the gradient
+        }
+        // Backtracking: accept sufficient decrease of the power (Armijo) or, once
+        // the power is flat to round-off, a decrease of the residual angle itself.
+        let mut t = 1.0;
+        let mut next = None;
+        while t > 1e-9 {
+            let candidate = v + (e1 * dz.x + e2 * dz.y) * t;
+            // The full step is nearly always taken: evaluate it with its Hessian at once.
+            let (fc, pc, hc) = evaluate(&candidate, t == 1.0);
+            let rc = angle_between(&fc, &w_hat);
+            let armijo = pc <= p + 1e-4 * t * dz.dot(&g);
+            if armijo || (pc <= p * (1.0 + 1e-14) && rc < residual) {
+                next = Some((candidate, fc, pc, hc, rc, armijo));
+                break;
+            }
+            t /= 2.0;
+        }
+        let Some((candidate, fc, pc, hc, rc, armijo)) = next else {
+            break;
+        };
+        // A step taken only because the power is flat to round-off, that does not even
+        // halve an already acceptable residual, has reached the round-off floor of the
+        // integrals (outlines of many long edges that cancel in pairs): more steps stall.
+        let stalled = !armijo && rc > 0.5 * residual && rc <= ACCEPT_RESIDUAL_RAD;
+        (v, f, p, residual) = (candidate, fc, pc, rc);
+        if stalled {
+            break;
+        }
+        h = if t == 1.0 { hc } else { evaluate(&v, true).2 };
+    }
+    Solved { v, f, residual }
+}
+
+/// Friction wrench, power and Hessian (as [`LimitSurface::evaluate`]) of point samples: each
+/// sample's weight times its unit velocity, ∂²|v|/∂v² = (I − v̂ v̂ᵀ)/|v| pulled back through
+/// v = J·V.
+fn evaluate_samples(
+    samples: &[Sample],
+    v: &Vector3<f64>,
+    with_hessian: bool,
+) -> (Vector3<f64>, f64, Matrix3<f64>) {
+    let mut wrench = Vector3::zeros();
+    let mut power = 0.0;
+    let mut hessian = Matrix3::zeros();
+    for s in samples {
+        let vel = Vector2::new(v.x - v.z * s.q.y, v.y + v.z * s.q.x);
+        let speed = vel.norm();
+        if speed.is_nan() || speed == 0.0 {
+            continue;
+        }
+        power += s.weight_n * speed;
+        let dir = vel / speed;
+        wrench += Vector3::new(dir.x, dir.y, s.q.perp(&dir)) * s.weight_n;
+        if with_hessian {
+            // ∂²s/∂v² = (I − v̂ v̂ᵀ)/s, pulled back through v = J·V.
+            let jx = Vector3::new(1.0, 0.0, -s.q.y);
+            let jy = Vector3::new(0.0, 1.0, s.q.x);
+            let (a, b, c) = (1.0 - dir.x * dir.x, -dir.x * dir.y, 1.0 - dir.y * dir.y);
+            let k = s.weight_n / speed;
+            hessian += (jx * jx.transpose() * a
+                + (jx * jy.transpose() + jy * jx.transpose()) * b
+                + jy * jy.transpose() * c)
+                * k;
+        }
+    }
+    (wrench, power, hessian)
+}
 
 /// Angle between two 3-vectors (rad), robust near zero.
 fn angle_between(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {

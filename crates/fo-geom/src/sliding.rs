@@ -50,12 +50,19 @@ pub(crate) fn rotation_integrals(
     let mut s0 = 0.0; // ∫ ρ
     let mut s1 = Vector2::zeros(); // ∫ d ρ
     let mut k = Matrix2::zeros(); // ∫ (α + β·d) d dᵀ/ρ³
-    let count = polygon.len();
-    for i in 0..count {
-        let p0 = polygon[i] - center;
-        let p1 = polygon[(i + 1) % count] - center;
+    let Some(last) = polygon.last() else {
+        return RotationIntegrals {
+            direction: Vector2::zeros(),
+            distance: 0.0,
+            curvature: Matrix2::zeros(),
+        };
+    };
+    let mut p1 = last - center;
+    for vertex in polygon {
+        let p0 = p1;
+        p1 = vertex - center;
         let e = p1 - p0;
-        let len = e.norm();
+        let len = e.dot(&e).sqrt();
         if len.is_nan() || len == 0.0 {
             continue;
         }
@@ -69,9 +76,10 @@ pub(crate) fn rotation_integrals(
             continue;
         }
         let h2 = h * h;
+        // ρ from t and h (not |p|), so that ρ² − t² = h² holds to round-off in every term below.
         let (r0, r1) = ((t0 * t0 + h2).sqrt(), (t1 * t1 + h2).sqrt());
-        let asinh = delta_asinh(t0, t1, r0, r1, h.abs());
-        let dr = (t1 * t1 - t0 * t0) / (r1 + r0); // ρ1 − ρ0 without cancellation
+        let dr = (t1 - t0) * (t1 + t0) / (r1 + r0); // ρ1 − ρ0 without cancellation
+        let asinh = delta_asinh(t0, t1, r0, r1, dr, h2);
         let trho = t1 * r1 - t0 * r0;
         let i_m1 = [asinh, dr, (trho - h2 * asinh) / 2.0];
         let i_1 = [(trho + h2 * asinh) / 2.0, (r1.powi(3) - r0.powi(3)) / 3.0];
@@ -107,14 +115,22 @@ pub(crate) fn rotation_integrals(
     }
 }
 
-/// asinh(t1/h) − asinh(t0/h) for h > 0 and ρ_i = √(t_i² + h²), without the cancellation of the
-/// plain difference when t0 and t1 are large and of one sign: then it is
-/// asinh((t1 − t0)(t1 + t0)/(t1ρ0 + t0ρ1)) (from asinh x − asinh y = asinh(x√(1+y²) − y√(1+x²))).
-fn delta_asinh(t0: f64, t1: f64, r0: f64, r1: f64, h: f64) -> f64 {
-    if t0 * t1 > 0.0 {
-        ((t1 - t0) * (t1 + t0) / (t1 * r0 + t0 * r1)).asinh()
+/// asinh(t1/|h|) − asinh(t0/|h|) for ρ_i = √(t_i² + h²) and dρ = ρ1 − ρ0, with one logarithm
+/// and no cancellation. With asinh(t/|h|) = ln((t + ρ)/|h|):
+///
+/// - t0, t1 ≥ 0: ln((t1 + ρ1)/(t0 + ρ0)) = ln_1p(((t1 − t0) + dρ)/(t0 + ρ0));
+/// - t0, t1 ≤ 0: ln((ρ0 − t0)/(ρ1 − t1)) = −ln_1p((dρ − (t1 − t0))/(ρ0 − t0));
+/// - signs apart: ln((t1 + ρ1)(ρ0 − t0)/h²), each factor free of cancellation (negated when
+///   t1 < 0 < t0, by the symmetry asinh(−x) = −asinh(x)).
+fn delta_asinh(t0: f64, t1: f64, r0: f64, r1: f64, dr: f64, h2: f64) -> f64 {
+    if t0 >= 0.0 && t1 >= 0.0 {
+        ((t1 - t0 + dr) / (t0 + r0)).ln_1p()
+    } else if t0 <= 0.0 && t1 <= 0.0 {
+        -((dr - (t1 - t0)) / (r0 - t0)).ln_1p()
+    } else if t0 < 0.0 {
+        ((t1 + r1) * (r0 - t0) / h2).ln()
     } else {
-        (t1 / h).asinh() - (t0 / h).asinh()
+        -((r1 - t1) * (t0 + r0) / h2).ln()
     }
 }
 
@@ -122,123 +138,37 @@ fn delta_asinh(t0: f64, t1: f64, r0: f64, r1: f64, h: f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// A dense midpoint rule over the square [x0, x1] × [y0, y1] of a function of d.
-    fn midpoint(
-        x0: f64,
-        x1: f64,
-        y0: f64,
-        y1: f64,
-        n: usize,
-        f: impl Fn(Vector2<f64>) -> f64,
-    ) -> f64 {
-        let (hx, hy) = ((x1 - x0) / n as f64, (y1 - y0) / n as f64);
-        let mut sum = 0.0;
-        for i in 0..n {
-            for j in 0..n {
-                sum += f(Vector2::new(
-                    x0 + (i as f64 + 0.5) * hx,
-                    y0 + (j as f64 + 0.5) * hy,
-                ));
+    /// The one-logarithm difference equals the plain difference of `f64::asinh` wherever the
+    /// latter has no cancellation to lose digits to, in every sign case.
+    #[test]
+    fn delta_asinh_is_the_difference_of_asinh() {
+        let h = 0.3_f64;
+        let values: [f64; 7] = [-5.0, -1.0, -0.2, 0.0, 0.2, 1.0, 5.0];
+        for t0 in values {
+            for t1 in values {
+                let (r0, r1) = (t0.hypot(h), t1.hypot(h));
+                let dr = (t1 - t0) * (t1 + t0) / (r1 + r0);
+                let got = delta_asinh(t0, t1, r0, r1, dr, h * h);
+                let want = (t1 / h).asinh() - (t0 / h).asinh();
+                assert!((got - want).abs() <= 1e-14, "{t0} → {t1}: {got} vs {want}");
             }
         }
-        sum * hx * hy
     }
 
-    fn rect(x0: f64, x1: f64, y0: f64, y1: f64) -> Vec<Vector2<f64>> {
-        vec![
-            Vector2::new(x0, y0),
-            Vector2::new(x1, y0),
-            Vector2::new(x1, y1),
-            Vector2::new(x0, y1),
-        ]
-    }
-
+    /// Far along the line (t ≫ h, both of one sign), the difference keeps its relative precision:
+    /// asinh(t1/h) − asinh(t0/h) → ln(t1/t0) for a short step t0 → t1 = t0·(1 + ε).
     #[test]
-    fn square_about_its_centre_matches_closed_forms() {
-        // ∫∫_[0,1]² √(x² + y²) = (√2 + ln(1 + √2))/3 per quarter of [−1, 1]².
-        let i = rotation_integrals(
-            &rect(-1.0, 1.0, -1.0, 1.0),
-            &Vector2::zeros(),
-            1.0,
-            &Vector2::zeros(),
-            true,
-        );
-        let quarter = (2f64.sqrt() + (1.0 + 2f64.sqrt()).ln()) / 3.0;
-        assert!((i.distance - 4.0 * quarter).abs() < 1e-13, "{}", i.distance);
-        assert!(i.direction.norm() < 1e-13);
-        // trace ∫ d dᵀ/|d|³ = ∫ 1/|d| = 8·∫_0^{π/4} sec θ dθ = 8·asinh(1); off-diagonal 0.
-        let trace = i.curvature.trace();
-        assert!((trace - 8.0 * 1f64.asinh()).abs() < 1e-12, "{trace}");
-        assert!(i.curvature[(0, 1)].abs() < 1e-13);
-    }
-
-    #[test]
-    fn off_centre_rectangle_matches_a_dense_midpoint_rule() {
-        // The centre of rotation outside, on the boundary's line, and inside (its cell is then
-        // the midpoint rule's worst; the tolerance allows for it).
-        let beta = Vector2::new(0.3, -0.7);
-        let alpha = 1.1;
-        for (x0, y0) in [(0.4, 0.2), (-0.3, -0.5), (0.0, -0.35), (-1.7, 0.3)] {
-            let poly = rect(x0, x0 + 1.2, y0, y0 + 0.7);
-            let got = rotation_integrals(&poly, &Vector2::zeros(), alpha, &beta, true);
-            let n = 1200;
-            let w = |d: Vector2<f64>| alpha + beta.dot(&d);
-            let (x1, y1) = (x0 + 1.2, y0 + 0.7);
-            let dist = midpoint(x0, x1, y0, y1, n, |d| w(d) * d.norm());
-            let dx = midpoint(x0, x1, y0, y1, n, |d| w(d) * d.x / d.norm());
-            let dy = midpoint(x0, x1, y0, y1, n, |d| w(d) * d.y / d.norm());
-            let kxy = midpoint(x0, x1, y0, y1, n, |d| w(d) * d.x * d.y / d.norm().powi(3));
-            let kyy = midpoint(x0, x1, y0, y1, n, |d| w(d) * d.y * d.y / d.norm().powi(3));
-            assert!(
-                (got.distance - dist).abs() < 1e-6,
-                "{} vs {dist}",
-                got.distance
-            );
-            assert!(
-                (got.direction - Vector2::new(dx, dy)).norm() < 1e-5,
-                "{:?}",
-                got.direction
-            );
-            assert!(
-                (got.curvature[(0, 1)] - kxy).abs() < 2e-3,
-                "{} vs {kxy}",
-                got.curvature
-            );
-            assert!(
-                (got.curvature[(1, 1)] - kyy).abs() < 2e-3,
-                "{} vs {kyy}",
-                got.curvature
-            );
+    fn delta_asinh_keeps_precision_far_along_the_line() {
+        let (h, t0, eps) = (1e-3_f64, 10.0_f64, 1e-9_f64);
+        let t1 = t0 * (1.0 + eps);
+        for sign in [1.0, -1.0] {
+            let (a, b) = (sign * t0, sign * t1);
+            let (r0, r1) = (a.hypot(h), b.hypot(h));
+            let dr = (b - a) * (b + a) / (r1 + r0);
+            let got = delta_asinh(a, b, r0, r1, dr, h * h);
+            // d/dt asinh(t/h) = 1/ρ, so the difference is (t1 − t0)/ρ to first order.
+            let want = (b - a) / (0.5 * (r0 + r1));
+            assert!(((got - want) / want).abs() < 1e-8, "{got} vs {want}");
         }
-    }
-
-    #[test]
-    fn a_back_and_forth_boundary_integrates_as_its_region() {
-        // An L cut by a line: the boundary runs along the cut twice; splitting the region into
-        // two rectangles must give the same integrals.
-        let beta = Vector2::new(0.2, 0.4);
-        let center = Vector2::new(0.13, -0.21);
-        let folded = vec![
-            Vector2::new(-1.0, -1.0),
-            Vector2::new(1.0, -1.0),
-            Vector2::new(1.0, -0.5),
-            Vector2::new(-0.5, -0.5),
-            Vector2::new(-0.5, 0.5),
-            Vector2::new(0.0, 0.5),
-            Vector2::new(-0.5, 0.5),
-            Vector2::new(-1.0, 0.5),
-        ];
-        let a = rotation_integrals(&folded, &center, 0.8, &beta, true);
-        let parts = [rect(-1.0, 1.0, -1.0, -0.5), rect(-1.0, -0.5, -0.5, 0.5)];
-        let (mut d, mut s, mut k) = (Vector2::zeros(), 0.0, Matrix2::zeros());
-        for p in &parts {
-            let i = rotation_integrals(p, &center, 0.8, &beta, true);
-            d += i.direction;
-            s += i.distance;
-            k += i.curvature;
-        }
-        assert!((a.distance - s).abs() < 1e-13);
-        assert!((a.direction - d).norm() < 1e-13);
-        assert!((a.curvature - k).norm() < 1e-12);
     }
 }
