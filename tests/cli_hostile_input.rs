@@ -604,3 +604,109 @@ fn inputs_read_whole_are_capped() {
         assert!(started.elapsed().as_secs() < 10, "{args:?}");
     }
 }
+
+/// A trace piped in (`/dev/stdin`) reads as the same trace in a file: the check for an MCAP
+/// magic does not eat its first bytes.
+#[test]
+fn a_piped_trace_reads_from_its_first_byte() {
+    let trace = pushed_trace();
+    let (file, want) = sense_text(&trace, "piped.csv", &["--json"]);
+    assert!(file.status.success(), "{}", stderr(&file));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fo"))
+        .args(["sense", "/dev/stdin", "--json"])
+        .current_dir(workspace())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("fo runs");
+    let mut stdin = child.stdin.take().expect("stdin");
+    let writer = std::thread::spawn(move || {
+        use std::io::Write;
+        // ok: fo may stop reading early; the comparison below is what counts.
+        let _ = stdin.write_all(trace.as_bytes());
+    });
+    let out = child.wait_with_output().expect("fo ends");
+    writer.join().expect("writer");
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(stdout(&out), want);
+}
+
+/// A log that cannot be written to the end (here: a file-size limit hit mid-run) is one error
+/// line naming `--mcap`, and no half-written log is left to be mistaken for a whole one.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_log_cut_by_a_write_error_names_mcap_and_is_removed() {
+    let log = scratch("cut.mcap");
+    let script = format!(
+        "trap '' XFSZ; ulimit -f 64; exec '{}' sim parts/hammer.toml --sensor direction \
+         --trials 40 --mcap '{}'",
+        env!("CARGO_BIN_EXE_fo"),
+        log.display()
+    );
+    let out = Command::new("sh")
+        .args(["-c", &script])
+        .current_dir(workspace())
+        .output()
+        .expect("sh runs");
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with(&format!(
+            "fo: error: --mcap {}: nothing kept",
+            log.display()
+        )),
+        "{err}"
+    );
+    assert!(!log.exists(), "a partial log was left behind");
+}
+
+/// Uncertainty and readings files: a wrong type names the file and its line, a friction range
+/// of three numbers is refused, and so is a readings entry whose mean lies outside its interval.
+#[test]
+fn uncertainty_and_readings_files_are_checked_to_the_line() {
+    let plan = |flag: &str, path: &Path| {
+        vec![
+            "plan".to_owned(),
+            "parts/hammer.toml".into(),
+            "--sensor".into(),
+            "force".into(),
+            flag.into(),
+            path.display().to_string(),
+        ]
+    };
+    let run = |args: Vec<String>, wants: &[&str]| {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        refused(&args, 1, wants);
+    };
+    let u = scratch("u.toml");
+    std::fs::write(&u, "margin = 0.1\n\ncenter_of_mass_mm = \"one\"\n").expect("write");
+    run(plan("--uncertainty", &u), &["--uncertainty", "line 3"]);
+    std::fs::write(&u, "friction = [0.3, 0.44, 0.5]\n").expect("write");
+    run(plan("--uncertainty", &u), &["line 1", "[lo, hi]"]);
+    // The hammer's own hash, from a readings file fo writes, with its first mean moved out.
+    let log = scratch("r.mcap");
+    let readings = scratch("r.toml");
+    let (l, r) = (log.display().to_string(), readings.display().to_string());
+    let sim = fo(&[
+        "sim",
+        "parts/hammer.toml",
+        "--sensor",
+        "force",
+        "--trials",
+        "20",
+        "--mcap",
+        &l,
+    ]);
+    assert!(sim.status.success(), "{}", stderr(&sim));
+    let cal = fo(&["calibrate", "parts/hammer.toml", &l, "-o", &r]);
+    assert!(cal.status.success(), "{}", stderr(&cal));
+    let text = std::fs::read_to_string(&readings).expect("readings");
+    let mut value: toml::Value = toml::from_str(&text).expect("toml");
+    let first = &mut value["observed"][0];
+    let hi = first["hi_n"].as_float().expect("hi_n");
+    first["mean_n"] = toml::Value::Float(hi + 1.0);
+    std::fs::write(&readings, toml::to_string(&value).expect("toml")).expect("write");
+    run(plan("--readings", &readings), &["--readings", "mean_n"]);
+}

@@ -33,6 +33,28 @@ pub fn text(path: &Path, name: &str) -> Result<String> {
     String::from_utf8(bytes(path, name)?).map_err(|_| anyhow::anyhow!("{name}: not UTF-8 text"))
 }
 
+/// Parses the TOML `text` of the file the user named `name`; an error is one line with the line
+/// number of the value at fault.
+pub fn toml<T: serde::de::DeserializeOwned>(text: &str, name: &str) -> Result<T> {
+    toml::from_str(text).map_err(|e| {
+        let line = e.span().map_or_else(String::new, |s| {
+            let before = text.get(..s.start).unwrap_or(text);
+            format!("line {}: ", before.matches('\n').count() + 1)
+        });
+        anyhow::anyhow!("{name}: {line}{}", e.message().trim().replace('\n', " "))
+    })
+}
+
+/// Removes the output `path` left half-written by a failed write, so that no partial log is
+/// mistaken for a whole one; a pipe or a device named as the output is left alone.
+pub fn discard_partial(path: &Path) {
+    if std::fs::symlink_metadata(path).is_ok_and(|m| m.is_file()) {
+        // ok: the write error is what the user hears about; a file that cannot be removed
+        // either is not worth a second message.
+        let _ = std::fs::remove_file(path);
+    }
+}
+
 /// Loads and validates a part file (TOML, or JSON by extension).
 pub fn part(path: &Path) -> Result<Part> {
     Ok(Part::from_path(path)?)

@@ -240,6 +240,20 @@ impl ReadingsFile {
                 ),
             });
         }
+        for o in &self.observed {
+            let chain = [0.0, o.lo_n, o.min_n, o.mean_n, o.max_n, o.hi_n];
+            if !(chain.iter().all(|v| v.is_finite()) && chain.is_sorted()) {
+                return Err(PlanError::ReadingsOutOfOrder {
+                    state: o.state,
+                    direction: o.direction,
+                    lo_n: o.lo_n,
+                    min_n: o.min_n,
+                    mean_n: o.mean_n,
+                    max_n: o.max_n,
+                    hi_n: o.hi_n,
+                });
+            }
+        }
         Ok(ForceIntervals {
             source: format!("{source} ({} pushes)", self.pushes),
             intervals: intervals_of(&self.observed),
@@ -523,5 +537,48 @@ mod tests {
         }
         // More pushes, a tighter factor, tending to z_{0.995}.
         assert!(k(10_000) < k(100) && (k(1_000_000) - 2.5758).abs() < 0.01);
+    }
+
+    /// A hand-written readings file whose numbers contradict each other is refused, naming
+    /// the entry and its numbers; a consistent one is planned with as written.
+    #[test]
+    fn readings_out_of_order_are_refused() {
+        let entry = |mean_n: f64, lo_n: f64| ObservedForces {
+            state: 2,
+            direction: Rotation::Ccw,
+            pushes: 5,
+            mean_n,
+            std_n: 0.1,
+            min_n: 0.9,
+            max_n: 1.1,
+            lo_n,
+            hi_n: 1.5,
+        };
+        let file = |observed: Vec<ObservedForces>| ReadingsFile {
+            format: READINGS_FORMAT.to_owned(),
+            part: PartRef {
+                name: "p".into(),
+                hash: "h".into(),
+            },
+            coverage: 0.99,
+            confidence: 0.95,
+            pushes: 5,
+            unfit: 0,
+            observed,
+            unobserved: Vec::new(),
+        };
+        let ok = file(vec![entry(1.0, 0.5)]).intervals("h", "r.toml");
+        let ok = ok.expect("consistent readings");
+        assert_eq!(ok.intervals.len(), 1);
+        for (mean, lo) in [(2.0, 0.5), (1.0, 0.95), (f64::NAN, 0.5), (1.0, -0.1)] {
+            match file(vec![entry(mean, lo)]).intervals("h", "r.toml") {
+                Err(PlanError::ReadingsOutOfOrder {
+                    state, direction, ..
+                }) => {
+                    assert_eq!((state, direction), (2, Rotation::Ccw));
+                }
+                other => panic!("mean {mean}, lo {lo}: {other:?}"),
+            }
+        }
     }
 }

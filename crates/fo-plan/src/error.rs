@@ -61,6 +61,28 @@ pub enum PlanError {
         /// What is wrong.
         why: String,
     },
+    /// A readings file's entry whose numbers are out of order (or not finite): the interval
+    /// must hold every force seen, and the mean lie among them.
+    #[error(
+        "readings: state {state} {direction}: needs 0 ≤ lo_n ≤ min_n ≤ mean_n ≤ max_n ≤ hi_n, \
+         has lo_n {lo_n}, min_n {min_n}, mean_n {mean_n}, max_n {max_n}, hi_n {hi_n}"
+    )]
+    ReadingsOutOfOrder {
+        /// The state of the entry.
+        state: usize,
+        /// Its direction.
+        direction: fo_geom::Rotation,
+        /// Its interval's lower end (N).
+        lo_n: f64,
+        /// Smallest force seen (N).
+        min_n: f64,
+        /// Mean force (N).
+        mean_n: f64,
+        /// Largest force seen (N).
+        max_n: f64,
+        /// Its interval's upper end (N).
+        hi_n: f64,
+    },
     /// Force intervals were given to a planner that reads no force.
     #[error("force intervals need the force sensor model, not {0}")]
     IntervalsWithoutForce(crate::sensor::SensorKind),

@@ -23,6 +23,7 @@ use crate::intervals::{ForceInterval, ForceIntervals};
 pub struct Uncertainty {
     /// The belt's friction coefficient lies in `[lo, hi]` (the paper's testbed: 0.30–0.44);
     /// `None`: the part's own μ.
+    #[serde(deserialize_with = "lo_hi")]
     pub friction: Option<[f64; 2]>,
     /// The centre of mass lies within ± this of its nominal place along each axis (mm).
     pub center_of_mass_mm: f64,
@@ -52,6 +53,21 @@ pub struct UncertaintyReport {
     /// Centres of mass of the set that make a stable state the nominal part lacks (mm,
     /// offsets): such a state may appear, and the plan does not know it.
     pub new_states_at_mm: Vec<[f64; 2]>,
+}
+
+/// A `[lo, hi]` pair, refusing any other number of elements (serde's fixed arrays would drop
+/// the extra ones).
+fn lo_hi<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<[f64; 2]>, D::Error> {
+    let Some(values) = Option::<Vec<f64>>::deserialize(d)? else {
+        return Ok(None);
+    };
+    match values[..] {
+        [lo, hi] => Ok(Some([lo, hi])),
+        _ => Err(serde::de::Error::invalid_length(
+            values.len(),
+            &"two numbers, [lo, hi]",
+        )),
+    }
 }
 
 impl Uncertainty {
@@ -204,6 +220,25 @@ mod tests {
         ] {
             let err = u.validate().unwrap_err().to_string();
             assert!(err.contains(field), "{err}");
+        }
+    }
+
+    #[test]
+    fn a_friction_range_is_exactly_two_numbers() {
+        let parse = |text: &str| serde_json::from_str::<Uncertainty>(text).map(|u| u.friction);
+        assert_eq!(
+            parse(r#"{"friction": [0.3, 0.44]}"#).ok(),
+            Some(Some([0.3, 0.44]))
+        );
+        assert_eq!(parse(r#"{"margin": 0.1}"#).ok(), Some(None));
+        assert_eq!(parse(r#"{"friction": null}"#).ok(), Some(None));
+        for text in [
+            r#"{"friction": [0.3, 0.44, 0.5]}"#,
+            r#"{"friction": [0.3]}"#,
+            r#"{"friction": []}"#,
+        ] {
+            let err = parse(text).unwrap_err().to_string();
+            assert!(err.contains("[lo, hi]"), "{text}: {err}");
         }
     }
 }

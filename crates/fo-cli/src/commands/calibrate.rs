@@ -178,8 +178,7 @@ fn pushes_of(
 pub fn readings_intervals(path: &Path, part: &Part) -> Result<ForceIntervals> {
     let name = || format!("--readings {}", path.display());
     let text = load::text(path, &name())?;
-    let file: ReadingsFile =
-        toml::from_str(&text).map_err(|e| anyhow!("{}: {}", name(), e.message()))?;
+    let file: ReadingsFile = load::toml(&text, &name())?;
     file.intervals(&part.content_hash(), &path.display().to_string())
         .with_context(name)
 }

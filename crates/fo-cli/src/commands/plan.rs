@@ -121,8 +121,7 @@ pub fn with_uncertainty(
         bail!("{}: applies only to --sensor force", name());
     }
     let text = crate::load::text(path, &name())?;
-    let model: fo_plan::Uncertainty =
-        toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", name(), e.message()))?;
+    let model: fo_plan::Uncertainty = crate::load::toml(&text, &name())?;
     let (intervals, report) = model
         .intervals(mechanics, &path.display().to_string())
         .with_context(name)?;

@@ -124,10 +124,14 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             .with_context(|| format!("--trace {}", path.display()))?;
     }
     if let Some(path) = &args.mcap {
-        let name = || format!("--mcap {}", path.display());
-        let mut log = CellLog::for_pusher(path, &pusher).with_context(name)?;
-        log.write_report(&report).with_context(name)?;
-        log.finish().with_context(name)?;
+        let written = CellLog::for_pusher(path, &pusher).and_then(|mut log| {
+            log.write_report(&report)?;
+            log.finish().map(drop)
+        });
+        if let Err(e) = written {
+            load::discard_partial(path);
+            return Err(e).with_context(|| format!("--mcap {}: nothing kept", path.display()));
+        }
     }
     if args.json {
         crate::outln!(

@@ -272,15 +272,28 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         log: log.as_mut(),
         log_trials: args.mcap_trials.unwrap_or(usize::MAX),
     };
-    let report = run_trials_with(&mechanics, &plan, &planner, &cell, &config, hooks)
-        .with_context(|| format!("trials of {}", part.name()))?;
+    let trials = run_trials_with(&mechanics, &plan, &planner, &cell, &config, hooks);
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    if let (Some(log), Some(path)) = (log, &args.mcap) {
-        log.finish()
-            .with_context(|| format!("--mcap {}", path.display()))?;
-    }
+    let logged = match (log, &args.mcap) {
+        (Some(log), Some(_)) => log.finish().map(drop),
+        _ => Ok(()),
+    };
+    let report = match (trials, logged) {
+        (Ok(report), Ok(())) => report,
+        (Err(e), _) | (Ok(_), Err(e)) => {
+            let Some(path) = &args.mcap else {
+                return Err(e).with_context(|| format!("trials of {}", part.name()));
+            };
+            load::discard_partial(path);
+            return Err(match e {
+                fo_sim::SimError::Log(_) => anyhow::Error::new(e)
+                    .context(format!("--mcap {}: nothing kept", path.display())),
+                e => anyhow::Error::new(e).context(format!("trials of {}", part.name())),
+            });
+        }
+    };
     let status = if report.stopped {
         eprintln!(
             "fo: interrupted after {} of {} trials",

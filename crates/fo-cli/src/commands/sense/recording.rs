@@ -20,7 +20,9 @@ use super::{Args, ObservationJson, StreamFlags, configure, print_observation, to
 /// Samples read before the rate is estimated from their time stamps.
 const RATE_SAMPLES: usize = 2000;
 
-/// Whether `path` is an MCAP file: its name ends in `.mcap`, or it starts with the MCAP magic.
+/// Whether `path` is an MCAP file: its name ends in `.mcap`, or it is a regular file that starts
+/// with the MCAP magic. A pipe or a device (`/dev/stdin`) is not looked into: what is read from
+/// it to look is gone for the reader that follows.
 pub(crate) fn is_mcap(path: &Path) -> Result<bool> {
     if path
         .extension()
@@ -32,6 +34,9 @@ pub(crate) fn is_mcap(path: &Path) -> Result<bool> {
         // The trace reader names the file and the problem.
         return Ok(false);
     };
+    if !file.metadata().is_ok_and(|m| m.is_file()) {
+        return Ok(false);
+    }
     let mut magic = [0u8; 8];
     Ok(std::io::Read::read_exact(&mut file, &mut magic).is_ok() && fo_mcap::is_mcap_magic(&magic))
 }
