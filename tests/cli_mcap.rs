@@ -187,6 +187,8 @@ fn a_push_log_reads_as_the_push_and_a_cut_log_is_read_to_its_last_chunk() {
     let push: Value = serde_json::from_slice(&o.stdout).expect("JSON");
     let read = sense_json(&log);
     assert_eq!(read.len(), 1);
+    // fo writes a push once it is over: its log ends with the push, not during it.
+    assert_eq!(read[0]["complete"], true);
     assert_eq!(read[0]["direction"], push["direction_sensed"]);
     assert_eq!(
         read[0]["force_before_step_n"],

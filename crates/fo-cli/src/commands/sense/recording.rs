@@ -53,6 +53,8 @@ pub(crate) struct Recording {
     head: VecDeque<WrenchSample>,
     segmenter: Segmenter,
     pre_roll_s: f64,
+    /// The segmenter's hold: a longer pause in the stream ends a push (s).
+    hold_s: f64,
     /// Samples of the push in progress (and the pre-roll before it), when kept.
     kept: VecDeque<WrenchSample>,
     ended: bool,
@@ -104,6 +106,7 @@ impl Recording {
             head,
             segmenter,
             pre_roll_s: segment.pre_roll_s,
+            hold_s: segment.hold_s,
             kept: VecDeque::new(),
             ended: false,
         })
@@ -125,7 +128,12 @@ impl Recording {
                     None => {
                         self.ended = true;
                         let last = self.segmenter.finish();
-                        return Ok(last.map(|p| {
+                        // fo writes a push's samples once the push is over, so a whole fo log
+                        // ends with its last push, not during it.
+                        let whole =
+                            self.metadata_part().is_some() && self.reader.truncation().is_none();
+                        return Ok(last.map(|mut p| {
+                            p.complete |= whole;
                             let samples = self.take(&p, None);
                             (p, samples)
                         }));
@@ -164,7 +172,7 @@ impl Recording {
         let mut samples: Vec<WrenchSample> =
             self.kept.drain(..).filter(|s| s.t_s >= from).collect();
         if let Some(s) = next {
-            if s.t_s - samples.last().map_or(s.t_s, |l| l.t_s) <= SegmentConfig::default().hold_s {
+            if s.t_s - samples.last().map_or(s.t_s, |l| l.t_s) <= self.hold_s {
                 samples.push(s);
             } else {
                 self.kept.push_back(s);
