@@ -2,44 +2,11 @@
 //! friction varying ±20 % calibrate force intervals that `fo plan --readings` and
 //! `fo sim --readings` plan with; bad readings files get one line.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
 use serde_json::Value;
 
-fn fo(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fo"))
-        .args(args)
-        .output()
-        .expect("fo runs")
-}
+mod common;
 
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(test: &str) -> Self {
-        let dir = std::env::temp_dir().join(format!("fo-cli-cal-{}-{test}", std::process::id()));
-        std::fs::create_dir_all(&dir).expect("temp dir");
-        Self(dir)
-    }
-    fn path(&self, name: &str) -> String {
-        self.0.join(name).display().to_string()
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn part(name: &str) -> String {
-    format!("{}/parts/{name}.toml", env!("CARGO_MANIFEST_DIR"))
-}
+use common::{TempDir, fo, part, stderr};
 
 #[test]
 fn logged_pushes_calibrate_intervals_that_plans_use() {

@@ -9,26 +9,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-fn workspace() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+mod common;
 
-fn fo(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fo"))
-        .args(args)
-        .current_dir(workspace())
-        .stdin(Stdio::null())
-        .output()
-        .expect("fo runs")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn stdout(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
+use common::{fo, stderr, stdout, workspace};
 
 /// A scratch directory for this test process.
 fn scratch(name: &str) -> PathBuf {

@@ -3,8 +3,8 @@
 //! logs cut short, Ctrl-C, and files that are not what `fo sense` needs.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::path::Path;
+use std::process::{Command, Stdio};
 use std::time::Duration;
 
 use fo::mcap::{
@@ -12,39 +12,9 @@ use fo::mcap::{
 };
 use serde_json::Value;
 
-fn fo(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fo"))
-        .args(args)
-        .output()
-        .expect("fo runs")
-}
+mod common;
 
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(test: &str) -> Self {
-        let dir = std::env::temp_dir().join(format!("fo-cli-mcap-{}-{test}", std::process::id()));
-        std::fs::create_dir_all(&dir).expect("temp dir");
-        Self(dir)
-    }
-    fn path(&self, name: &str) -> String {
-        self.0.join(name).display().to_string()
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn part(name: &str) -> String {
-    format!("{}/parts/{name}.toml", env!("CARGO_MANIFEST_DIR"))
-}
+use common::{TempDir, fo, part, stderr};
 
 /// Every message of the log by topic, with the mcap crate's reader.
 fn messages(path: &str) -> BTreeMap<String, Vec<(u64, Vec<u8>)>> {

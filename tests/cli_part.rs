@@ -1,21 +1,10 @@
 //! `fo part` run as a process: every shipped part summarises, bad input gets one line.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
 use serde_json::Value;
 
-fn fo(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fo"))
-        .args(args)
-        .current_dir(workspace())
-        .output()
-        .expect("fo runs")
-}
+mod common;
 
-fn workspace() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use common::{fo, workspace};
 
 fn shipped_parts() -> Vec<String> {
     let mut parts: Vec<String> = std::fs::read_dir(workspace().join("parts"))

@@ -4,12 +4,9 @@
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
-fn fo(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fo"))
-        .args(args)
-        .output()
-        .expect("runs fo")
-}
+mod common;
+
+use common::fo;
 
 fn parts() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("parts")

@@ -1,45 +1,12 @@
 //! `fo sense` and `fo sensor-check` run as processes on traces written to a temporary
 //! directory, on the committed sample trace, and on malformed input.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 
-fn fo(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fo"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("fo runs")
-}
+mod common;
 
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// A fresh directory under the system temp dir for one test, removed when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn join(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn temp_dir(test: &str) -> TempDir {
-    let dir = std::env::temp_dir().join(format!("fo-cli-sense-{}-{test}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    TempDir(dir)
-}
+use common::{TempDir, fo, stderr, stdout};
 
 /// Writes a trace: a frictionless fence at x_f = −50 mm, the contact at `y(i)` (m) with force
 /// `f(i)` (N), one sample per millisecond. m_z = x_f·f_y − y·f_x with f_y = 0.
@@ -76,7 +43,7 @@ fn sense_json(path: &Path) -> serde_json::Value {
 
 #[test]
 fn sense_reports_a_cw_landing_in_json() {
-    let dir = temp_dir("cw");
+    let dir = TempDir::new("cw");
     let path = dir.join("cw.csv");
     // Vertex contact at −10 mm pressing 2 N, the edge lands: +5 mm at 3 N (a jump of +15 mm).
     write_trace(
@@ -108,7 +75,7 @@ fn sense_reports_a_cw_landing_in_json() {
 
 #[test]
 fn sense_text_names_direction_and_forces() {
-    let dir = temp_dir("text");
+    let dir = TempDir::new("text");
     let path = dir.join("ccw.csv");
     write_trace(&path, 300, |i| if i < 150 { 0.02 } else { 0.0 }, |_| 1.5);
     let o = fo(&["sense", path.to_str().unwrap(), "--fence-x-mm", "-50"]);
@@ -124,7 +91,7 @@ fn sense_text_names_direction_and_forces() {
 
 #[test]
 fn flat_push_has_no_direction() {
-    let dir = temp_dir("flat");
+    let dir = TempDir::new("flat");
     let path = dir.join("flat.csv");
     write_trace(&path, 300, |_| 0.003, |i| if i < 10 { 0.0 } else { 2.5 });
     let v = sense_json(&path);
@@ -136,7 +103,7 @@ fn flat_push_has_no_direction() {
 
 #[test]
 fn nan_rows_become_an_anomaly() {
-    let dir = temp_dir("nan");
+    let dir = TempDir::new("nan");
     let path = dir.join("nan.csv");
     write_trace(&path, 300, |i| if i < 150 { -0.01 } else { 0.01 }, |_| 2.0);
     let text = std::fs::read_to_string(&path)
@@ -166,7 +133,7 @@ fn committed_sample_trace() {
 
 #[test]
 fn malformed_csv_gives_one_line_with_the_row() {
-    let dir = temp_dir("bad");
+    let dir = TempDir::new("bad");
     let header = "t_s,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm\n";
     let cases = [
         ("empty.csv", String::new(), "line 1: empty file"),
@@ -218,7 +185,7 @@ fn malformed_csv_gives_one_line_with_the_row() {
 
 #[test]
 fn bad_flags_are_refused() {
-    let dir = temp_dir("flags");
+    let dir = TempDir::new("flags");
     let path = dir.join("ok.csv");
     write_trace(&path, 100, |_| 0.0, |_| 1.0);
     let o = fo(&["sense", path.to_str().unwrap(), "--fence-x-mm", "NaN"]);
@@ -339,7 +306,7 @@ fn an_undescribed_200_hz_trace_with_a_late_landing() {
     // The outside simulator's trace: 30 s at 200 Hz, noiseless, no sensor line. The contact
     // sits at +80.5 mm with 0.187 N and jumps to +1 mm with 1.09 N in one sample at 28.8 s,
     // 1.7 s before the end (once missed: at 200 Hz the windows were one and two samples).
-    let dir = temp_dir("undescribed-200hz");
+    let dir = TempDir::new("undescribed-200hz");
     let path = dir.join("t.csv");
     let mut text = String::from("t_s,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm\n");
     for i in 0..6100 {

@@ -5,25 +5,13 @@
 //! its fence) gets one line naming the file or flag and exit status 1.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use resvg::{tiny_skia, usvg};
 
-fn fo_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fo"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("fo runs")
-}
+mod common;
 
-fn fo(args: &[&str]) -> Output {
-    fo_in(Path::new(env!("CARGO_MANIFEST_DIR")), args)
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{fo, fo_in, stderr};
 
 /// A fresh directory for one test under the target's temp dir.
 fn tmp(test: &str) -> PathBuf {

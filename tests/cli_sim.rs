@@ -4,21 +4,13 @@
 //! with a minimum margin.
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
-fn fo(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fo"))
-        .args(args)
-        .output()
-        .expect("fo runs")
-}
+mod common;
+
+use common::{fo, stderr};
 
 fn part(name: &str) -> String {
     format!("{}/parts/{name}", env!("CARGO_MANIFEST_DIR"))
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
 fn tmp(name: &str) -> PathBuf {
