@@ -158,23 +158,110 @@ fn bad_flags_give_one_line_errors() {
     }
 }
 
+/// `fo plan --json` on `path` with `flags`: the plan file it prints, parsed.
+fn plan_json(path: &str, flags: &[&str]) -> fo_plan::Plan {
+    let mut args = vec!["plan", path, "--json"];
+    args.extend_from_slice(flags);
+    let out = fo(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let value: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+    assert!(
+        value["optimal"].is_boolean() && value["lower_bound"].is_u64(),
+        "{value}"
+    );
+    fo_plan::Plan::from_json(&text).expect("a plan file")
+}
+
+/// A tiny budget still gives a plan: valid (replayed in the push model), not proven optimal,
+/// its lower bound at most its length and said so; a large budget proves the optimum.
 #[test]
-fn search_limit_names_the_part_and_the_way_out() {
+fn a_tiny_budget_still_plans_and_says_what_is_proven() {
     let disc = parts().join("rough-disc-40.toml");
     let d = disc.to_str().unwrap();
-    let out = fo(&["plan", d, "--sensor", "direction", "--max-expansions", "10"]);
-    assert_eq!(out.status.code(), Some(1));
-    let line = stderr_line(&out);
+    let part = fo_geom::Part::from_path(&disc).unwrap();
+    let mechanics = fo_geom::Mechanics::new(&part);
+    for (sensor, model) in [
+        ("direction", fo_plan::SensorModel::Direction),
+        ("none", fo_plan::SensorModel::None),
+    ] {
+        let planner = fo_plan::Planner::new(&mechanics, model).unwrap();
+        let best = plan_json(d, &["--sensor", sensor, "--time-limit", "1000"]);
+        assert!(best.optimal && best.lower_bound == best.length, "{sensor}");
+        for budget in [&["--max-expansions", "3"][..], &["--time-limit", "0"][..]] {
+            let mut flags = vec!["--sensor", sensor];
+            flags.extend_from_slice(budget);
+            let plan = plan_json(d, &flags);
+            assert!(!plan.optimal, "{flags:?}");
+            assert!(plan.lower_bound <= best.length && best.length <= plan.length);
+            let report =
+                fo_plan::verify(&plan, &planner, &fo_plan::VerifyConfig { samples: 180 }).unwrap();
+            assert!(report.ok() && report.max_pushes <= plan.length, "{flags:?}");
+            // The text says what is proven.
+            let mut args = vec!["plan", d];
+            args.extend_from_slice(&flags);
+            let out = fo(&args);
+            let text = String::from_utf8_lossy(&out.stdout);
+            let last = text.lines().last().unwrap_or_default();
+            let within = if budget[0] == "--max-expansions" {
+                "3 expansions"
+            } else {
+                "0 s"
+            };
+            assert!(
+                last.contains(&format!(
+                    "length {} pushes (optimum ≥ {}, not proven in {within})",
+                    plan.length, plan.lower_bound
+                )),
+                "{last}"
+            );
+        }
+        let out = fo(&["plan", d, "--sensor", sensor]);
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            text.contains(&format!("length {} pushes (optimal)", best.length)),
+            "{text}"
+        );
+    }
+    // Out of range: a usage error naming the flag.
+    for bad in ["-1", "nan", "inf", "soon"] {
+        let out = fo(&["plan", d, "--sensor", "direction", "--time-limit", bad]);
+        assert_eq!(out.status.code(), Some(2), "{bad}");
+        let line = stderr_line(&out);
+        assert!(line.contains("--time-limit"), "{line}");
+    }
+}
+
+/// `fo compare` marks unproven cells with their lower bound and carries both in JSON.
+#[test]
+fn compare_marks_unproven_lengths() {
+    let disc = parts().join("rough-disc-40.toml");
+    let d = disc.to_str().unwrap();
+    let out = fo(&["compare", d, "--max-expansions", "3", "--json"]);
     assert!(
-        line.contains("rough-disc-40.toml")
-            && line.contains("stopped after")
-            && line.contains("--max-expansions")
-            && line.contains("--planner greedy"),
-        "{line}"
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
     );
-    // The same search with room enough finishes.
-    let out = fo(&["plan", d, "--sensor", "direction"]);
-    assert!(out.status.success(), "{}", stderr_line(&out));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let row = &v["rows"][0];
+    let sensors = v["sensors"].as_array().unwrap();
+    let direction = sensors.iter().position(|s| s == "direction").unwrap();
+    let proof = &row["optimal_proof"][direction];
+    assert_eq!(proof["optimal"], false, "{row}");
+    let lb = proof["lower_bound"].as_u64().unwrap();
+    let cell = row["optimal"][direction].as_str().unwrap();
+    assert!(cell.ends_with(&format!(" (≥{lb})")), "{cell}");
+    let out = fo(&["compare", d, "--max-expansions", "3"]);
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(table.contains(&format!(" (≥{lb}) |")), "{table}");
+    let out = fo(&["compare", d, "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["rows"][0]["optimal_proof"][direction]["optimal"], true);
 }
 
 #[test]

@@ -7,6 +7,7 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
+use crate::budget::Meter;
 use crate::error::PlanError;
 use crate::greedy::{no_plan_cap, plan_greedy};
 use crate::levels::{LEVEL_BUDGET, Levels};
@@ -15,8 +16,8 @@ use crate::plan::{
     SensorSpec, StateEntry,
 };
 use crate::planner::{Outcome, Planner, RepresentativeAction};
-use crate::search::{Decisions, Search};
-use crate::sensorless::{recenter, sensorless_plan};
+use crate::search::{Decisions, Search, Value};
+use crate::sensorless::{Blind, recenter, sensorless_search};
 use crate::set::StateSet;
 
 /// Which planner to run (serde, as in plan files: `"optimal"`, `"greedy"`).
@@ -58,23 +59,56 @@ impl FromStr for Algorithm {
     }
 }
 
+/// Decisions planning a list of root sets, with what was proven about each root.
+struct Decided {
+    /// An action per non-goal set of the plan.
+    decisions: Decisions,
+    /// Per root, a proven lower bound on its optimal number of pushes: the optimum where the
+    /// search proved it.
+    lower_bounds: HashMap<StateSet, u16>,
+}
+
+impl Decided {
+    /// The proven lower bound of `root` (0 for a goal, which needs no decision).
+    fn lower_bound(&self, root: StateSet) -> u16 {
+        self.lower_bounds.get(&root).copied().unwrap_or(0)
+    }
+}
+
+/// The lengths of a plan being wrapped (pushes).
+struct Lengths {
+    length: usize,
+    length_if_first_push_rotates: usize,
+    /// Proven: no plan is shorter.
+    lower_bound: usize,
+}
+
 impl Planner {
     /// Plans from unknown orientation: the root is the first push (`rotate_ccw_deg: 0`) with
-    /// its outcomes, the no-step branch included where the model reads the direction.
+    /// its outcomes, the no-step branch included where the model reads the direction. The
+    /// optimal planner searches within the planner's [`Budget`](crate::Budget): past it the plan
+    /// is the best one found (never longer than the greedy plan) with `optimal: false` and the
+    /// proven lower bound.
     pub fn plan(&self, algorithm: Algorithm) -> Result<Plan, PlanError> {
         let mut first = Vec::new();
         self.first_push_outcomes(&mut first);
         let roots: Vec<StateSet> = first.iter().map(|o| o.states).collect();
-        let decisions = self.decide(&roots, algorithm)?;
+        let decided = self.decide(&roots, algorithm)?;
         let branches = first
             .iter()
-            .map(|o| self.branch(o, &decisions, 1))
+            .map(|o| self.branch(o, &decided.decisions, 1))
             .collect::<Result<Vec<_>, _>>()?;
         let rotating = |b: &&Branch| !self.sensor.senses_direction() || b.direction.is_some();
         let worst =
             |bs: &mut dyn Iterator<Item = &Branch>| bs.map(|b| b.node.depth()).max().unwrap_or(0);
         let length = 1 + worst(&mut branches.iter());
         let length_if_first_push_rotates = 1 + worst(&mut branches.iter().filter(rotating));
+        // The first push, then the worst of its branches.
+        let lower_bound = 1 + roots
+            .iter()
+            .map(|&r| usize::from(decided.lower_bound(r)))
+            .max()
+            .unwrap_or(0);
         let root = Node::Push(PushNode {
             states: self.all_states().to_vec(),
             action: Action {
@@ -83,11 +117,17 @@ impl Planner {
             },
             branches,
         });
-        Ok(self.wrap(algorithm, root, length, length_if_first_push_rotates))
+        let lengths = Lengths {
+            length,
+            length_if_first_push_rotates,
+            lower_bound,
+        };
+        Ok(self.wrap(algorithm, root, lengths))
     }
 
     /// Plans from a known subset of states (the part lies on one of them after a push), e.g.
-    /// to re-plan from what the readings so far still allow.
+    /// to re-plan from what the readings so far still allow; within the budget as
+    /// [`Planner::plan`].
     pub fn plan_from(&self, states: StateSet, algorithm: Algorithm) -> Result<Plan, PlanError> {
         if states.is_empty() || !states.is_subset(self.all_states()) {
             return Err(PlanError::BadStates {
@@ -95,14 +135,21 @@ impl Planner {
                 n: self.n(),
             });
         }
-        let decisions = self.decide(&[states], algorithm)?;
-        let root = self.node(states, &decisions, 0)?;
+        let decided = self.decide(&[states], algorithm)?;
+        let root = self.node(states, &decided.decisions, 0)?;
         let length = root.depth();
-        Ok(self.wrap(algorithm, root, length, length))
+        let lengths = Lengths {
+            length,
+            length_if_first_push_rotates: length,
+            lower_bound: usize::from(decided.lower_bound(states)),
+        };
+        Ok(self.wrap(algorithm, root, lengths))
     }
 
-    fn wrap(&self, algorithm: Algorithm, root: Node, length: usize, rotating: usize) -> Plan {
+    fn wrap(&self, algorithm: Algorithm, root: Node, lengths: Lengths) -> Plan {
         let smallest_margin_deg = root.smallest_margin_deg();
+        // A lower bound is never above a plan's length; where they meet the plan is optimal.
+        let lower_bound = lengths.lower_bound.min(lengths.length);
         Plan {
             format: PLAN_FORMAT.to_owned(),
             part: PartRef {
@@ -114,8 +161,10 @@ impl Planner {
                 ..SensorSpec::of(self.sensor)
             },
             planner: algorithm,
-            length,
-            length_if_first_push_rotates: rotating,
+            length: lengths.length,
+            length_if_first_push_rotates: lengths.length_if_first_push_rotates,
+            optimal: lower_bound == lengths.length,
+            lower_bound,
             min_margin_deg: crate::plan::nanodegrees(self.min_margin_rad().to_degrees()),
             smallest_margin_deg,
             goal: self.goal_kind(),
@@ -135,7 +184,7 @@ impl Planner {
     /// Decisions (an action per non-goal set) planning every set of `roots`. With a minimum
     /// margin, a set without a plan is reported as one that the margin leaves without a plan
     /// (every part has one when every overlap range is an action, paper §6).
-    fn decide(&self, roots: &[StateSet], algorithm: Algorithm) -> Result<Decisions, PlanError> {
+    fn decide(&self, roots: &[StateSet], algorithm: Algorithm) -> Result<Decided, PlanError> {
         self.decide_any(roots, algorithm).map_err(|e| match e {
             PlanError::NoPlan { states, max_pushes } if self.min_margin_rad() > 0.0 => {
                 PlanError::NoPlanWithinMargin {
@@ -148,9 +197,11 @@ impl Planner {
         })
     }
 
-    fn decide_any(&self, roots: &[StateSet], algorithm: Algorithm) -> Result<Decisions, PlanError> {
+    fn decide_any(&self, roots: &[StateSet], algorithm: Algorithm) -> Result<Decided, PlanError> {
+        // The budget's clock starts with the planner call.
+        let meter = Meter::start(&self.budget());
         if self.reads_nothing() && algorithm == Algorithm::Optimal {
-            return self.decide_sensorless(roots);
+            return self.decide_sensorless(roots, meter);
         }
         let cap = no_plan_cap(self);
         let levels = match algorithm {
@@ -166,55 +217,122 @@ impl Planner {
             None => Search::new(self),
         };
         let mut depths: HashMap<StateSet, u16> = HashMap::new();
+        let mut greedy = Decisions::new();
         if !exact {
-            let mut greedy = Decisions::new();
+            // The incumbent: the greedy plan, made in full with the search unlimited.
             for &r in roots {
                 plan_greedy(self, r, &mut greedy, &mut depths, &mut search)?;
             }
             if algorithm == Algorithm::Greedy {
-                return Ok(greedy);
+                let lower_bounds = roots.iter().map(|&r| (r, self.lower_bound(r))).collect();
+                return Ok(Decided {
+                    decisions: greedy,
+                    lower_bounds,
+                });
             }
             // The greedy plan bounds every set in it from above.
             for (&s, &d) in &depths {
                 search.note_upper_bound(s, d);
             }
         }
+        search.set_meter(meter);
         let mut optimal = Decisions::new();
+        let mut lower_bounds = HashMap::new();
+        // Roots the search did not plan in time: the greedy plan orients them.
+        let mut unproven = Vec::new();
         let mut sorted: Vec<StateSet> = roots.to_vec();
         sorted.sort();
         sorted.dedup();
         for r in sorted {
             let cap = depths.get(&r).copied().unwrap_or(cap);
-            let v = search.value(r, cap);
-            if search.expansions >= search.limit {
-                return Err(PlanError::SearchLimit {
-                    states: r,
-                    expansions: search.expansions,
-                });
-            }
-            let v = v.ok_or_else(|| PlanError::NoPlan {
-                states: r,
-                max_pushes: usize::from(cap),
-            })?;
-            search.extract(r, v, &mut optimal);
-            if search.expansions >= search.limit {
-                return Err(PlanError::SearchLimit {
-                    states: r,
-                    expansions: search.expansions,
-                });
+            match search.value(r, cap) {
+                Value::Optimal(v) => {
+                    lower_bounds.insert(r, v);
+                    // Sets the roots before planned keep their decisions.
+                    let mut sub = optimal.clone();
+                    search.extract(r, v, &mut sub);
+                    // An extraction the budget cut short leaves sets without a decision.
+                    if self.decides_all(r, &sub) {
+                        optimal = sub;
+                    } else {
+                        unproven.push(r);
+                    }
+                }
+                Value::NoPlan => {
+                    return Err(PlanError::NoPlan {
+                        states: r,
+                        max_pushes: usize::from(cap),
+                    });
+                }
+                Value::BudgetSpent { lower_bound } => {
+                    lower_bounds.insert(r, lower_bound.max(self.lower_bound(r)));
+                    unproven.push(r);
+                }
             }
         }
-        Ok(optimal)
+        if !unproven.is_empty() {
+            if greedy.is_empty() {
+                // Exact levels need no budget; should one run out anyway, plan greedily.
+                let mut fresh = Search::new(self);
+                for &r in &unproven {
+                    plan_greedy(self, r, &mut greedy, &mut depths, &mut fresh)?;
+                }
+            }
+            // Any set of the greedy plan that the search planned keeps the optimal decision
+            // (no longer than the greedy one); the others take the greedy decision.
+            for (s, a) in greedy {
+                optimal.entry(s).or_insert(a);
+            }
+        }
+        Ok(Decided {
+            decisions: optimal,
+            lower_bounds,
+        })
+    }
+
+    /// Whether `decisions` hold an action for every non-goal set of the plan from `root`.
+    fn decides_all(&self, root: StateSet, decisions: &Decisions) -> bool {
+        let mut seen = std::collections::HashSet::new();
+        let mut stack = vec![root];
+        let mut children = Vec::new();
+        while let Some(set) = stack.pop() {
+            if self.is_goal(set) || !seen.insert(set) {
+                continue;
+            }
+            let Some(a) = decisions.get(&set) else {
+                return false;
+            };
+            children.clear();
+            self.branch_sets(a.cw, a.ccw, &mut children);
+            stack.extend_from_slice(&children);
+        }
+        true
     }
 
     /// Optimal decisions of a model whose pushes all have one branch (see
-    /// [`Planner::reads_nothing`]): the shortest sequence.
-    fn decide_sensorless(&self, roots: &[StateSet]) -> Result<Decisions, PlanError> {
+    /// [`Planner::reads_nothing`]): the shortest sequence, searched within `meter`; where it
+    /// runs out, the greedy plan.
+    fn decide_sensorless(
+        &self,
+        roots: &[StateSet],
+        mut meter: Meter,
+    ) -> Result<Decided, PlanError> {
         // One branch per push: the optimal plan is the shortest sequence.
         let mut optimal = Decisions::new();
+        let mut lower_bounds = HashMap::new();
+        let mut greedy = Decisions::new();
+        let mut depths = HashMap::new();
         for &r in roots {
             let cap = usize::from(no_plan_cap(self));
-            let seq = sensorless_plan(self, r, cap)?;
+            let seq = match sensorless_search(self, r, cap, &mut meter)? {
+                Blind::Shortest(seq) => seq,
+                Blind::BudgetSpent { lower_bound } => {
+                    lower_bounds.insert(r, lower_bound);
+                    plan_greedy(self, r, &mut greedy, &mut depths, &mut Search::new(self))?;
+                    continue;
+                }
+            };
+            lower_bounds.insert(r, u16::try_from(seq.len()).unwrap_or(u16::MAX));
             let mut cur = r;
             for action in seq {
                 if self.is_goal(cur) {
@@ -229,7 +347,13 @@ impl Planner {
                 cur = here.cw | here.ccw;
             }
         }
-        Ok(optimal)
+        for (s, a) in greedy {
+            optimal.entry(s).or_insert(a);
+        }
+        Ok(Decided {
+            decisions: optimal,
+            lower_bounds,
+        })
     }
 
     fn branch(

@@ -92,16 +92,11 @@ pub enum PlanError {
         /// part blind when every overlap range is an action).
         max_pushes: usize,
     },
-    /// The optimal search expanded more state sets than its limit allows (the greedy planner
-    /// still gives a plan).
-    #[error(
-        "optimal search for states {states} stopped after {expansions} set expansions; raise --max-expansions or try --planner greedy"
-    )]
-    SearchLimit {
-        /// The states being planned.
-        states: StateSet,
-        /// Sets expanded.
-        expansions: u64,
+    /// The time limit of a planner's budget is negative or not finite.
+    #[error("time limit {time_limit_s} s must be finite and ≥ 0")]
+    BadTimeLimit {
+        /// The time limit asked for (s).
+        time_limit_s: f64,
     },
     /// A state set named a state the part does not have, or was empty.
     #[error("state set {states} is not a non-empty set of the part's {n} states")]

@@ -5,13 +5,14 @@
 //! without direction readings, where states only merge, and with a minimum margin, which leaves
 //! fewer actions), and where a greedy choice leads to a set that the minimum margin leaves
 //! without a plan, that set is planned by the optimal search instead, so the planner is
-//! complete.
+//! complete. It is the optimal planner's incumbent, made in full (those searches without
+//! limit) before the budgeted search runs (see [`crate::Budget`]).
 
 use std::collections::HashMap;
 
 use crate::error::PlanError;
 use crate::planner::{Planner, RepresentativeAction};
-use crate::search::{Decisions, Search};
+use crate::search::{Decisions, Search, Value};
 use crate::sensorless::{recenter, sensorless_plan};
 use crate::set::StateSet;
 
@@ -115,18 +116,15 @@ fn greedy(
         // that no plan orients while another action might not: the complete optimal search
         // plans the set.
         Err(PlanError::NoPlan { .. }) => {
+            // The greedy plan is the incumbent of the budgeted search: it is made with the
+            // search unlimited (see `Search::set_meter`).
             let cap = no_plan_cap(planner);
-            let v = search.value(set, cap);
-            if search.expansions >= search.limit {
-                return Err(PlanError::SearchLimit {
+            let Value::Optimal(v) = search.value(set, cap) else {
+                return Err(PlanError::NoPlan {
                     states: set,
-                    expansions: search.expansions,
+                    max_pushes: usize::from(cap),
                 });
-            }
-            let v = v.ok_or(PlanError::NoPlan {
-                states: set,
-                max_pushes: usize::from(cap),
-            })?;
+            };
             let mut sub = Decisions::new();
             search.extract(set, v, &mut sub);
             for (s, a) in sub {

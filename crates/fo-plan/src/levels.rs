@@ -309,7 +309,7 @@ mod tests {
     use nalgebra::Point2;
 
     use super::*;
-    use crate::search::Search;
+    use crate::search::{Search, Value};
     use crate::sensor::SensorModel;
     use crate::sensorless::sensorless_plan;
 
@@ -398,9 +398,14 @@ mod tests {
             let cap = 4 * n as u16;
             for set in subsets(n, 40).chain([p.all_states()]) {
                 let searched = search.value(set, cap);
+                let as_option = match searched {
+                    Value::Optimal(v) => Some(v),
+                    Value::NoPlan => None,
+                    Value::BudgetSpent { .. } => panic!("an unlimited search ran out"),
+                };
                 assert_eq!(
                     levels.value(set),
-                    searched,
+                    as_option,
                     "n = {n}, ±{margin_deg}°, set {set}"
                 );
                 assert_eq!(helped.value(set, cap), searched, "n = {n}, set {set}");
@@ -408,8 +413,8 @@ mod tests {
                 assert_eq!(levels.solves(set, 0), Some(p.is_goal(set)));
             }
             // Complete levels leave nothing to search, not even the small-set tables.
-            assert_eq!(exact.expansions, 0);
-            assert!(search.expansions > 0);
+            assert_eq!(exact.meter().expansions(), 0);
+            assert!(search.meter().expansions() > 0);
         }
     }
 

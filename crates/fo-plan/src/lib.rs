@@ -4,7 +4,9 @@
 //! tree printer and Graphviz export, an [`Executor`] for a cell controller, the [`Cell`] trait
 //! a controller implements with the plan runner [`run_plan`], and plan verification by replay
 //! in the push model. A planner can be held to actions with a minimum margin against the
-//! manipulator's rotation error ([`Planner::with_min_margin_rad`]).
+//! manipulator's rotation error ([`Planner::with_min_margin_rad`]). The optimal planner searches
+//! within a [`Budget`] (default 10 s, [`Planner::with_budget`]): past it the plan is the best
+//! found, never longer than the greedy plan, with `optimal: false` and its proven lower bound.
 //!
 //! ```
 //! use fo_geom::Part;
@@ -45,6 +47,7 @@
 #![deny(missing_docs)]
 
 mod arcs;
+pub mod budget;
 pub mod build;
 pub mod calibration;
 pub mod cell;
@@ -66,6 +69,7 @@ pub mod set;
 pub mod uncertainty;
 pub mod verify;
 
+pub use budget::{Budget, DEFAULT_TIME_LIMIT_S};
 pub use build::Algorithm;
 pub use calibration::{
     Calibration, CalibrationConfig, ObservedForces, READINGS_FORMAT, ReadingsFile, RecordedPush,
@@ -82,7 +86,6 @@ pub use plan::{
     SensorSpec, StateEntry,
 };
 pub use planner::{GoalKind, MIN_OVERLAP_WIDTH_RAD, Outcome, Planner, RepresentativeAction};
-pub use search::SEARCH_LIMIT_EXPANSIONS;
 pub use sensor::{DEFAULT_DIAMETER_DELTA_M, DEFAULT_FORCE_TOLERANCE, SensorKind, SensorModel};
 pub use set::StateSet;
 pub use uncertainty::{Uncertainty, UncertaintyReport};

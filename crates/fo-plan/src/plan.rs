@@ -32,7 +32,10 @@ pub(crate) fn nanodegrees(deg: f64) -> f64 {
 /// A conditional orienting plan.
 ///
 /// Files without `min_margin_deg` and `smallest_margin_deg` (written before plans had a
-/// minimum margin) load with a minimum margin of 0 and the smallest margin of their tree.
+/// minimum margin) load with a minimum margin of 0 and the smallest margin of their tree;
+/// files without `optimal` and `lower_bound` (written before plans had a budget) load as
+/// optimal when the optimal planner made them (lower bound: the length), else with a lower
+/// bound of 0.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(from = "PlanFile")]
 pub struct Plan {
@@ -50,6 +53,14 @@ pub struct Plan {
     /// Worst-case number of pushes when the first push rotates the part (the no-step branch
     /// left out).
     pub length_if_first_push_rotates: usize,
+    /// Whether `length` is proven to be the fewest pushes any plan needs (`lower_bound` equals
+    /// it): always for an optimal plan searched to the end, not where the planner's budget
+    /// ([`crate::Budget`]) ran out first, and for a greedy plan only where a lower bound meets
+    /// its length.
+    pub optimal: bool,
+    /// A proven lower bound on the length of every plan for the same part, sensor and minimum
+    /// margin (pushes, ≤ `length`; equal to it when `optimal`).
+    pub lower_bound: usize,
     /// The smallest margin the plan's actions were allowed (degrees, ≥ 0, to nine decimals):
     /// the planner's [`Planner::with_min_margin_rad`](crate::Planner::with_min_margin_rad), 0
     /// for the paper's planner.
@@ -79,6 +90,10 @@ struct PlanFile {
     length: usize,
     length_if_first_push_rotates: usize,
     #[serde(default)]
+    optimal: Option<bool>,
+    #[serde(default)]
+    lower_bound: Option<usize>,
+    #[serde(default)]
     min_margin_deg: f64,
     #[serde(default)]
     smallest_margin_deg: Option<f64>,
@@ -89,7 +104,13 @@ struct PlanFile {
 
 impl From<PlanFile> for Plan {
     fn from(f: PlanFile) -> Self {
+        // Before plans had a budget, optimal plans were optimal (the search failed otherwise)
+        // and greedy ones claimed nothing.
+        let optimal = f.optimal.unwrap_or(f.planner == Algorithm::Optimal);
+        let lower_bound = f.lower_bound.unwrap_or(if optimal { f.length } else { 0 });
         Self {
+            optimal,
+            lower_bound,
             smallest_margin_deg: f
                 .smallest_margin_deg
                 .unwrap_or_else(|| f.root.smallest_margin_deg()),
@@ -346,6 +367,12 @@ impl Plan {
                 length: self.length,
                 depth,
             });
+        }
+        if self.lower_bound > self.length || self.optimal != (self.lower_bound == self.length) {
+            return Err(PlanError::BadPlan(format!(
+                "lower_bound {} and optimal {} do not fit length {} (lower_bound ≤ length, optimal exactly when they are equal)",
+                self.lower_bound, self.optimal, self.length
+            )));
         }
         if !(self.min_margin_deg.is_finite() && self.min_margin_deg >= 0.0) {
             return Err(PlanError::BadPlan(format!(

@@ -7,6 +7,7 @@ use std::sync::OnceLock;
 
 use fo_geom::{IdealForces, Mechanics, PushModel, Rotation};
 
+use crate::budget::Budget;
 use crate::error::PlanError;
 use crate::intervals::ForceIntervals;
 use crate::readings::{Channel, Clique};
@@ -91,8 +92,8 @@ pub struct Planner {
     /// Whether no push can ever land two distinct states on the same state with the same
     /// direction (every two stable angles are at least the widest half-basin apart).
     no_merge: bool,
-    /// The optimal search gives up after expanding this many state sets.
-    search_limit: u64,
+    /// How long the optimal planners may search (see [`Budget`]).
+    budget: Budget,
     /// The smallest margin an action may have (rad, ≥ 0; 0 by default).
     min_margin_rad: f64,
     /// Force intervals replacing the tolerance model's where given.
@@ -178,7 +179,7 @@ impl Planner {
             goal,
             class_step,
             no_merge,
-            search_limit: crate::search::SEARCH_LIMIT_EXPANSIONS,
+            budget: Budget::default(),
             min_margin_rad: 0.0,
             force_intervals: None,
             arc_distances: OnceLock::new(),
@@ -242,20 +243,19 @@ impl Planner {
         MIN_OVERLAP_WIDTH_RAD.max(2.0 * self.min_margin_rad)
     }
 
-    /// This planner with the optimal search stopping after `expansions` state-set expansions
-    /// (default [`SEARCH_LIMIT_EXPANSIONS`](crate::SEARCH_LIMIT_EXPANSIONS)); past it
-    /// [`Planner::plan`] returns [`PlanError::SearchLimit`]. The count, not a clock, keeps the
-    /// outcome the same on every machine.
-    #[must_use]
-    pub fn with_search_limit(mut self, expansions: u64) -> Self {
-        self.search_limit = expansions;
-        self
+    /// This planner searching for optimal plans within `budget` (default [`Budget::default`]:
+    /// 10 s, no expansion limit). Past it [`Planner::plan`] returns the best plan found, never
+    /// longer than the greedy plan, with `optimal: false` and the lower bound it proved.
+    /// Fails with [`PlanError::BadTimeLimit`] when the time limit is negative or not finite.
+    pub fn with_budget(mut self, budget: Budget) -> Result<Self, PlanError> {
+        self.budget = budget.validate()?;
+        Ok(self)
     }
 
-    /// The optimal search's limit on state-set expansions.
+    /// The optimal planners' search budget.
     #[must_use]
-    pub fn search_limit(&self) -> u64 {
-        self.search_limit
+    pub fn budget(&self) -> Budget {
+        self.budget
     }
 
     /// Number of stable states n.

@@ -9,6 +9,7 @@
 
 use std::collections::HashMap;
 
+use crate::budget::Meter;
 use crate::family::SetFamily;
 use crate::leaves::LeafBound;
 use crate::levels::Levels;
@@ -71,16 +72,26 @@ pub(crate) struct Search<'a> {
     /// [`Search::with_levels`]): complete ones answer every question the search would ask,
     /// ones cut by their budget those about few pushes.
     exact: Option<Levels>,
-    /// Sets expanded so far (candidates tried at some depth).
-    pub expansions: u64,
-    /// Expanding more sets than this gives up (see [`SEARCH_LIMIT_EXPANSIONS`]).
-    pub limit: u64,
+    /// The budget being spent: each set expanded (candidates tried at some depth) spends one
+    /// expansion. Unlimited until [`Search::set_meter`].
+    meter: Meter,
 }
 
-/// Default bound on set expansions of one optimal search (one to two minutes at most on a
-/// 2-core VM; an expansion of a set of 20–32 states scans hundreds of actions, 20–250 µs):
-/// beyond it the search reports [`crate::PlanError::SearchLimit`] instead of running on.
-pub const SEARCH_LIMIT_EXPANSIONS: u64 = 500_000;
+/// What the search found out about the optimal number of pushes L(set) (paper §5.1) below a
+/// cap.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Value {
+    /// L(set), proven.
+    Optimal(u16),
+    /// No plan of at most the cap's pushes exists (proven).
+    NoPlan,
+    /// The budget ran out first: L(set) is at least `lower_bound` (proven), and more is not
+    /// known.
+    BudgetSpent {
+        /// A proven lower bound on L(set).
+        lower_bound: u16,
+    },
+}
 
 /// At most this many failed (and solved) sets are remembered for the monotonicity tests;
 /// beyond it new ones are only kept in the exact table (a cap only loses pruning).
@@ -108,9 +119,19 @@ impl<'a> Search<'a> {
             small_sets_ready: false,
             leaves: None,
             exact: None,
-            expansions: 0,
-            limit: planner.search_limit(),
+            meter: Meter::unlimited(),
         }
+    }
+
+    /// Searches from now on within `meter`'s budget (what was proven so far stays).
+    pub fn set_meter(&mut self, meter: Meter) {
+        self.meter = meter;
+    }
+
+    /// The budget being spent.
+    #[cfg(test)]
+    pub fn meter(&self) -> &Meter {
+        &self.meter
     }
 
     /// A search that answers from the exact `levels` wherever they tell, and searches only
@@ -170,10 +191,9 @@ impl<'a> Search<'a> {
             self.set_ub(set, depth);
             return true;
         }
-        if self.expansions >= self.limit {
+        if !self.meter.spend() {
             return false;
         }
-        self.expansions += 1;
         let mut children = Vec::new();
         let mut viable = self.viable_actions(set, depth, &mut children);
         viable.sort_by(|a, b| {
@@ -194,7 +214,7 @@ impl<'a> Search<'a> {
             self.note_solved(set, depth);
             return true;
         }
-        if self.expansions >= self.limit {
+        if self.meter.is_spent() {
             return false; // not a proof: the search was cut short
         }
         let b = self.bounds(set);
@@ -353,14 +373,14 @@ impl<'a> Search<'a> {
     }
 
     /// The exact value of `set` if found within [`PAIR_DEPTHS`] − 1 pushes, else a proven
-    /// lower bound: L > `PAIR_DEPTHS − 1` when the exhaustive search found no plan, only the
-    /// table's bound when the expansion limit cut it short.
+    /// lower bound: L > `PAIR_DEPTHS − 1` when the exhaustive search found no plan, the bound
+    /// proven so far when the budget cut it short.
     fn small_set_bound(&mut self, set: StateSet) -> u16 {
         let cap = (PAIR_DEPTHS - 1) as u16;
         match self.value(set, cap) {
-            Some(v) => v,
-            None if self.expansions < self.limit => cap + 1,
-            None => self.bounds(set).lb,
+            Value::Optimal(v) => v,
+            Value::NoPlan => cap + 1,
+            Value::BudgetSpent { lower_bound } => lower_bound,
         }
     }
 
@@ -469,18 +489,23 @@ impl<'a> Search<'a> {
         self.solved.any_inside(outside, u16::MAX - depth)
     }
 
-    /// The optimal number of pushes L(set), searching depths up to `cap`; `None` when no plan
-    /// of at most `cap` pushes exists.
-    pub fn value(&mut self, set: StateSet, cap: u16) -> Option<u16> {
+    /// The optimal number of pushes L(set), searching depths up to `cap` by iterative
+    /// deepening: every depth below the one being searched is refuted, so when the budget runs
+    /// out that depth is a proven lower bound.
+    pub fn value(&mut self, set: StateSet, cap: u16) -> Value {
         if self.planner.is_goal(set) {
-            return Some(0);
+            return Value::Optimal(0);
         }
         if let Some(levels) = &self.exact {
             if let Some(v) = levels.value(set) {
-                return (v <= cap).then_some(v);
+                return if v <= cap {
+                    Value::Optimal(v)
+                } else {
+                    Value::NoPlan
+                };
             }
             if levels.solves(set, cap) == Some(false) {
-                return None;
+                return Value::NoPlan;
             }
         }
         if !self.small_sets_ready {
@@ -490,14 +515,14 @@ impl<'a> Search<'a> {
         let mut d = self.bounds(set).lb;
         while d <= cap {
             if self.solve(set, d) {
-                return Some(d);
+                return Value::Optimal(d);
             }
-            if self.expansions >= self.limit {
-                return None;
+            if self.meter.is_spent() {
+                return Value::BudgetSpent { lower_bound: d };
             }
             d = self.bounds(set).lb.max(d + 1);
         }
-        None
+        Value::NoPlan
     }
 
     /// Fills `decisions` with an optimal plan for `set`, whose optimal length is `depth`: at
@@ -516,7 +541,7 @@ impl<'a> Search<'a> {
             if self.branches_solve(branches, depth - 1) {
                 decisions.insert(set, v.action);
                 for &child in branches {
-                    if let Some(d) = self.value(child, depth - 1) {
+                    if let Value::Optimal(d) = self.value(child, depth - 1) {
                         self.extract(child, d, decisions);
                     }
                 }

@@ -5,6 +5,7 @@
 use std::collections::HashMap;
 
 use crate::arcs::{Arc, for_each_image, gap_arcs};
+use crate::budget::Meter;
 use crate::error::PlanError;
 use crate::planner::{GoalKind, Planner, RepresentativeAction};
 use crate::set::StateSet;
@@ -150,15 +151,31 @@ struct ToOneState<'a> {
     arcs: &'a ArcDistances,
     /// Per set, the largest budget it was proven not to reach one state within.
     failed: HashMap<StateSet, u16>,
-    /// Sets expanded so far, against the planner's search limit.
-    expansions: u64,
+    /// The search budget: each set expanded spends an expansion.
+    meter: &'a mut Meter,
     path: Vec<RepresentativeAction>,
+}
+
+/// Why a blind search stopped without a sequence.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct OutOfBudget;
+
+/// What a budgeted blind search found.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Blind {
+    /// The shortest sequence (proven).
+    Shortest(Vec<RepresentativeAction>),
+    /// The budget ran out: no sequence is shorter than `lower_bound` pushes (proven).
+    BudgetSpent {
+        /// A proven lower bound on the sequence's length.
+        lower_bound: u16,
+    },
 }
 
 impl ToOneState<'_> {
     /// Whether `set` reaches one state within `budget` pushes; the actions taken are pushed on
     /// `path`. Among the images the bound still allows, those of larger margin are tried first.
-    fn reaches(&mut self, set: StateSet, budget: u16) -> Result<bool, PlanError> {
+    fn reaches(&mut self, set: StateSet, budget: u16) -> Result<bool, OutOfBudget> {
         if set.len() <= 1 {
             return Ok(true);
         }
@@ -167,13 +184,9 @@ impl ToOneState<'_> {
         {
             return Ok(false);
         }
-        if self.expansions >= self.planner.search_limit() {
-            return Err(PlanError::SearchLimit {
-                states: set,
-                expansions: self.expansions,
-            });
+        if !self.meter.spend() {
+            return Err(OutOfBudget);
         }
-        self.expansions += 1;
         // One action per image (the largest margin of it); an image holding all of `set` is no
         // progress (a plan for it would orient `set` as well, L being monotone).
         let mut actions: Vec<RepresentativeAction> = Vec::new();
@@ -212,51 +225,77 @@ impl ToOneState<'_> {
 
 /// The shortest blind sequence from `start` to one state whose every action is an overlap
 /// range of the set it acts on (so its margin is at least the planner's minimum); `None` if
-/// none within `max_len` pushes.
+/// none within `max_len` pushes. Iterative deepening: when `meter` runs out at some length,
+/// every shorter one is refuted.
 fn to_one_state(
     planner: &Planner,
     start: StateSet,
     max_len: usize,
-) -> Result<Option<Vec<RepresentativeAction>>, PlanError> {
+    meter: &mut Meter,
+) -> Option<Blind> {
     let arcs = planner.arc_distances();
     let mut search = ToOneState {
         planner,
         arcs,
         failed: HashMap::new(),
-        expansions: 0,
+        meter,
         path: Vec::new(),
     };
     let max_len = u16::try_from(max_len).unwrap_or(u16::MAX);
     let mut budget = arcs.lower_bound(start);
     while budget <= max_len {
         search.path.clear();
-        if search.reaches(start, budget)? {
-            return Ok(Some(search.path));
+        match search.reaches(start, budget) {
+            Ok(true) => return Some(Blind::Shortest(search.path)),
+            Ok(false) => budget += 1,
+            Err(OutOfBudget) => {
+                return Some(Blind::BudgetSpent {
+                    lower_bound: budget,
+                });
+            }
         }
-        budget += 1;
     }
-    Ok(None)
+    None
 }
 
 /// The shortest sensorless action sequence from `start` to a goal, each action an overlap range
 /// of the set it acts on: by sets bounded by arcs when the goal is one state, by sets
-/// breadth-first when it is a symmetry class. [`PlanError::NoPlan`] when there is none within
-/// `max_len` pushes, [`PlanError::SearchLimit`] past the planner's search limit.
+/// breadth-first when it is a symmetry class (that search takes no budget: its frontier is an
+/// antichain of sets, each a push's image). [`PlanError::NoPlan`] when there is none within
+/// `max_len` pushes; [`Blind::BudgetSpent`] when `meter` ran out first.
+pub(crate) fn sensorless_search(
+    planner: &Planner,
+    start: StateSet,
+    max_len: usize,
+    meter: &mut Meter,
+) -> Result<Blind, PlanError> {
+    let found = if planner.goal_kind() == GoalKind::State {
+        to_one_state(planner, start, max_len, meter)
+    } else {
+        shortest_sequence(planner, start, |s| planner.is_goal(s), max_len)
+            .map(|seq| Blind::Shortest(seq.into_iter().map(|(a, _)| a).collect()))
+    };
+    found.ok_or(PlanError::NoPlan {
+        states: start,
+        max_pushes: max_len,
+    })
+}
+
+/// The shortest sensorless action sequence from `start` to a goal (see [`sensorless_search`]),
+/// searched without a budget.
 pub(crate) fn sensorless_plan(
     planner: &Planner,
     start: StateSet,
     max_len: usize,
 ) -> Result<Vec<RepresentativeAction>, PlanError> {
-    let seq = if planner.goal_kind() == GoalKind::State {
-        to_one_state(planner, start, max_len)?
-    } else {
-        shortest_sequence(planner, start, |s| planner.is_goal(s), max_len)
-            .map(|seq| seq.into_iter().map(|(a, _)| a).collect())
-    };
-    seq.ok_or(PlanError::NoPlan {
-        states: start,
-        max_pushes: max_len,
-    })
+    match sensorless_search(planner, start, max_len, &mut Meter::unlimited())? {
+        Blind::Shortest(seq) => Ok(seq),
+        // An unlimited meter never runs out; were it to, there is no sequence to give.
+        Blind::BudgetSpent { .. } => Err(PlanError::NoPlan {
+            states: start,
+            max_pushes: max_len,
+        }),
+    }
 }
 
 /// The action of `set`'s own representative actions with the same outcome on `set` as

@@ -11,8 +11,8 @@ use fo_geom::Mechanics;
 use fo_plan::{Algorithm, Plan, Planner, SensorKind};
 use serde::Serialize;
 
-use crate::commands::plan::{SensorFlags, min_margin_deg, planner, sensor_params};
-use crate::{args, load};
+use crate::commands::plan::{BudgetFlags, SensorFlags, min_margin_deg, planner, sensor_params};
+use crate::load;
 
 /// Flags of `fo compare`.
 #[derive(Debug, clap::Args, PartialEq)]
@@ -23,11 +23,10 @@ pub struct Args {
     /// The sensor models' parameters.
     #[command(flatten)]
     pub sensor_flags: SensorFlags,
-    /// Each optimal search gives up after expanding this many state sets (the cell says
-    /// `limit`).
-    #[arg(long, value_name = "N", allow_hyphen_values = true, default_value_t = fo_plan::SEARCH_LIMIT_EXPANSIONS,
-          value_parser = args::count::<1, { u64::MAX }>)]
-    pub max_expansions: u64,
+    /// The search budget of each optimal plan (a cell whose optimum is not proven within it
+    /// shows the best length found and its lower bound, `15 (≥12)`).
+    #[command(flatten)]
+    pub budget: BudgetFlags,
     /// Also plan with only actions of at least this margin (degrees, in [0, 90)), and show each
     /// length as "length at 0 → length at this margin" where they differ (the times are those
     /// of the plans at this margin).
@@ -39,12 +38,34 @@ pub struct Args {
     pub json: bool,
 }
 
-/// The plan length, and the length when the first push rotates if that differs.
+/// The plan length, and the length when the first push rotates if that differs; for an
+/// optimal-planner plan whose optimum was not proven, its lower bound after it: `15 (≥12)`.
 fn lengths(plan: &Plan) -> String {
-    if plan.length == plan.length_if_first_push_rotates {
-        plan.length.to_string()
-    } else {
-        format!("{} ({})", plan.length, plan.length_if_first_push_rotates)
+    let mut text = plan.length.to_string();
+    if plan.length != plan.length_if_first_push_rotates {
+        text += &format!(" ({})", plan.length_if_first_push_rotates);
+    }
+    if plan.planner == Algorithm::Optimal && !plan.optimal {
+        text += &format!(" (≥{})", plan.lower_bound);
+    }
+    text
+}
+
+/// What is proven about an optimal cell's plan (`null` in JSON where the cell has no plan).
+#[derive(Debug, Clone, Copy, Serialize)]
+struct Proof {
+    /// Whether its length is proven optimal.
+    optimal: bool,
+    /// The proven lower bound on the length (pushes).
+    lower_bound: usize,
+}
+
+impl Proof {
+    fn of(plan: &Plan) -> Self {
+        Self {
+            optimal: plan.optimal,
+            lower_bound: plan.lower_bound,
+        }
     }
 }
 
@@ -69,6 +90,9 @@ struct Row {
     /// Per sensor model, in the order of `sensors`: the optimal and greedy cells.
     optimal: Vec<String>,
     greedy: Vec<String>,
+    /// Per sensor model: whether the optimal cell's plan is proven optimal, and its lower
+    /// bound (of the plan at the minimum margin where one was asked).
+    optimal_proof: Vec<Option<Proof>>,
     optimal_ms: f64,
     greedy_ms: f64,
 }
@@ -156,25 +180,27 @@ fn row(
     };
     let mut optimal = Vec::new();
     let mut greedy = Vec::new();
+    let mut optimal_proof = Vec::new();
     let (mut optimal_ms, mut greedy_ms) = (0.0, 0.0);
     let mut m = None;
     for &sensor in models {
         if sensor.kind() == SensorKind::Force && !forces_ok {
             optimal.push("—".to_owned());
             greedy.push("—".to_owned());
+            optimal_proof.push(None);
             continue;
         }
         let zero = Planner::new(&mechanics, sensor)
-            .with_context(where_)?
-            .with_search_limit(args.max_expansions);
+            .and_then(|p| p.with_budget(args.budget.budget()))
+            .with_context(where_)?;
         if sensor.kind() == SensorKind::Force {
             m = Some(zero.largest_indistinguishable_set());
         }
         let margin = match args.min_margin_deg {
             Some(deg) => Some(
                 planner(&mechanics, sensor, deg)
-                    .with_context(where_)?
-                    .with_search_limit(args.max_expansions),
+                    .and_then(|p| p.with_budget(args.budget.budget()))
+                    .with_context(where_)?,
             ),
             None => None,
         };
@@ -183,35 +209,33 @@ fn row(
             (Algorithm::Greedy, &mut greedy, &mut greedy_ms),
         ] {
             // The lengths of a plan, or what the cell says instead.
-            let mut run = |planner: &Planner, timed: bool| -> Result<String> {
+            let mut run = |planner: &Planner, timed: bool| -> Result<(String, Option<Proof>)> {
                 let t = Instant::now();
                 let plan = planner.plan(algorithm);
                 if timed {
                     *ms += t.elapsed().as_secs_f64() * 1e3;
                 }
                 match plan {
-                    Ok(plan) => Ok(lengths(&plan)),
-                    // The optimal search gave up, or the margin leaves no plan: say so in
-                    // the cell, keep the table going.
-                    Err(e @ fo_plan::PlanError::SearchLimit { .. }) => {
-                        eprintln!(
-                            "fo: warning: {}: {} {}: {e}",
-                            where_(),
-                            sensor.kind(),
-                            algorithm
-                        );
-                        Ok("limit".to_owned())
+                    Ok(plan) => Ok((lengths(&plan), Some(Proof::of(&plan)))),
+                    // The margin leaves no plan: say so in the cell, keep the table going.
+                    Err(fo_plan::PlanError::NoPlanWithinMargin { .. }) => {
+                        Ok(("no plan".to_owned(), None))
                     }
-                    Err(fo_plan::PlanError::NoPlanWithinMargin { .. }) => Ok("no plan".to_owned()),
                     Err(e) => Err(e).with_context(where_),
                 }
             };
-            let at_zero = run(&zero, margin.is_none())?;
+            let (at_zero, zero_proof) = run(&zero, margin.is_none())?;
             let at_margin = match &margin {
                 Some(planner) => Some(run(planner, true)?),
                 None => None,
             };
-            cells.push(cell(&at_zero, at_margin.as_deref()));
+            if algorithm == Algorithm::Optimal {
+                optimal_proof.push(match &at_margin {
+                    Some((_, proof)) => *proof,
+                    None => zero_proof,
+                });
+            }
+            cells.push(cell(&at_zero, at_margin.as_ref().map(|(c, _)| c.as_str())));
         }
     }
     Ok(Row {
@@ -222,6 +246,7 @@ fn row(
         largest_indistinguishable: m,
         optimal,
         greedy,
+        optimal_proof,
         optimal_ms,
         greedy_ms,
     })

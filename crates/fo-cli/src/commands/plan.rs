@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use fo_geom::Mechanics;
-use fo_plan::{Algorithm, Planner, SensorKind, SensorModel};
+use fo_plan::{Algorithm, Plan, Planner, SensorKind, SensorModel};
 
 use crate::cli::{PlannerArg, SensorArg};
 use crate::{args, load};
@@ -27,10 +27,9 @@ pub struct Args {
     /// Planner.
     #[arg(long, value_enum, default_value_t = PlannerArg::Optimal)]
     pub planner: PlannerArg,
-    /// The optimal search gives up after expanding this many state sets.
-    #[arg(long, value_name = "N", allow_hyphen_values = true, default_value_t = fo_plan::SEARCH_LIMIT_EXPANSIONS,
-          value_parser = args::count::<1, { u64::MAX }>)]
-    pub max_expansions: u64,
+    /// The search budget of the optimal planner.
+    #[command(flatten)]
+    pub budget: BudgetFlags,
     /// Only actions whose margin is at least this (degrees, in [0, 90)): the manipulator's
     /// rotation error. 0 (the default) takes every overlap range, as the paper's planner.
     #[arg(long, value_name = "DEG", allow_hyphen_values = true, default_value_t = 0.0, value_parser = min_margin_deg)]
@@ -52,6 +51,49 @@ pub struct Args {
     /// Write the plan as a Graphviz DOT graph to this file.
     #[arg(long, value_name = "FILE")]
     pub dot: Option<PathBuf>,
+}
+
+/// The flags of the optimal planner's search budget, shared by `fo plan`, `fo compare` and
+/// `fo sim`: past it the plan is the best found (never longer than the greedy plan) with the
+/// lower bound the search proved.
+#[derive(Debug, Clone, Copy, clap::Args, PartialEq)]
+pub struct BudgetFlags {
+    /// Seconds the optimal planner may search for one plan (≥ 0). When the optimum is not
+    /// proven by then, the best plan found is given with its proven lower bound.
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true,
+          default_value_t = fo_plan::DEFAULT_TIME_LIMIT_S, value_parser = args::non_negative)]
+    pub time_limit: f64,
+    /// Also stop the optimal search after expanding this many state sets (the same plan on
+    /// every machine; no limit by default).
+    #[arg(long, value_name = "N", allow_hyphen_values = true,
+          value_parser = args::count::<0, { u64::MAX }>)]
+    pub max_expansions: Option<u64>,
+}
+
+impl BudgetFlags {
+    /// The planner budget these flags ask for.
+    pub fn budget(self) -> fo_plan::Budget {
+        fo_plan::Budget {
+            time_limit_s: Some(self.time_limit),
+            max_expansions: self.max_expansions,
+        }
+    }
+
+    /// What the plan's length is known to be: "optimal", or the lower bound and what stopped
+    /// the search (`searched_s`: how long it ran) — "optimum ≥ 12, not proven in 10 s".
+    pub fn proof(self, plan: &Plan, searched_s: f64) -> String {
+        if plan.optimal {
+            return "optimal".to_owned();
+        }
+        if plan.planner == Algorithm::Greedy {
+            return format!("greedy; optimum ≥ {}", plan.lower_bound);
+        }
+        let within = match self.max_expansions {
+            Some(n) if searched_s < self.time_limit => format!("{n} expansions"),
+            _ => format!("{} s", short(self.time_limit)),
+        };
+        format!("optimum ≥ {}, not proven in {within}", plan.lower_bound)
+    }
 }
 
 /// The flags of a sensor model's parameters, shared by `fo plan`, `fo compare` and `fo sim`.
@@ -206,8 +248,8 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     let part = load::part(&args.part)?;
     let built = Instant::now();
     let mut planner = planner(&Mechanics::new(&part), sensor, args.min_margin_deg)
-        .with_context(|| format!("{}", args.part.display()))?
-        .with_search_limit(args.max_expansions);
+        .and_then(|p| p.with_budget(args.budget.budget()))
+        .with_context(|| format!("{}", args.part.display()))?;
     if let Some(path) = &args.readings {
         planner = with_readings(planner, path, &part)?;
     }
@@ -230,8 +272,9 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             .with_context(|| format!("writing {}", path.display()))?;
     }
     let summary = format!(
-        "length {} pushes ({} if the first push rotates), smallest margin ±{} ({}); model built in {model_ms:.1} ms, planned in {plan_ms:.1} ms",
+        "length {} pushes ({}), {} if the first push rotates, smallest margin ±{} ({}); model built in {model_ms:.1} ms, planned in {plan_ms:.1} ms",
         plan.length,
+        args.budget.proof(&plan, plan_ms * 1e-3),
         plan.length_if_first_push_rotates,
         degrees(plan.smallest_margin_deg),
         if plan.min_margin_deg > 0.0 {

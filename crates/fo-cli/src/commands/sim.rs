@@ -17,7 +17,8 @@ use serde::Serialize;
 
 use crate::cli::SensorArg;
 use crate::commands::plan::{
-    SensorFlags, degrees, min_margin_deg, planner, sensor_model, with_readings, with_uncertainty,
+    BudgetFlags, SensorFlags, degrees, min_margin_deg, planner, sensor_model, with_readings,
+    with_uncertainty,
 };
 use crate::{args, interrupt, load};
 
@@ -37,6 +38,9 @@ pub struct Args {
     /// re-plans use it.
     #[arg(long, value_name = "DEG", allow_hyphen_values = true, default_value_t = 0.0, value_parser = min_margin_deg)]
     pub min_margin_deg: f64,
+    /// The search budget of the optimal plan and of each re-plan.
+    #[command(flatten)]
+    pub budget: BudgetFlags,
     /// With `--sensor force`: plan with the force intervals of this readings file
     /// (`fo calibrate -o`) where it has them (not with --plan: a plan keeps its intervals).
     #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["plan", "uncertainty"])]
@@ -204,13 +208,20 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         .with_context(|| args.part.display().to_string())?;
     let mechanics = Mechanics::new(&loaded);
     let (plan, planner) = match &args.plan {
-        Some(path) => load_plan(path, &part, &mechanics, &cell)?,
+        Some(path) => {
+            let (plan, planner) = load_plan(path, &part, &mechanics, &cell)?;
+            let planner = planner
+                .with_budget(args.budget.budget())
+                .with_context(|| format!("--plan {}", path.display()))?;
+            (plan, planner)
+        }
         None => {
             let sensor = sensor_model(
                 args.sensor.unwrap_or(SensorArg::Direction),
                 args.sensor_flags,
             )?;
             let mut planner = planner(&mechanics, sensor, args.min_margin_deg)
+                .and_then(|p| p.with_budget(args.budget.budget()))
                 .with_context(|| args.part.display().to_string())?;
             if let Some(path) = &args.readings {
                 planner = with_readings(planner, path, &part)?;
