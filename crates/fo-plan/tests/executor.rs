@@ -487,7 +487,7 @@ fn plan_files_of_today_load_and_round_trip() {
     // err by any angle).
     assert_eq!(plan.min_margin_deg, 0.0);
     assert_eq!(plan.smallest_margin_deg, 18.43);
-    // Same field names and values when written back, the margins added, and lossless again
+    // Same field names and values when written back, the margins and bounds added, and lossless again
     // from there.
     let text = plan.to_json().unwrap();
     let mut written: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -501,6 +501,9 @@ fn plan_files_of_today_load_and_round_trip() {
         fields.remove("smallest_margin_deg"),
         Some(serde_json::json!(18.43))
     );
+    // From before plans had a budget: a greedy plan claims no optimum and no bound.
+    assert_eq!(fields.remove("optimal"), Some(serde_json::json!(false)));
+    assert_eq!(fields.remove("lower_bound"), Some(serde_json::json!(0)));
     assert_eq!(written, original);
     assert_eq!(Plan::from_json(&text).unwrap(), plan);
     // And it runs: the no-step branch, then CW.
