@@ -49,14 +49,21 @@ fn bench_library(c: &mut Criterion) {
             // One trial run first (on a copy, see `cold`): searches that take seconds are
             // reported, not sampled.
             let t = Instant::now();
-            let ok = p.clone().plan(Algorithm::Optimal).is_ok_and(|plan| plan.optimal);
+            let ok = p
+                .clone()
+                .plan(Algorithm::Optimal)
+                .is_ok_and(|plan| plan.optimal);
             let once = t.elapsed();
             if !ok || once > Duration::from_millis(500) {
                 eprintln!(
                     "optimal-library/{}/{kind}: single run {:.1} ms{}",
                     part.name(),
                     once.as_secs_f64() * 1e3,
-                    if ok { "" } else { " (optimum not proven within the budget)" }
+                    if ok {
+                        ""
+                    } else {
+                        " (optimum not proven within the budget)"
+                    }
                 );
                 continue;
             }
