@@ -4,6 +4,7 @@
 
 use std::sync::OnceLock;
 
+use crate::pressure::{SupportPatch, support_patches};
 use crate::{GeomError, IdealForces, LimitSurface, LimitSurfaceConfig, Part, PushModel};
 
 /// The part, its [`PushModel`] and its ideal forces per stable state.
@@ -35,6 +36,8 @@ pub struct Mechanics {
     model: PushModel,
     surface: LimitSurfaceConfig,
     ideal: OnceLock<Result<Vec<IdealForces>, GeomError>>,
+    /// The support patches of the first count asked for, with that count.
+    patches: OnceLock<(usize, Result<Vec<SupportPatch>, GeomError>)>,
 }
 
 impl Mechanics {
@@ -52,6 +55,7 @@ impl Mechanics {
             model: PushModel::new(part),
             surface: *surface,
             ideal: OnceLock::new(),
+            patches: OnceLock::new(),
         }
     }
 
@@ -80,6 +84,20 @@ impl Mechanics {
             .get_or_init(|| LimitSurface::new(&self.part, &self.surface)?.ideal_forces(&self.model))
             .as_deref()
             .map_err(Clone::clone)
+    }
+
+    /// The part's support patches for about `cells` cells ([`support_patches`]): kept for the
+    /// first count asked for, so that a simulator making many pushes of one part clips its
+    /// outline once; another count is computed afresh.
+    pub fn support_patches(&self, cells: usize) -> Result<Vec<SupportPatch>, GeomError> {
+        let (count, patches) = self
+            .patches
+            .get_or_init(|| (cells, support_patches(&self.part, cells)));
+        if *count == cells {
+            patches.clone()
+        } else {
+            support_patches(&self.part, cells)
+        }
     }
 
     /// The smallest force the part presses on the fence with (N): the least ideal force of any

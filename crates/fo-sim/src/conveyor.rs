@@ -82,8 +82,7 @@ impl ConveyorSim {
         if !facing_rad.is_finite() {
             return Err(SimError::NonFiniteFacing(facing_rad));
         }
-        let mut patches =
-            fo_geom::pressure::support_patches(part, patch_count(part, config.patch_size_m))?;
+        let mut patches = mechanics.support_patches(patch_count(part, config.patch_size_m))?;
         let belt_cfg = &config.belt;
         // The belt's imperfections draw from their own stream of the push's seed.
         let mut rng = Rng::new(config.noise_seed ^ 0xBE17_5EED_0000_0001);
