@@ -209,6 +209,38 @@ fn negative_numbers_reach_the_range_check_of_their_flag() {
             &["plan", part, "--sensor", "none", "--max-expansions", "-1"],
             "'--max-expansions <N>'",
         ),
+        (
+            &[
+                "calibrate",
+                part,
+                "t.csv",
+                "-o",
+                "r.toml",
+                "--coverage",
+                "-1",
+            ],
+            "'--coverage <P>'",
+        ),
+        (
+            &[
+                "calibrate",
+                part,
+                "t.csv",
+                "-o",
+                "r.toml",
+                "--min-pushes",
+                "-1",
+            ],
+            "'--min-pushes <N>'",
+        ),
+        (
+            &["plan", part, "--sensor", "force", "--tolerance", "1"],
+            "'--tolerance <TOL>'",
+        ),
+        (
+            &["plan", part, "--sensor", "diameter", "--delta-mm", "-1"],
+            "'--delta-mm <MM>'",
+        ),
     ] {
         let err = refused(args, 2, &[want]);
         assert!(!err.contains("tip:") && !err.contains("'-- "), "{err}");
@@ -270,6 +302,30 @@ fn outputs_never_overwrite_the_part_or_each_other() {
         &["--dot", "-o writes that file too"],
     );
     assert!(!out.exists());
+    // Nor the uncertainty model or readings the plan is made with.
+    let model = scratch("model.toml");
+    std::fs::write(&model, "friction = [0.3, 0.44]\n").expect("write");
+    let m = model.to_str().expect("utf-8");
+    for (flag, output) in [("--uncertainty", "-o"), ("--uncertainty", "--dot")] {
+        refused(
+            &[
+                "plan",
+                "parts/hammer.toml",
+                "--sensor",
+                "force",
+                flag,
+                m,
+                output,
+                m,
+            ],
+            1,
+            &[output, flag],
+        );
+    }
+    assert_eq!(
+        std::fs::read_to_string(&model).expect("read"),
+        "friction = [0.3, 0.44]\n"
+    );
 }
 
 fn write_part(name: &str, text: &str) -> String {
@@ -692,4 +748,40 @@ fn uncertainty_and_readings_files_are_checked_to_the_line() {
     first["mean_n"] = toml::Value::Float(hi + 1.0);
     std::fs::write(&readings, toml::to_string(&value).expect("toml")).expect("write");
     run(plan("--readings", &readings), &["--readings", "mean_n"]);
+}
+
+/// A trace in a named pipe is read once, from its first byte, and `fo sense` ends: looking for
+/// an MCAP magic must not open the pipe (a second open would wait for a second writer).
+#[cfg(unix)]
+#[test]
+fn a_trace_in_a_named_pipe_is_read_and_ends() {
+    let trace = pushed_trace();
+    let (file, want) = sense_text(&trace, "fifo-file.csv", &["--json"]);
+    assert!(file.status.success(), "{}", stderr(&file));
+    let fifo = scratch("trace.fifo");
+    let _ = std::fs::remove_file(&fifo);
+    let made = Command::new("mkfifo").arg(&fifo).status().expect("mkfifo runs");
+    assert!(made.success());
+    let path = fifo.clone();
+    let writer = std::thread::spawn(move || {
+        // ok: opening blocks until fo opens the pipe to read.
+        let _ = std::fs::write(&path, trace);
+    });
+    let mut child = common::fo_command(&["sense", fifo.to_str().expect("utf-8"), "--json"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("fo runs");
+    let started = Instant::now();
+    while child.try_wait().expect("wait").is_none() {
+        if started.elapsed() > Duration::from_secs(30) {
+            let _ = child.kill();
+            panic!("fo sense waits on the pipe");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().expect("output");
+    writer.join().expect("writer");
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(stdout(&out), want);
 }

@@ -115,17 +115,17 @@ fn bad_flags_give_one_line_errors() {
         ),
         (
             vec!["plan", p, "--sensor", "force", "--tolerance", "0"],
-            1,
+            2,
             "tolerance",
         ),
         (
             vec!["plan", p, "--sensor", "force", "--tolerance", "1.5"],
-            1,
+            2,
             "tolerance",
         ),
         (
             vec!["plan", p, "--sensor", "diameter", "--delta-mm", "-1"],
-            1,
+            2,
             "--delta-mm",
         ),
         (

@@ -123,7 +123,13 @@ fn a_part_gives_its_five_figures() {
         "-o",
         s(&here),
     ]);
-    assert!(one_line_error(&out).contains("--tolerance 1.5"));
+    // Out of its range: a usage error, exit 2.
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.lines().count() == 1 && err.contains("'1.5' for '--tolerance <TOL>'"),
+        "{err}"
+    );
 }
 
 #[test]

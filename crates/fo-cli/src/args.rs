@@ -85,6 +85,16 @@ pub fn fraction(value: &str) -> Result<f64, String> {
     }
 }
 
+/// A number strictly between 0 and 1.
+pub fn open_fraction(value: &str) -> Result<f64, String> {
+    let x = finite(value)?;
+    if x > 0.0 && x < 1.0 {
+        Ok(x)
+    } else {
+        Err("must be more than 0 and less than 1".to_owned())
+    }
+}
+
 /// A sample rate in [`fo_sense::sensor::MIN_RATE_HZ`, `fo_sense::sensor::MAX_RATE_HZ`] Hz.
 pub fn rate_hz(value: &str) -> Result<f64, String> {
     use fo_sense::sensor::{MAX_RATE_HZ, MIN_RATE_HZ};

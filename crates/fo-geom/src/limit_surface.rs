@@ -383,7 +383,10 @@ const PARALLEL_EDGES: usize = 4096;
 
 /// A solve that stalls above its tolerance is still accepted below this residual (rad): the force
 /// is then exact to about this relative error.
-const ACCEPT_RESIDUAL_RAD: f64 = 1e-6;
+const ACCEPT_RESIDUAL_RAD: f64 = 1e-5;
+
+/// Steps in a row that do not halve the residual after which [`newton`] stops, once close.
+const SLOW_STEPS: usize = 8;
 
 /// Centres of rotation farther than this from the centre of mass (in part extents) are
 /// integrated by the far-field rule ([`LimitSurface::evaluate_far`]). The closed forms lose
@@ -430,6 +433,7 @@ fn newton(
     let mut v = start;
     let (mut f, mut p, mut h) = evaluate(&v, true);
     let mut residual = angle_between(&f, &w_hat);
+    let mut slow = 0;
     for _ in 0..max_iterations {
         if residual <= tolerance_rad {
             break;
@@ -464,7 +468,12 @@ fn newton(
         // A step taken only because the power is flat to round-off, that does not even
         // halve an already acceptable residual, has reached the round-off floor of the
         // integrals (outlines of many long edges that cancel in pairs): more steps stall.
-        let stalled = !armijo && rc > 0.5 * residual && rc <= ACCEPT_RESIDUAL_RAD;
+        // Near the solution Newton halves the residual at every step; many steps in a row
+        // that do not are round-off at work too, only above the accepted residual: stop
+        // rather than backtrack for hundreds of evaluations.
+        slow = if rc > 0.5 * residual { slow + 1 } else { 0 };
+        let stalled = (!armijo && rc > 0.5 * residual && rc <= ACCEPT_RESIDUAL_RAD)
+            || (slow >= SLOW_STEPS && rc < 1e-3);
         (v, f, p, residual) = (candidate, fc, pc, rc);
         if stalled {
             break;

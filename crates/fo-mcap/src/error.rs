@@ -9,9 +9,10 @@ pub enum LogError {
     /// Reading or writing the file failed.
     #[error(transparent)]
     Io(#[from] std::io::Error),
-    /// The MCAP library refused a record.
-    #[error("MCAP")]
-    Mcap(#[from] mcap::McapError),
+    /// The MCAP library refused a record. Its reason is in the line (and so not a separate
+    /// source, which would print it twice).
+    #[error("MCAP: {0}")]
+    Mcap(mcap::McapError),
     /// The file ends before its first complete chunk: nothing in it can be read.
     #[error("the file is cut short before its first complete chunk ({reason})")]
     CutBeforeData {
@@ -87,5 +88,11 @@ fn list(items: &[String]) -> String {
         "none".to_owned()
     } else {
         items.join(", ")
+    }
+}
+
+impl From<mcap::McapError> for LogError {
+    fn from(e: mcap::McapError) -> Self {
+        Self::Mcap(e)
     }
 }

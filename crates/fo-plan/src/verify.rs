@@ -10,6 +10,7 @@ use crate::error::PlanError;
 use crate::executor::{Executor, PushCommand, Step};
 use crate::plan::Plan;
 use crate::planner::Planner;
+use crate::set::StateSet;
 
 /// Initial orientations closer than this to a basin boundary are skipped (rad): there the push
 /// model has no defined outcome.
@@ -65,6 +66,13 @@ pub fn verify(
         });
     }
     plan.check()?;
+    if plan.goal != planner.goal_kind() {
+        return Err(PlanError::BadPlan(format!(
+            "goal {:?}, but the part's plans reach a {:?}",
+            plan.goal.as_str(),
+            planner.goal_kind().as_str()
+        )));
+    }
     let model = planner.push_model();
     let unknown = plan.root.states().len() == planner.n()
         && matches!(&plan.root, crate::plan::Node::Push(p) if p.action.rotate_ccw_deg == 0.0);
@@ -96,7 +104,12 @@ pub fn verify(
         let outcome: Result<(), String> = loop {
             match step {
                 Step::Done { states, .. } => {
+                    // A done node orients the part: its states are one goal (one state, or
+                    // one symmetry class), not merely a set the part is in.
                     break match state {
+                        _ if !planner.is_goal(StateSet::from_ids(states.iter().copied())) => {
+                            Err(format!("ends in {states:?}, which is not one goal"))
+                        }
                         Some(s) if states.contains(&s) => Ok(()),
                         other => Err(format!("ended in {states:?} but the part is in {other:?}")),
                     };

@@ -175,3 +175,54 @@ fn representative_actions_agree_with_the_push_function() {
         }
     }
 }
+
+/// Every done node's states widened to the whole root set: the part is still "in" each done
+/// node, but the plan orients nothing, and the replay must say so; a plan claiming a
+/// symmetry-class goal for a part whose goal is one state is refused outright.
+#[test]
+fn edited_plans_that_orient_nothing_are_refused() {
+    let part = part_mm(
+        "l",
+        &[
+            [0.0, 0.0],
+            [60.0, 0.0],
+            [60.0, 10.0],
+            [10.0, 10.0],
+            [10.0, 40.0],
+            [0.0, 40.0],
+        ],
+        None,
+    )
+    .unwrap();
+    let planner = Planner::new(
+        &fo_geom::Mechanics::new(&part),
+        SensorModel::with_defaults(SensorKind::Direction),
+    )
+    .expect("planner");
+    let plan = planner.plan(Algorithm::Optimal).expect("plan");
+    assert_eq!(plan.goal, GoalKind::State);
+    let all = plan.root.states().to_vec();
+    fn widen(node: &mut Node, all: &[usize]) {
+        match node {
+            Node::Done(d) => d.states = all.to_vec(),
+            Node::Push(p) => p.branches.iter_mut().for_each(|b| widen(&mut b.node, all)),
+        }
+    }
+    let mut widened = plan.clone();
+    widen(&mut widened.root, &all);
+    let report = verify(&widened, &planner, &VerifyConfig::default()).expect("replays");
+    assert!(!report.ok(), "a plan that orients nothing passed");
+    assert!(
+        report.failures.iter().all(|f| f.contains("not one goal")),
+        "{:?}",
+        report.failures
+    );
+    let mut claimed = plan.clone();
+    claimed.goal = GoalKind::SymmetryClass;
+    assert!(verify(&claimed, &planner, &VerifyConfig::default()).is_err());
+    assert!(
+        verify(&plan, &planner, &VerifyConfig::default())
+            .expect("replays")
+            .ok()
+    );
+}

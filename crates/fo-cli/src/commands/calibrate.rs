@@ -40,10 +40,10 @@ pub struct Args {
     #[arg(long, value_name = "HZ", allow_hyphen_values = true, value_parser = args::rate_hz)]
     pub rate_hz: Option<f64>,
     /// Share of future readings each interval is to hold, in (0, 1).
-    #[arg(long, value_name = "P", default_value_t = 0.99, value_parser = open_fraction)]
+    #[arg(long, value_name = "P", default_value_t = 0.99, allow_hyphen_values = true, value_parser = args::open_fraction)]
     pub coverage: f64,
     /// Confidence that it does, in (0, 1).
-    #[arg(long, value_name = "G", default_value_t = 0.95, value_parser = open_fraction)]
+    #[arg(long, value_name = "G", default_value_t = 0.95, allow_hyphen_values = true, value_parser = args::open_fraction)]
     pub confidence: f64,
     /// Take the final state of a push without a `/fo/push` event (a CSV trace, another cell's
     /// recording) from its landing jump, when one state alone lands with a jump near it.
@@ -53,18 +53,8 @@ pub struct Args {
     pub states_from_jumps: bool,
     /// Fewest pushes of a state and direction to calibrate it (at least 2); fewer leave it to
     /// the model's interval.
-    #[arg(long, value_name = "N", default_value_t = 5, value_parser = args::count_usize::<2, 1_000_000>)]
+    #[arg(long, value_name = "N", default_value_t = 5, allow_hyphen_values = true, value_parser = args::count_usize::<2, 1_000_000>)]
     pub min_pushes: usize,
-}
-
-/// A number strictly between 0 and 1.
-fn open_fraction(value: &str) -> std::result::Result<f64, String> {
-    let x = args::finite(value)?;
-    if x > 0.0 && x < 1.0 {
-        Ok(x)
-    } else {
-        Err("must be more than 0 and less than 1".to_owned())
-    }
 }
 
 /// The reading of one push to calibrate with: its direction, force and landing jump.

@@ -100,10 +100,10 @@ impl BudgetFlags {
 #[derive(Debug, Clone, Copy, Default, clap::Args, PartialEq)]
 pub struct SensorFlags {
     /// Relative force tolerance for `--sensor force`, in (0, 1) (default 0.4).
-    #[arg(long, allow_hyphen_values = true, value_parser = args::finite)]
+    #[arg(long, value_name = "TOL", allow_hyphen_values = true, value_parser = args::open_fraction)]
     pub tolerance: Option<f64>,
     /// Width uncertainty for `--sensor diameter` (mm, ≥ 0; default 0.5).
-    #[arg(long, allow_hyphen_values = true, value_parser = args::finite)]
+    #[arg(long, value_name = "MM", allow_hyphen_values = true, value_parser = args::non_negative)]
     pub delta_mm: Option<f64>,
 }
 
@@ -242,7 +242,10 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         .into_iter()
         .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
         .collect();
-    load::distinct_outputs(&[("part", &args.part)], &outputs)?;
+    let mut inputs = vec![("part", args.part.as_path())];
+    inputs.extend(args.readings.as_deref().map(|p| ("--readings", p)));
+    inputs.extend(args.uncertainty.as_deref().map(|p| ("--uncertainty", p)));
+    load::distinct_outputs(&inputs, &outputs)?;
     let algorithm = Algorithm::from(args.planner);
     let part = load::part(&args.part)?;
     let built = Instant::now();

@@ -27,7 +27,7 @@ pub struct Args {
     pub output: Option<PathBuf>,
     /// For a part: the relative force tolerance of the intervals in forces.svg, in (0, 1)
     /// (default 0.4, as `fo plan --sensor force`).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, value_name = "TOL", allow_hyphen_values = true, value_parser = crate::args::open_fraction)]
     pub tolerance: Option<f64>,
     /// For a trace: the fence face x = X in the sensor frame (mm, signed); required unless
     /// the trace describes its sensor (a `# sensor:` line).

@@ -30,13 +30,15 @@ pub(crate) fn is_mcap(path: &Path) -> Result<bool> {
     {
         return Ok(true);
     }
+    // Asked of the path, not of an open file: opening a pipe waits for its writer, and
+    // closing it again would leave the reader that follows waiting for another.
+    if !std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
+        return Ok(false);
+    }
     let Ok(mut file) = File::open(path) else {
         // The trace reader names the file and the problem.
         return Ok(false);
     };
-    if !file.metadata().is_ok_and(|m| m.is_file()) {
-        return Ok(false);
-    }
     let mut magic = [0u8; 8];
     Ok(std::io::Read::read_exact(&mut file, &mut magic).is_ok() && fo_mcap::is_mcap_magic(&magic))
 }
