@@ -241,6 +241,10 @@ fn negative_numbers_reach_the_range_check_of_their_flag() {
             &["plan", part, "--sensor", "diameter", "--delta-mm", "-1"],
             "'--delta-mm <MM>'",
         ),
+        (
+            &["push", part, "--facing-deg", "1e308"],
+            "'--facing-deg <PHI>': must be an angle within ±3600°",
+        ),
     ] {
         let err = refused(args, 2, &[want]);
         assert!(!err.contains("tip:") && !err.contains("'-- "), "{err}");
@@ -282,6 +286,35 @@ fn outputs_never_overwrite_the_part_or_each_other() {
         &["push", p, "--facing-deg", "10", "--trace", p],
         1,
         &["--trace", "part file"],
+    );
+    // A hard link is the same file under another name.
+    let link = scratch("plate-link.toml");
+    let _ = std::fs::remove_file(&link);
+    std::fs::hard_link(&part, &link).expect("hard link");
+    refused(
+        &[
+            "plan",
+            p,
+            "--sensor",
+            "direction",
+            "-o",
+            link.to_str().expect("utf-8"),
+        ],
+        1,
+        &["-o", "part file"],
+    );
+    let t = scratch("t.mcap");
+    refused(
+        &[
+            "push",
+            p,
+            "--facing-deg",
+            "10",
+            "--trace",
+            t.to_str().expect("utf-8"),
+        ],
+        1,
+        &["--trace", "--mcap"],
     );
     assert_eq!(std::fs::read(&part).expect("read"), before, "untouched");
     let out = scratch("plan.json");
@@ -760,7 +793,10 @@ fn a_trace_in_a_named_pipe_is_read_and_ends() {
     assert!(file.status.success(), "{}", stderr(&file));
     let fifo = scratch("trace.fifo");
     let _ = std::fs::remove_file(&fifo);
-    let made = Command::new("mkfifo").arg(&fifo).status().expect("mkfifo runs");
+    let made = Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .expect("mkfifo runs");
     assert!(made.success());
     let path = fifo.clone();
     let writer = std::thread::spawn(move || {

@@ -85,6 +85,16 @@ pub fn fraction(value: &str) -> Result<f64, String> {
     }
 }
 
+/// A facing angle in degrees, within ±3600° (ten turns: any angle, written any sensible way).
+pub fn facing_deg(value: &str) -> Result<f64, String> {
+    let x = number(value)?;
+    if x.abs() <= 3600.0 {
+        Ok(x)
+    } else {
+        Err("must be an angle within ±3600°".to_owned())
+    }
+}
+
 /// A number strictly between 0 and 1.
 pub fn open_fraction(value: &str) -> Result<f64, String> {
     let x = finite(value)?;

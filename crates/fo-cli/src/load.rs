@@ -76,13 +76,28 @@ fn resolved(path: &Path) -> PathBuf {
     }
 }
 
+/// Whether `a` and `b` name one file: the same resolved path, or (where both exist) the same
+/// file under two names, as hard links are.
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    if resolved(a) == resolved(b) {
+        return true;
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            return x.dev() == y.dev() && x.ino() == y.ino();
+        }
+    }
+    false
+}
+
 /// Refuses outputs that are one file with an input or with each other: `outputs` are the
 /// flags as written with their paths, `inputs` likewise.
 pub fn distinct_outputs(inputs: &[(&str, &Path)], outputs: &[(&str, &Path)]) -> Result<()> {
     for (k, (flag, out)) in outputs.iter().enumerate() {
-        let target = resolved(out);
         for (what, input) in inputs {
-            if resolved(input) == target {
+            if same_file(input, out) {
                 bail!(
                     "{flag} {}: that is the {what} file; refusing to overwrite it",
                     out.display()
@@ -90,7 +105,7 @@ pub fn distinct_outputs(inputs: &[(&str, &Path)], outputs: &[(&str, &Path)]) -> 
             }
         }
         for (other, earlier) in &outputs[..k] {
-            if resolved(earlier) == target {
+            if same_file(earlier, out) {
                 bail!(
                     "{flag} {}: {other} writes that file too; give them different files",
                     out.display()

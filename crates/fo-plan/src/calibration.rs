@@ -240,9 +240,18 @@ impl ReadingsFile {
                 ),
             });
         }
+        let fraction = |v: f64| v > 0.0 && v < 1.0;
+        if !(fraction(self.coverage) && fraction(self.confidence)) {
+            return Err(PlanError::BadReadings {
+                why: format!(
+                    "coverage {} and confidence {} must lie in (0, 1)",
+                    self.coverage, self.confidence
+                ),
+            });
+        }
         for o in &self.observed {
             let chain = [0.0, o.lo_n, o.min_n, o.mean_n, o.max_n, o.hi_n];
-            if !(chain.iter().all(|v| v.is_finite()) && chain.is_sorted()) {
+            if !(chain.iter().all(|v| v.is_finite()) && chain.is_sorted() && o.hi_n > 0.0) {
                 return Err(PlanError::ReadingsOutOfOrder {
                     state: o.state,
                     direction: o.direction,

@@ -64,7 +64,7 @@ pub enum PlanError {
     /// A readings file's entry whose numbers are out of order (or not finite): the interval
     /// must hold every force seen, and the mean lie among them.
     #[error(
-        "readings: state {state} {direction}: needs 0 ≤ lo_n ≤ min_n ≤ mean_n ≤ max_n ≤ hi_n, \
+        "readings: state {state} {direction}: needs 0 ≤ lo_n ≤ min_n ≤ mean_n ≤ max_n ≤ hi_n, hi_n > 0, \
          has lo_n {lo_n}, min_n {min_n}, mean_n {mean_n}, max_n {max_n}, hi_n {hi_n}"
     )]
     ReadingsOutOfOrder {

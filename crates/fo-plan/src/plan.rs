@@ -415,6 +415,12 @@ fn check_node(node: &Node, n: usize, level: usize) -> Result<(), PlanError> {
             node.states()
         )));
     }
+    let states = node.states();
+    if (1..states.len()).any(|i| states[..i].contains(&states[i])) {
+        return Err(PlanError::BadPlan(format!(
+            "node states {states:?} repeat an id"
+        )));
+    }
     match node {
         Node::Done(d) if !d.done => {
             Err(PlanError::BadPlan("a goal node must say done: true".into()))
@@ -431,6 +437,24 @@ fn check_node(node: &Node, n: usize, level: usize) -> Result<(), PlanError> {
                 return Err(PlanError::BadPlan(format!(
                     "an action's margin {}° is negative",
                     p.action.margin_deg
+                )));
+            }
+            // Rotations are written in [0°, 360°); a margin is at most half a turn.
+            if p.action.rotate_ccw_deg.abs() > 360.0 || p.action.margin_deg > 180.0 {
+                return Err(PlanError::BadPlan(format!(
+                    "action rotate_ccw_deg {}°, margin_deg {}°: a rotation lies within ±360°, a margin within 180°",
+                    p.action.rotate_ccw_deg, p.action.margin_deg
+                )));
+            }
+            let reading = |b: &Branch| (b.direction, b.force_n, b.width_mm);
+            if (1..p.branches.len()).any(|i| {
+                p.branches[..i]
+                    .iter()
+                    .any(|b| reading(b) == reading(&p.branches[i]))
+            }) {
+                return Err(PlanError::BadPlan(format!(
+                    "two branches of the push from {:?} read the same",
+                    p.states
                 )));
             }
             p.branches

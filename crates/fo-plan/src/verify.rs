@@ -74,6 +74,16 @@ pub fn verify(
         )));
     }
     let model = planner.push_model();
+    // The plan's states must be the part's, ψ for ψ (they were written from its push model).
+    let states_agree = plan.states.len() == model.states().len()
+        && plan.states.iter().zip(model.states()).all(|(p, m)| {
+            fo_geom::angle::circular_distance(p.psi_deg.to_radians(), m.psi_rad) < PSI_SLACK_RAD
+        });
+    if !states_agree {
+        return Err(PlanError::BadPlan(
+            "its states (ψ) are not the part's stable states".into(),
+        ));
+    }
     let unknown = plan.root.states().len() == planner.n()
         && matches!(&plan.root, crate::plan::Node::Push(p) if p.action.rotate_ccw_deg == 0.0);
     let starts: Vec<(f64, Option<usize>)> = if unknown {
@@ -154,6 +164,10 @@ pub fn verify(
     }
     Ok(report)
 }
+
+/// How far a plan file's ψ may be from the push model's (rad): written with full precision,
+/// it differs only by the degree conversion's round-off.
+const PSI_SLACK_RAD: f64 = 1e-9;
 
 fn near_boundary(planner: &Planner, phi: f64) -> bool {
     planner.push_model().states().iter().any(|s| {

@@ -226,3 +226,59 @@ fn edited_plans_that_orient_nothing_are_refused() {
             .ok()
     );
 }
+
+/// Hand edits that a replay alone could miss: a repeated state id, an absurd rotation, two
+/// branches that read the same, a state's ψ moved.
+#[test]
+fn edited_plan_files_are_refused_by_their_check() {
+    let part = part_mm(
+        "l",
+        &[
+            [0.0, 0.0],
+            [60.0, 0.0],
+            [60.0, 10.0],
+            [10.0, 10.0],
+            [10.0, 40.0],
+            [0.0, 40.0],
+        ],
+        None,
+    )
+    .unwrap();
+    let planner = Planner::new(
+        &fo_geom::Mechanics::new(&part),
+        SensorModel::with_defaults(SensorKind::Direction),
+    )
+    .expect("planner");
+    let plan = planner.plan(Algorithm::Optimal).expect("plan");
+    plan.check().expect("as planned");
+    let Node::Push(root) = &plan.root else {
+        panic!("a push first")
+    };
+    assert!(root.branches.len() >= 2, "the L's first push branches");
+    let mut repeated = plan.clone();
+    if let Node::Push(p) = &mut repeated.root {
+        let first = p.states[0];
+        p.states.push(first);
+    }
+    let mut spun = plan.clone();
+    if let Node::Push(p) = &mut spun.root {
+        p.action.rotate_ccw_deg = 1e308;
+    }
+    let mut twin = plan.clone();
+    if let Node::Push(p) = &mut twin.root {
+        let (a, b) = (p.branches[0].clone(), &mut p.branches[1]);
+        b.direction = a.direction;
+        b.force_n = a.force_n;
+        b.width_mm = a.width_mm;
+    }
+    for (what, edited) in [
+        ("repeated id", repeated),
+        ("rotation", spun),
+        ("twin", twin),
+    ] {
+        assert!(edited.check().is_err(), "{what}");
+    }
+    let mut moved = plan.clone();
+    moved.states[0].psi_deg += 1.0;
+    assert!(verify(&moved, &planner, &VerifyConfig::default()).is_err());
+}

@@ -195,11 +195,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         ..StreamFlags::default()
     };
     for (k, a) in args.inputs.iter().enumerate() {
-        let same = |b: &PathBuf| match (a.canonicalize(), b.canonicalize()) {
-            (Ok(x), Ok(y)) => x == y,
-            _ => a == b,
-        };
-        if args.inputs[..k].iter().any(same) {
+        if args.inputs[..k].iter().any(|b| load::same_file(a, b)) {
             bail!(
                 "{}: given twice (its pushes would count twice)",
                 a.display()

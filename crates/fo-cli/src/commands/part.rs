@@ -19,7 +19,7 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     /// Also predict one push from this facing angle (degrees).
-    #[arg(long, value_name = "PHI", allow_hyphen_values = true, value_parser = args::finite)]
+    #[arg(long, value_name = "PHI", allow_hyphen_values = true, value_parser = args::facing_deg)]
     pub facing_deg: Option<f64>,
 }
 

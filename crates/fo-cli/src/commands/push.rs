@@ -16,7 +16,7 @@ pub struct Args {
     /// Part file (.toml, or .json).
     pub part: PathBuf,
     /// Facing angle to push from (degrees): world +x in the part frame.
-    #[arg(long, value_name = "PHI", allow_hyphen_values = true, value_parser = args::finite)]
+    #[arg(long, value_name = "PHI", allow_hyphen_values = true, value_parser = args::facing_deg)]
     pub facing_deg: f64,
     /// Print JSON instead of text.
     #[arg(long)]
@@ -101,6 +101,16 @@ fn opt_n(x: Option<f64>) -> String {
 
 /// Runs `fo push`.
 pub fn run(args: &Args) -> Result<ExitCode> {
+    if let Some(path) = &args.trace
+        && path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("mcap"))
+    {
+        bail!(
+            "--trace {}: a trace is CSV; write an MCAP log with --mcap",
+            path.display()
+        );
+    }
     if !args.facing_deg.is_finite() {
         bail!(
             "--facing-deg {}: must be a finite number of degrees",
