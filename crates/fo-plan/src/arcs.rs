@@ -9,7 +9,7 @@
 //! which both images and the lifted length are constant). An arc stretched to n or more steps
 //! never collapses again (F(x + n) − F(x) = n) and is dropped.
 
-use crate::planner::{Planner, RepresentativeAction};
+use crate::model::{Model, RepresentativeAction};
 use crate::set::StateSet;
 
 /// A lifted arc: its first state and its length in state steps (the arc runs from `first`
@@ -18,17 +18,17 @@ pub(crate) type Arc = (usize, usize);
 
 /// Calls `visit` with each overlap range of the end states of `arc` (unmerged: ranges with
 /// equal target sets may still send the two ends to different states; see
-/// [`Planner::for_each_pair_range`]) and the arc it leads to, when that arc can still
+/// [`Model::for_each_pair_range`]) and the arc it leads to, when that arc can still
 /// collapse.
 pub(crate) fn for_each_image(
-    planner: &Planner,
+    model: &Model,
     arc: Arc,
     mut visit: impl FnMut(RepresentativeAction, Arc),
 ) {
-    let n = planner.n();
+    let n = model.n();
     let (head, len) = arc;
-    planner.for_each_pair_range(head, (head + len) % n, |a, (to, _), _| {
-        if let Some(stretch) = lifted_length(planner, arc, a.theta_rad)
+    model.for_each_pair_range(head, (head + len) % n, |a, (to, _), _| {
+        if let Some(stretch) = lifted_length(model, arc, a.theta_rad)
             && stretch < n
         {
             visit(a, (to, stretch));
@@ -41,10 +41,10 @@ pub(crate) fn for_each_image(
 /// below n except when one push takes every state to one state (a basin wider than the rest of
 /// the circle); the sum then reads 0 for an arc that in fact wraps once, but every state is on
 /// one state then anyway.
-fn lifted_length(planner: &Planner, (head, len): Arc, theta_rad: f64) -> Option<usize> {
-    let n = planner.n();
-    let (first, _) = planner.transition(head, theta_rad)?;
-    let (end, _) = planner.transition((head + len) % n, theta_rad)?;
+fn lifted_length(model: &Model, (head, len): Arc, theta_rad: f64) -> Option<usize> {
+    let n = model.n();
+    let (first, _) = model.transition(head, theta_rad)?;
+    let (end, _) = model.transition((head + len) % n, theta_rad)?;
     if first != end {
         // The lifted length lies in [0, n]; distinct end images fix it.
         return Some((end + n - first) % n);
@@ -52,7 +52,7 @@ fn lifted_length(planner: &Planner, (head, len): Arc, theta_rad: f64) -> Option<
     let mut total = 0usize;
     let mut prev = first;
     for k in 1..=len {
-        let (t, _) = planner.transition((head + k) % n, theta_rad)?;
+        let (t, _) = model.transition((head + k) % n, theta_rad)?;
         total += (t + n - prev) % n;
         prev = t;
     }

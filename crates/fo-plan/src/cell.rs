@@ -45,7 +45,7 @@
 use fo_geom::angle::wrap_2pi;
 use fo_geom::{GeomError, Rotation};
 
-use crate::build::Algorithm;
+use crate::algorithm::Algorithm;
 use crate::error::PlanError;
 use crate::executor::{BranchCondition, ExecError, Executor, PushCommand, Reading, Step};
 use crate::planner::Planner;

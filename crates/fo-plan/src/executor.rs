@@ -6,7 +6,7 @@ use std::fmt;
 
 use fo_geom::Rotation;
 
-use crate::build::Algorithm;
+use crate::algorithm::Algorithm;
 use crate::error::PlanError;
 use crate::plan::{Branch, Node, Plan};
 use crate::planner::Planner;

@@ -10,31 +10,54 @@
 
 use std::collections::HashMap;
 
+use crate::decisions::{Decided, Decisions};
 use crate::error::PlanError;
-use crate::planner::{Planner, RepresentativeAction};
-use crate::search::{Decisions, Search, Value};
-use crate::sensorless::{recenter, sensorless_plan};
+use crate::model::{Model, RepresentativeAction};
+use crate::search::{Search, Value};
+use crate::sensorless::{ArcCache, recenter, sensorless_plan};
 use crate::set::StateSet;
+
+/// The greedy strategy: a greedy plan from each of `roots`, with the model's cheap lower bound
+/// of each root (the greedy planner proves nothing more).
+pub(crate) fn decide(
+    model: &Model,
+    arcs: &ArcCache,
+    roots: &[StateSet],
+) -> Result<Decided, PlanError> {
+    let mut search = Search::new(model);
+    let mut depths: HashMap<StateSet, u16> = HashMap::new();
+    let mut decisions = Decisions::new();
+    for &r in roots {
+        plan_greedy(model, arcs, r, &mut decisions, &mut depths, &mut search)?;
+    }
+    let lower_bounds = roots.iter().map(|&r| (r, model.lower_bound(r))).collect();
+    Ok(Decided {
+        decisions,
+        lower_bounds,
+    })
+}
 
 /// Plans greedily from `set`, adding decisions; returns the plan's length (pushes).
 pub(crate) fn plan_greedy(
-    planner: &Planner,
+    model: &Model,
+    arcs: &ArcCache,
     set: StateSet,
     decisions: &mut Decisions,
     depths: &mut HashMap<StateSet, u16>,
     search: &mut Search<'_>,
 ) -> Result<u16, PlanError> {
-    greedy(planner, set, decisions, depths, search)
+    greedy(model, arcs, set, decisions, depths, search)
 }
 
 fn greedy(
-    planner: &Planner,
+    model: &Model,
+    arcs: &ArcCache,
     set: StateSet,
     decisions: &mut Decisions,
     depths: &mut HashMap<StateSet, u16>,
     search: &mut Search<'_>,
 ) -> Result<u16, PlanError> {
-    if planner.is_goal(set) {
+    if model.is_goal(set) {
         return Ok(0);
     }
     if let Some(&d) = depths.get(&set) {
@@ -46,7 +69,7 @@ fn greedy(
     // The last action's largest branch: (cw, ccw, value, exact). Consecutive overlap ranges
     // often share their target sets.
     let mut last: Option<(StateSet, StateSet, usize, bool)> = None;
-    planner.for_each_overlap_range(set, |a| {
+    model.for_each_overlap_range(set, |a| {
         // Only a largest branch below `cap` can beat the best so far (or, for the first
         // action, shrink the set), so the sweeps may stop at `cap`.
         let cap = match &best {
@@ -61,7 +84,7 @@ fn greedy(
             _ => None,
         };
         let largest = known.unwrap_or_else(|| {
-            let v = planner.largest_outcome_up_to(a.cw, a.ccw, cap);
+            let v = model.largest_outcome_up_to(a.cw, a.ccw, cap);
             last = Some((a.cw, a.ccw, v, v < cap));
             v
         });
@@ -71,7 +94,7 @@ fn greedy(
     });
     let best = best.map(|(_, action)| {
         let mut children = Vec::new();
-        planner.branch_sets(action.cw, action.ccw, &mut children);
+        model.branch_sets(action.cw, action.ccw, &mut children);
         children.sort();
         children.dedup();
         (action, children)
@@ -82,7 +105,7 @@ fn greedy(
             let previous = decisions.insert(set, action);
             let mut worst = Ok(0);
             for child in children {
-                match greedy(planner, child, decisions, depths, search) {
+                match greedy(model, arcs, child, decisions, depths, search) {
                     Ok(d) => worst = worst.map(|w: u16| w.max(d)),
                     Err(e) => {
                         worst = Err(e);
@@ -95,13 +118,13 @@ fn greedy(
             }
             worst.map(|w| w + 1)
         }
-        None if !planner.sensor().senses_direction() => {
+        None if !model.sensor().senses_direction() => {
             // No single push shrinks the set (states only merge without direction readings):
             // follow the shortest sensorless sequence from it; every branch lies inside the
             // sensorless image, so the rest of the sequence orients it too.
-            let cap = usize::from(no_plan_cap(planner));
-            sensorless_plan(planner, set, cap)
-                .and_then(|seq| follow(planner, set, &seq, decisions, depths))
+            let cap = usize::from(no_plan_cap(model));
+            sensorless_plan(model, arcs, set, cap)
+                .and_then(|seq| follow(model, set, &seq, decisions, depths))
         }
         // With direction readings Lemmas 6.3/6.4 promise progress when every overlap range is
         // an action; where it is missing anyway, the search below plans the set.
@@ -118,7 +141,7 @@ fn greedy(
         Err(PlanError::NoPlan { .. }) => {
             // The greedy plan is the incumbent of the budgeted search: it is made with the
             // search unlimited (see `Search::set_meter`).
-            let cap = no_plan_cap(planner);
+            let cap = no_plan_cap(model);
             let Value::Optimal(v) = search.value(set, cap) else {
                 return Err(PlanError::NoPlan {
                     states: set,
@@ -140,20 +163,20 @@ fn greedy(
 
 /// The longest plan searched before a set is declared impossible: sensorless plans need at
 /// most 2n − 1 pushes (DESIGN.md), and readings only shorten plans; with margin.
-pub(crate) fn no_plan_cap(planner: &Planner) -> u16 {
-    2 * planner.n() as u16 + 2
+pub(crate) fn no_plan_cap(model: &Model) -> u16 {
+    2 * model.n() as u16 + 2
 }
 
 /// Plans `set` by the fixed action sequence `seq`, branching on the readings; returns the
 /// length. Sets already decided keep their decision.
 fn follow(
-    planner: &Planner,
+    model: &Model,
     set: StateSet,
     seq: &[RepresentativeAction],
     decisions: &mut Decisions,
     depths: &mut HashMap<StateSet, u16>,
 ) -> Result<u16, PlanError> {
-    if planner.is_goal(set) {
+    if model.is_goal(set) {
         return Ok(0);
     }
     if let Some(&d) = depths.get(&set) {
@@ -167,17 +190,17 @@ fn follow(
     };
     // `set` lies inside the set the sequence's action was planned for, so its overlap range
     // there is at least as wide.
-    let action = recenter(planner, set, first.theta_rad).ok_or(PlanError::NoPlan {
+    let action = recenter(model, set, first.theta_rad).ok_or(PlanError::NoPlan {
         states: set,
         max_pushes: seq.len(),
     })?;
     let (cw, ccw) = (action.cw, action.ccw);
     let previous = decisions.insert(set, action);
     let mut children = Vec::new();
-    planner.branch_sets(cw, ccw, &mut children);
+    model.branch_sets(cw, ccw, &mut children);
     let mut worst = 0;
     for child in children {
-        match follow(planner, child, rest, decisions, depths) {
+        match follow(model, child, rest, decisions, depths) {
             Ok(d) => worst = worst.max(d),
             Err(e) => {
                 restore(decisions, set, previous);

@@ -10,7 +10,7 @@
 //! This is admissible for every sensor model; it complements the exact pair values of the
 //! search (a pair that can be split by a reading is never apart in this sense).
 
-use crate::planner::Planner;
+use crate::model::Model;
 use crate::set::StateSet;
 
 /// Merge distances are tabulated up to this many pushes (deeper ones count as "never").
@@ -30,9 +30,9 @@ impl LeafBound {
     /// Tabulates the merge distance of every pair of states by relaxation over pairs: a pair
     /// is merged in 0 pushes when it lies in one goal class, and in `k` when some action sends
     /// both with readings that can share a branch to a pair merged in `k − 1`.
-    pub fn new(planner: &Planner) -> Self {
-        let n = planner.n();
-        let branching = planner.max_branches().max(1) as u64;
+    pub fn new(model: &Model) -> Self {
+        let n = model.n();
+        let branching = model.max_branches().max(1) as u64;
         let mut leaves = Vec::with_capacity(MAX_DEPTH);
         let mut l = 1u64;
         for _ in 0..MAX_DEPTH {
@@ -53,14 +53,14 @@ impl LeafBound {
         let mut successors: Vec<Vec<(u8, u8)>> = vec![Vec::new(); n * n];
         for a in 0..n {
             for b in a..n {
-                if planner.goal_class(a).contains(b) {
+                if model.goal_class(a).contains(b) {
                     dist[a * n + b] = 0;
                     dist[b * n + a] = 0;
                     continue;
                 }
                 let list = &mut successors[a * n + b];
-                planner.for_each_pair_range(a, b, |_, ta, tb| {
-                    if planner.may_share_branch(ta, tb) {
+                model.for_each_pair_range(a, b, |_, ta, tb| {
+                    if model.may_share_branch(ta, tb) {
                         list.push((ta.0 as u8, tb.0 as u8));
                     }
                 });

@@ -14,7 +14,7 @@
 //! one action fits such an image I is the preimage f⁻¹(I), so the maximal sets of G_{k+1}
 //! are the maximal ones among G_k's and these preimages.
 //!
-//! The actions of a set S are its overlap ranges (paper §4.5) at least as wide as the planner
+//! The actions of a set S are its overlap ranges (paper §4.5) at least as wide as the model
 //! asks (twice its minimum margin): across one, each state of S goes to the same state. They
 //! are found as windows of that width starting at the endpoints of all states' sensor action
 //! ranges (see [`Sweep`]). As the angle sweeps, one state's target changes per endpoint, so the
@@ -26,7 +26,7 @@
 
 use std::f64::consts::TAU;
 
-use crate::planner::Planner;
+use crate::model::{Endpoint, Model};
 use crate::set::StateSet;
 
 /// Work (candidate sets, preimage bit updates and subset tests) one induction may spend:
@@ -50,16 +50,16 @@ impl Levels {
     /// for models with more than one reading channel (`direction`, `force`: the images of the
     /// two directions combine, and the antichains grow with their product).
     pub fn build(
-        planner: &Planner,
+        model: &Model,
         targets: &[StateSet],
         max_pushes: u16,
         budget: u64,
     ) -> Option<Self> {
-        let cliques = planner.single_channel_cliques()?;
-        let sweep = Sweep::new(planner)?;
-        let all = planner.all_states().0;
+        let cliques = model.single_channel_cliques()?;
+        let sweep = Sweep::new(model)?;
+        let all = model.all_states().0;
         let mut work = Work(budget);
-        let goals: Vec<u64> = (0..planner.n()).map(|i| planner.goal_class(i).0).collect();
+        let goals: Vec<u64> = (0..model.n()).map(|i| model.goal_class(i).0).collect();
         let mut levels = vec![maximal(goals, &mut Work(u64::MAX))?];
         let mut closed = false;
         while let Some(last) = levels.last() {
@@ -199,7 +199,7 @@ fn solvable_images(level: &[u64], cliques: &[u64], all: u64, work: &mut Work) ->
 }
 
 /// The actions of the induction as windows: an action of a set S is an overlap range of S at
-/// least w wide (w = [`Planner::min_overlap_width_rad`]), across which every state of S keeps
+/// least w wide (w = [`Model::min_overlap_width_rad`]), across which every state of S keeps
 /// its target. Such a range starts at an endpoint p of some state's ranges and holds the window
 /// (p, p + w); conversely the states without an endpoint inside (p, p + w) share an overlap
 /// range that holds it. So the preimage of an image I under the actions of all sets is, at each
@@ -216,19 +216,19 @@ struct Sweep {
 }
 
 impl Sweep {
-    /// The windows of `planner`'s range endpoints.
-    fn new(planner: &Planner) -> Option<Self> {
-        let n = planner.n();
+    /// The windows of `model`'s range endpoints.
+    fn new(model: &Model) -> Option<Self> {
+        let n = model.n();
         let start: Vec<u8> = (0..n)
-            .map(|s| planner.wrap_target(s))
+            .map(|s| model.wrap_target(s))
             .collect::<Option<_>>()?;
-        let events = planner.range_events();
+        let events = model.endpoints();
         let m = events.len();
         if m == 0 {
             return None;
         }
-        let width = planner.min_overlap_width_rad();
-        let angle = |k: usize| events[k % m].0 + if k >= m { TAU } else { 0.0 };
+        let width = model.min_overlap_width_rad();
+        let angle = |k: usize| events[k % m].angle_rad + if k >= m { TAU } else { 0.0 };
         // inside[s]: the endpoints of s inside the current window, the indices k + 1 .. end of
         // the endpoint list run twice round (the window may wrap through 2π).
         let mut inside = [0u16; 64];
@@ -236,7 +236,11 @@ impl Sweep {
         let mut end = 0usize;
         let mut steps = Vec::with_capacity(m);
         for k in 0..m {
-            let (p, state, to) = events[k];
+            let Endpoint {
+                angle_rad: p,
+                state,
+                to,
+            } = events[k];
             // The endpoint itself is the window's start, not inside it.
             if end > k {
                 let s = usize::from(state);
@@ -247,12 +251,12 @@ impl Sweep {
             } else {
                 end = k + 1;
             }
-            let last_of_angle = k + 1 == m || events[k + 1].0 > p;
+            let last_of_angle = k + 1 == m || events[k + 1].angle_rad > p;
             if last_of_angle {
                 // Take in the endpoints after p and less than `width` past it (at most one lap).
                 // (Past the last endpoint of p, every angle is above p.)
                 while end < k + m && angle(end) - p < width {
-                    let s = usize::from(events[end % m].1);
+                    let s = usize::from(events[end % m].state);
                     inside[s] += 1;
                     moving |= 1u64 << s;
                     end += 1;
@@ -311,7 +315,7 @@ mod tests {
     use super::*;
     use crate::search::{Search, Value};
     use crate::sensor::SensorModel;
-    use crate::sensorless::sensorless_plan;
+    use crate::sensorless::{ArcCache, sensorless_plan};
 
     /// A disc of `vertices` corners with radius `radius_m` roughened by a few per cent and
     /// its centre of mass off centre, so that its stable states are many and its widths
@@ -347,8 +351,8 @@ mod tests {
             .filter(|s| s.len() >= 2)
     }
 
-    fn planner(part: &Part, sensor: SensorModel) -> Planner {
-        Planner::new(&fo_geom::Mechanics::new(part), sensor).expect("a planner")
+    fn model(part: &Part, sensor: SensorModel) -> Model {
+        Model::new(&fo_geom::Mechanics::new(part), sensor).expect("a model")
     }
 
     /// With nothing read, the levels' values are the lengths of the shortest sensorless
@@ -357,14 +361,16 @@ mod tests {
     #[test]
     fn sensorless_values_match_the_arc_search() {
         for (seed, margin_deg) in (0..3).flat_map(|s| [(s, 0.0), (s, 0.4), (s, 1.5)]) {
-            let p = planner(&rough_disc(13 + 3 * seed, 0.03, seed), SensorModel::None)
+            let p = model(&rough_disc(13 + 3 * seed, 0.03, seed), SensorModel::None)
                 .with_min_margin_rad(f64::to_radians(margin_deg))
                 .expect("a margin");
             let n = p.n();
             let levels = Levels::build(&p, &[p.all_states()], 64, LEVEL_BUDGET)
                 .expect("levels of a small part");
             for set in subsets(n, 60).chain([p.all_states()]) {
-                let arcs = sensorless_plan(&p, set, 4 * n).ok().map(|s| s.len() as u16);
+                let arcs = sensorless_plan(&p, &ArcCache::default(), set, 4 * n)
+                    .ok()
+                    .map(|s| s.len() as u16);
                 assert_eq!(
                     levels.value(set),
                     arcs,
@@ -380,7 +386,7 @@ mod tests {
     fn diameter_values_match_the_search() {
         for (seed, margin_deg) in [(0, 0.0), (1, 0.0), (2, 0.0), (0, 0.5), (1, 1.0)] {
             let sensor = SensorModel::Diameter { delta_m: 0.0004 };
-            let p = planner(&rough_disc(17 + seed, 0.03, seed), sensor)
+            let p = model(&rough_disc(17 + seed, 0.03, seed), sensor)
                 .with_min_margin_rad(f64::to_radians(margin_deg))
                 .expect("a margin");
             let n = p.n();
@@ -423,7 +429,7 @@ mod tests {
     /// midpoint).
     #[test]
     fn sweep_preimages_are_those_of_every_action() {
-        let p = planner(&rough_disc(12, 0.02, 1), SensorModel::None);
+        let p = model(&rough_disc(12, 0.02, 1), SensorModel::None);
         let n = p.n();
         let sweep = Sweep::new(&p).expect("no wide runs of narrow ranges");
         let mut work = Work(u64::MAX);
@@ -457,14 +463,14 @@ mod tests {
     #[test]
     fn sweep_preimages_hold_the_sets_with_a_wide_enough_action() {
         let part = rough_disc(12, 0.02, 1);
-        let every = planner(&part, SensorModel::None);
+        let every = model(&part, SensorModel::None);
         let n = every.n();
         let pairs = (0..n).flat_map(|a| (a + 1..n).map(move |b| StateSet::single(a).with(b)));
         let sets: Vec<StateSet> = subsets(n, 40).chain(pairs).collect();
         let mut work = Work(u64::MAX);
         let (mut with, mut without) = (0, 0);
         for margin_deg in [0.0, 0.3, 1.0, 3.0, 8.0] {
-            let p = planner(&part, SensorModel::None)
+            let p = model(&part, SensorModel::None)
                 .with_min_margin_rad(f64::to_radians(margin_deg))
                 .expect("a margin");
             let sweep = Sweep::new(&p).expect("a sweep");
@@ -504,7 +510,7 @@ mod tests {
     /// widths, as the planner splits an image) all lie in the level: checked over every set.
     #[test]
     fn solvable_images_are_those_whose_branches_fit_the_level() {
-        let p = planner(
+        let p = model(
             &rough_disc(12, 0.02, 2),
             SensorModel::Diameter { delta_m: 0.0001 },
         );
@@ -537,10 +543,10 @@ mod tests {
     #[test]
     fn two_channel_models_and_spent_budgets() {
         let part = rough_disc(16, 0.03, 0);
-        let direction = planner(&part, SensorModel::Direction);
+        let direction = model(&part, SensorModel::Direction);
         let all = direction.all_states();
         assert!(Levels::build(&direction, &[all], 64, LEVEL_BUDGET).is_none());
-        let none = planner(&part, SensorModel::None);
+        let none = model(&part, SensorModel::None);
         let full = Levels::build(&none, &[all], 64, LEVEL_BUDGET).expect("levels");
         let v = full.value(all).expect("a sensorless plan");
         assert!(v >= 3, "v = {v}");

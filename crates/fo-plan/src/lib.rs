@@ -46,11 +46,12 @@
 
 #![deny(missing_docs)]
 
+pub mod algorithm;
 mod arcs;
 pub mod budget;
-pub mod build;
 pub mod calibration;
 pub mod cell;
+mod decisions;
 pub mod error;
 pub mod executor;
 mod family;
@@ -58,6 +59,8 @@ mod greedy;
 pub mod intervals;
 mod leaves;
 mod levels;
+pub mod model;
+mod optimal;
 pub mod plan;
 pub mod planner;
 mod readings;
@@ -69,8 +72,8 @@ pub mod set;
 pub mod uncertainty;
 pub mod verify;
 
+pub use algorithm::Algorithm;
 pub use budget::{Budget, DEFAULT_TIME_LIMIT_S};
-pub use build::Algorithm;
 pub use calibration::{
     Calibration, CalibrationConfig, ObservedForces, READINGS_FORMAT, ReadingsFile, RecordedPush,
     Unfit, Unobserved, calibrate,
@@ -81,11 +84,12 @@ pub use cell::{
 pub use error::PlanError;
 pub use executor::{BranchCondition, ExecError, Executor, PushCommand, Reading, Step};
 pub use intervals::{ForceInterval, ForceIntervals};
+pub use model::{GoalKind, MIN_OVERLAP_WIDTH_RAD, Model, Outcome, RepresentativeAction};
 pub use plan::{
     Action, Branch, DoneNode, FIRST_PUSH_MARGIN_DEG, Node, PLAN_FORMAT, PartRef, Plan, PushNode,
     SensorSpec, StateEntry,
 };
-pub use planner::{GoalKind, MIN_OVERLAP_WIDTH_RAD, Outcome, Planner, RepresentativeAction};
+pub use planner::Planner;
 pub use sensor::{DEFAULT_DIAMETER_DELTA_M, DEFAULT_FORCE_TOLERANCE, SensorKind, SensorModel};
 pub use set::StateSet;
 pub use uncertainty::{Uncertainty, UncertaintyReport};

@@ -6,10 +6,10 @@ use std::fmt;
 use fo_geom::Rotation;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use crate::build::Algorithm;
+use crate::algorithm::Algorithm;
 use crate::error::PlanError;
 use crate::intervals::ForceIntervals;
-use crate::planner::GoalKind;
+use crate::model::GoalKind;
 use crate::sensor::{SensorKind, SensorModel};
 
 /// The format tag of plan files written by this version.

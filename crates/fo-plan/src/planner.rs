@@ -1,188 +1,53 @@
-//! The planning model of one part and sensor: per-state sensor action ranges (cached, sorted),
-//! reading intervals, goal classes under symmetry, representative actions (paper §4.4–4.5) with
-//! the smallest margin a plan may take, and the outcomes of an action.
-
-use std::f64::consts::TAU;
-use std::sync::OnceLock;
+//! The planner facade: a part's identity and mechanics, its planning [`Model`], the search
+//! budget, and the entry points that pick a strategy (sensorless, greedy, optimal) and turn its
+//! decisions into a plan tree in the `fo-plan/1` format.
 
 use fo_geom::{IdealForces, Mechanics, PushModel, Rotation};
 
-use crate::budget::Budget;
+use crate::algorithm::Algorithm;
+use crate::budget::{Budget, Meter};
+use crate::decisions::{Decided, Decisions};
 use crate::error::PlanError;
 use crate::intervals::ForceIntervals;
-use crate::readings::{Channel, Clique};
+use crate::model::{GoalKind, Model, Outcome, RepresentativeAction};
+use crate::plan::{
+    Action, Branch, DoneNode, FIRST_PUSH_MARGIN_DEG, Node, PLAN_FORMAT, PartRef, Plan, PushNode,
+    SensorSpec, StateEntry,
+};
 use crate::sensor::SensorModel;
-use crate::sensorless::ArcDistances;
+use crate::sensorless::ArcCache;
 use crate::set::StateSet;
+use crate::{greedy, optimal};
 
-/// Overlap ranges narrower than this are dropped (rad): their midpoint would sit within the
-/// push model's boundary tolerance (1e-9 rad) of a range endpoint. A planner with a minimum
-/// margin ([`Planner::with_min_margin_rad`]) drops every range narrower than twice it as well.
-pub const MIN_OVERLAP_WIDTH_RAD: f64 = 1e-8;
-
-/// What a plan's goal is (DESIGN.md "What a plan means").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum GoalKind {
-    /// One state.
-    State,
-    /// One class of states equivalent under the push function's symmetry that the model's
-    /// readings can never separate.
-    SymmetryClass,
-}
-
-impl GoalKind {
-    /// `"state"` or `"symmetry-class"`.
-    #[must_use]
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::State => "state",
-            Self::SymmetryClass => "symmetry-class",
-        }
-    }
-}
-
-/// A sensor representative action (paper §4.5): the midpoint of an overlap range of the
-/// sensor action ranges of a state set, with the outcome it leads to.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RepresentativeAction {
-    /// CCW rotation before the push (rad, in [0, 2π)): the overlap range's midpoint.
-    pub theta_rad: f64,
-    /// Half the overlap range's width (rad): how far the rotation may err.
-    pub margin_rad: f64,
-    /// States reached with CW rotation.
-    pub cw: StateSet,
-    /// States reached with CCW rotation.
-    pub ccw: StateSet,
-}
-
-/// One outcome (branch) of a push: the reading condition and the states it leaves possible.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Outcome {
-    /// Rotation direction read; `None` where the model reads none or no step was seen.
-    pub direction: Option<Rotation>,
-    /// Force readings assigned to this branch (N), for `force`.
-    pub force_n: Option<[f64; 2]>,
-    /// Width readings assigned to this branch (m), for `diameter`.
-    pub width_m: Option<[f64; 2]>,
-    /// States possible after this reading.
-    pub states: StateSet,
-}
-
-/// Everything the planners need, built once per part and sensor model.
+/// A part's planner: its planning model, built once per part and sensor model, with what the
+/// plans record of the part and how long the optimal strategy may search.
 #[derive(Debug, Clone)]
 pub struct Planner {
-    pub(crate) part_name: String,
-    pub(crate) part_hash: String,
-    pub(crate) sensor: SensorModel,
-    pub(crate) model: PushModel,
-    pub(crate) ideal_forces: Option<Vec<IdealForces>>,
-    n: usize,
-    /// Per state, the start angles of its sensor action ranges, sorted, and where each leads:
-    /// `(start_rad, to_state, direction index 0 = CW / 1 = CCW)`.
-    ranges: Vec<Vec<(f64, u8, u8)>>,
-    /// All range starts of all states sorted by angle: `(angle, state, range index)`.
-    events: Vec<(f64, u8, u8)>,
-    /// Reading channels: `force` has CW and CCW, `diameter` one.
-    channels: Vec<Channel>,
-    /// Per state, the goal class it belongs to.
-    class_of: Vec<StateSet>,
-    goal: GoalKind,
-    /// Goal classes are the residues of state ids modulo this (n for single states).
-    class_step: usize,
-    /// Whether no push can ever land two distinct states on the same state with the same
-    /// direction (every two stable angles are at least the widest half-basin apart).
-    no_merge: bool,
+    part_name: String,
+    part_hash: String,
+    push_model: PushModel,
+    model: Model,
     /// How long the optimal planners may search (see [`Budget`]).
     budget: Budget,
-    /// The smallest margin an action may have (rad, ≥ 0; 0 by default).
-    min_margin_rad: f64,
     /// Force intervals replacing the tolerance model's where given.
     force_intervals: Option<ForceIntervals>,
-    /// The blind collapse distance of every arc, built when first needed.
-    arc_distances: OnceLock<ArcDistances>,
+    /// The blind collapse distances of the model's arcs, built when first needed.
+    arcs: ArcCache,
 }
-
-const DIRS: [Rotation; 2] = [Rotation::Cw, Rotation::Ccw];
 
 impl Planner {
     /// Builds the planning model of a part for `sensor` from its mechanics (push model, and
     /// for `force` the ideal forces, computed there on first use).
     pub fn new(mechanics: &Mechanics, sensor: SensorModel) -> Result<Self, PlanError> {
-        let sensor = sensor.validate()?;
-        let model = mechanics.push_model().clone();
-        let n = model.n();
-        if n == 0 || n > 64 {
-            return Err(PlanError::BadStates {
-                states: StateSet::EMPTY,
-                n,
-            });
-        }
-        let mut ranges = Vec::with_capacity(n);
-        for i in 0..n {
-            let mut r: Vec<(f64, u8, u8)> = model
-                .action_ranges(i)?
-                .iter()
-                .map(|a| {
-                    (
-                        a.start_rad,
-                        a.to_state as u8,
-                        u8::from(a.direction == Rotation::Ccw),
-                    )
-                })
-                .collect();
-            r.sort_by(|a, b| a.0.total_cmp(&b.0));
-            ranges.push(r);
-        }
-        let mut events: Vec<(f64, u8, u8)> = ranges
-            .iter()
-            .enumerate()
-            .flat_map(|(i, r)| {
-                r.iter()
-                    .enumerate()
-                    .map(move |(k, e)| (e.0, i as u8, k as u8))
-            })
-            .collect();
-        events.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let ideal_forces = match sensor {
-            SensorModel::Force { .. } => Some(mechanics.ideal_forces()?.to_vec()),
-            _ => None,
-        };
-        let channels = match sensor {
-            SensorModel::Force { tolerance } => {
-                force_channels(ideal_forces.as_deref().unwrap_or(&[]), tolerance, None)
-            }
-            SensorModel::Diameter { delta_m } => {
-                let widths: Vec<f64> = model
-                    .states()
-                    .iter()
-                    .map(|s| model.width(s.psi_rad))
-                    .collect();
-                vec![Channel::new(
-                    widths.iter().map(|w| [w - delta_m, w + delta_m]).collect(),
-                )]
-            }
-            _ => Vec::new(),
-        };
-        let (class_of, goal, class_step) = goal_classes(&model, &channels);
-        let no_merge = no_merge(&model);
+        let model = Model::new(mechanics, sensor)?;
         Ok(Self {
             part_name: mechanics.part().name().to_owned(),
             part_hash: mechanics.part().content_hash(),
-            sensor,
+            push_model: mechanics.push_model().clone(),
             model,
-            ideal_forces,
-            n,
-            ranges,
-            events,
-            channels,
-            class_of,
-            goal,
-            class_step,
-            no_merge,
             budget: Budget::default(),
-            min_margin_rad: 0.0,
             force_intervals: None,
-            arc_distances: OnceLock::new(),
+            arcs: ArcCache::default(),
         })
     }
 
@@ -191,17 +56,8 @@ impl Planner {
     /// "could be determined empirically"). Only for the force sensor model; the intervals are
     /// checked against the part ([`ForceIntervals::validate`]). The plans record them.
     pub fn with_force_intervals(mut self, intervals: ForceIntervals) -> Result<Self, PlanError> {
-        let SensorModel::Force { tolerance } = self.sensor else {
-            return Err(PlanError::IntervalsWithoutForce(self.sensor.kind()));
-        };
-        intervals.validate(self.n)?;
-        let forces = self.ideal_forces.as_deref().unwrap_or(&[]);
-        self.channels = force_channels(forces, tolerance, Some(&intervals));
-        let (class_of, goal, class_step) = goal_classes(&self.model, &self.channels);
-        self.class_of = class_of;
-        self.goal = goal;
-        self.class_step = class_step;
-        self.arc_distances = OnceLock::new();
+        self.model = self.model.with_force_intervals(&intervals)?;
+        self.arcs = ArcCache::default();
         self.force_intervals = Some(intervals);
         Ok(self)
     }
@@ -217,30 +73,21 @@ impl Planner {
     /// the middle of an overlap range gives the planned outcome as long as the rotation errs by
     /// less than half the range's width). Set it to the manipulator's rotation error. The
     /// default, 0, is the paper's planner: every overlap range (wider than
-    /// [`MIN_OVERLAP_WIDTH_RAD`]) is an action. Every planner honours it, re-planning
-    /// ([`Planner::plan_from`]) too; the first push from unknown orientation needs no margin.
-    /// Fails with [`PlanError::BadMinMargin`] when `margin_rad` is negative or not finite.
+    /// [`MIN_OVERLAP_WIDTH_RAD`](crate::MIN_OVERLAP_WIDTH_RAD)) is an action. Every planner
+    /// honours it, re-planning ([`Planner::plan_from`]) too; the first push from unknown
+    /// orientation needs no margin. Fails with [`PlanError::BadMinMargin`] when `margin_rad` is
+    /// negative or not finite.
     pub fn with_min_margin_rad(mut self, margin_rad: f64) -> Result<Self, PlanError> {
-        if !(margin_rad.is_finite() && margin_rad >= 0.0) {
-            return Err(PlanError::BadMinMargin { margin_rad });
-        }
-        self.min_margin_rad = margin_rad;
+        self.model = self.model.with_min_margin_rad(margin_rad)?;
         // The blind collapse distances depend on which actions there are.
-        self.arc_distances = OnceLock::new();
+        self.arcs = ArcCache::default();
         Ok(self)
     }
 
     /// The smallest margin an action of this planner's plans may have (rad; 0 by default).
     #[must_use]
     pub fn min_margin_rad(&self) -> f64 {
-        self.min_margin_rad
-    }
-
-    /// The narrowest overlap range that is an action (rad): [`MIN_OVERLAP_WIDTH_RAD`], or twice
-    /// the minimum margin when that is wider. A range of width w gives the margin w/2, and
-    /// w ≥ 2·m exactly when w/2 ≥ m (halving is exact in floating point).
-    pub(crate) fn min_overlap_width_rad(&self) -> f64 {
-        MIN_OVERLAP_WIDTH_RAD.max(2.0 * self.min_margin_rad)
+        self.model.min_margin_rad()
     }
 
     /// This planner searching for optimal plans within `budget` (default [`Budget::default`]:
@@ -258,28 +105,34 @@ impl Planner {
         self.budget
     }
 
+    /// The planning model the strategies read.
+    #[must_use]
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
     /// Number of stable states n.
     #[must_use]
     pub fn n(&self) -> usize {
-        self.n
+        self.model.n()
     }
 
     /// The sensor model.
     #[must_use]
     pub fn sensor(&self) -> SensorModel {
-        self.sensor
+        self.model.sensor()
     }
 
     /// The push model.
     #[must_use]
     pub fn push_model(&self) -> &PushModel {
-        &self.model
+        &self.push_model
     }
 
     /// The ideal forces per state (N), when known.
     #[must_use]
     pub fn ideal_forces(&self) -> Option<&[IdealForces]> {
-        self.ideal_forces.as_deref()
+        self.model.ideal_forces()
     }
 
     /// Name of the part.
@@ -297,44 +150,25 @@ impl Planner {
     /// All states.
     #[must_use]
     pub fn all_states(&self) -> StateSet {
-        StateSet::all(self.n)
+        self.model.all_states()
     }
 
     /// What the goal is: one state, or one symmetry class.
     #[must_use]
     pub fn goal_kind(&self) -> GoalKind {
-        self.goal
+        self.model.goal_kind()
     }
 
     /// The goal class of state `id` (just `{id}` when the goal is one state).
     #[must_use]
     pub fn goal_class(&self, id: usize) -> StateSet {
-        self.class_of.get(id).copied().unwrap_or(StateSet::EMPTY)
+        self.model.goal_class(id)
     }
 
     /// Whether `set` is a goal: non-empty and inside one goal class.
     #[must_use]
     pub fn is_goal(&self, set: StateSet) -> bool {
-        set.first()
-            .is_some_and(|f| self.class_of.get(f).is_some_and(|c| set.is_subset(*c)))
-    }
-
-    /// A lower bound on the pushes `set` needs (0 for a goal). With direction readings only and
-    /// no merges possible (see `no_merge`), a push splits the goal classes present into at most
-    /// two branches without losing any, so at least ⌈log₂(classes)⌉ pushes remain.
-    pub(crate) fn lower_bound(&self, set: StateSet) -> u16 {
-        if self.is_goal(set) {
-            return 0;
-        }
-        if self.no_merge && self.sensor == SensorModel::Direction {
-            let mut residues = 0u64;
-            for id in set.iter() {
-                residues |= 1u64 << (id % self.class_step);
-            }
-            let classes = residues.count_ones();
-            return (u32::BITS - (classes - 1).leading_zeros()).max(1) as u16;
-        }
-        1
+        self.model.is_goal(set)
     }
 
     /// Size m of the largest set of states with indistinguishable readings (paper §6.3): for
@@ -342,500 +176,206 @@ impl Planner {
     /// otherwise n.
     #[must_use]
     pub fn largest_indistinguishable_set(&self) -> usize {
-        let largest = self
-            .channels
-            .iter()
-            .flat_map(Channel::all_cliques)
-            .map(|q| q.count_ones() as usize)
-            .max();
-        largest.unwrap_or(self.n)
+        self.model.largest_indistinguishable_set()
     }
 
-    /// Whether every push has exactly one branch: `none`, and `diameter` when all width
-    /// intervals overlap (then the readings never separate states, and plans are sensorless
-    /// action sequences).
-    pub(crate) fn reads_nothing(&self) -> bool {
-        match self.sensor {
-            SensorModel::None => true,
-            SensorModel::Diameter { .. } => self.channels.iter().all(Channel::is_common),
-            SensorModel::Direction | SensorModel::Force { .. } => false,
-        }
-    }
-
-    /// The most branches one push can have (B): 1 for `none`, 2 for `direction`, the number
-    /// of maximal indistinguishable sets of all states summed over both directions for `force`
-    /// and over widths for `diameter`. A set's maximal sets map one-to-one into maximal sets of
-    /// any superset (a clique of the subset lies in one of the superset, and two distinct ones
-    /// cannot lie in the same), so no action on any set has more.
-    pub(crate) fn max_branches(&self) -> usize {
-        match self.sensor {
-            SensorModel::None => 1,
-            SensorModel::Direction => 2,
-            SensorModel::Force { .. } | SensorModel::Diameter { .. } => {
-                self.channels.iter().map(|ch| ch.all_cliques().len()).sum()
-            }
-        }
-    }
-
-    /// Whether two states reached by one push, `(state, direction)` each, can have readings in
-    /// a common branch: always for `none`; the same direction for `direction`; the same
-    /// direction and overlapping force intervals for `force`; overlapping widths for `diameter`.
-    pub(crate) fn may_share_branch(&self, a: (usize, Rotation), b: (usize, Rotation)) -> bool {
-        match self.sensor {
-            SensorModel::None => true,
-            SensorModel::Direction => a.1 == b.1,
-            SensorModel::Force { .. } => {
-                a.1 == b.1 && self.channels[usize::from(a.1 == Rotation::Ccw)].overlap(a.0, b.0)
-            }
-            SensorModel::Diameter { .. } => self.channels[0].overlap(a.0, b.0),
-        }
-    }
-
-    /// Where state `from` goes under action θ (rad): `(state, direction)`, from the cached
-    /// sensor action ranges. θ must not be a range endpoint (representative actions never are).
+    /// Where state `from` goes under action θ (rad): `(state, direction)` (see
+    /// [`Model::transition`]).
     #[must_use]
     pub fn transition(&self, from: usize, theta_rad: f64) -> Option<(usize, Rotation)> {
-        let r = self.ranges.get(from)?;
-        let t = fo_geom::angle::wrap_2pi(theta_rad);
-        let k = r.partition_point(|e| e.0 <= t);
-        let e = if k == 0 { r.last()? } else { &r[k - 1] };
-        Some((usize::from(e.1), DIRS[usize::from(e.2)]))
+        self.model.transition(from, theta_rad)
     }
 
-    /// The fewest blind pushes that collapse each arc of states (built on first use, then
-    /// shared by every sensorless plan of this model).
-    pub(crate) fn arc_distances(&self) -> &ArcDistances {
-        self.arc_distances.get_or_init(|| ArcDistances::new(self))
-    }
-
-    /// Every endpoint of every state's sensor action ranges in increasing angle, as
-    /// `(angle_rad, state, target from there on)`.
-    pub(crate) fn range_events(&self) -> Vec<(f64, u8, u8)> {
-        self.events
-            .iter()
-            .map(|&(angle, i, k)| (angle, i, self.ranges[usize::from(i)][usize::from(k)].1))
-            .collect()
-    }
-
-    /// Where `state` goes in its range that wraps through 2π (the last one to start).
-    pub(crate) fn wrap_target(&self, state: usize) -> Option<u8> {
-        self.ranges.get(state)?.last().map(|e| e.1)
-    }
-
-    /// For models whose branches split one image by readings alone (`none`, `diameter`):
-    /// the maximal sets of all states with shared readings (just all states for `none`).
-    /// `None` for `direction` and `force`, whose branches also split by direction.
-    pub(crate) fn single_channel_cliques(&self) -> Option<Vec<u64>> {
-        match self.sensor {
-            SensorModel::None => Some(vec![self.all_states().0]),
-            SensorModel::Diameter { .. } => Some(self.channels.first()?.all_cliques().to_vec()),
-            SensorModel::Direction | SensorModel::Force { .. } => None,
-        }
-    }
-
-    /// Calls `visit(action, to_a, to_b)` with every overlap range of the sensor action ranges
-    /// of the two states `a` and `b` (unmerged: ranges with equal target sets may still send
-    /// the two to different states) and where each of them goes there. A merge of the two
-    /// sorted range lists, so O(ranges of a + ranges of b), where
-    /// [`Planner::for_each_overlap_range`] scans the ranges of all states.
-    pub(crate) fn for_each_pair_range(
-        &self,
-        a: usize,
-        b: usize,
-        mut visit: impl FnMut(RepresentativeAction, (usize, Rotation), (usize, Rotation)),
-    ) {
-        let (Some(ra), Some(rb)) = (self.ranges.get(a), self.ranges.get(b)) else {
-            return;
-        };
-        if ra.is_empty() || rb.is_empty() {
-            return;
-        }
-        let to = |e: &(f64, u8, u8)| (usize::from(e.1), DIRS[usize::from(e.2)]);
-        let min_width = self.min_overlap_width_rad();
-        let mut emit = |lo: f64, hi: f64, ea: &(f64, u8, u8), eb: &(f64, u8, u8)| {
-            if hi - lo < min_width {
-                return;
-            }
-            let (ta, tb) = (to(ea), to(eb));
-            let (mut cw, mut ccw) = (StateSet::EMPTY, StateSet::EMPTY);
-            for (state, dir) in [ta, tb] {
-                match dir {
-                    Rotation::Cw => cw = cw.with(state),
-                    Rotation::Ccw => ccw = ccw.with(state),
-                }
-            }
-            let action = RepresentativeAction {
-                theta_rad: fo_geom::angle::wrap_2pi(0.5 * (lo + hi)),
-                margin_rad: 0.5 * (hi - lo),
-                cw,
-                ccw,
-            };
-            visit(action, ta, tb);
-        };
-        // Before the first start of either list, both are in their last (wrapping) range.
-        let (mut ia, mut ib) = (ra.len() - 1, rb.len() - 1);
-        let (mut i, mut j) = (0, 0);
-        let first = ra[0].0.min(rb[0].0);
-        let mut prev = first;
-        while i < ra.len() || j < rb.len() {
-            let next = match (ra.get(i), rb.get(j)) {
-                (Some(x), Some(y)) => x.0.min(y.0),
-                (Some(x), None) => x.0,
-                (None, Some(y)) => y.0,
-                (None, None) => break,
-            };
-            emit(prev, next, &ra[ia], &rb[ib]);
-            while ra.get(i).is_some_and(|x| x.0 <= next) {
-                ia = i;
-                i += 1;
-            }
-            while rb.get(j).is_some_and(|y| y.0 <= next) {
-                ib = j;
-                j += 1;
-            }
-            prev = next;
-        }
-        // The range wrapping through 2π.
-        emit(prev, first + TAU, &ra[ia], &rb[ib]);
-    }
-
-    /// Calls `visit` with every overlap range of `set`'s sensor action ranges (midpoint,
-    /// half-width and outcome) at least [`Planner::min_overlap_width_rad`] wide, unmerged, in
-    /// increasing angle after the one wrapping through 0.
-    pub(crate) fn for_each_overlap_range(
-        &self,
-        set: StateSet,
-        mut visit: impl FnMut(RepresentativeAction),
-    ) {
-        let set = set & self.all_states();
-        let min_width = self.min_overlap_width_rad();
-        // count[2·to + dir]: how many states of `set` currently go to `to` via `dir`.
-        let mut count = [0u16; 128];
-        let mut masks = [0u64; 2];
-        let mut current = [0u8; 64];
-        for i in set.iter() {
-            let k = self.ranges[i].len() - 1; // the range wrapping past 2π
-            current[i] = k as u8;
-            let (_, to, d) = self.ranges[i][k];
-            let c = 2 * usize::from(to) + usize::from(d);
-            count[c] += 1;
-            masks[usize::from(d)] |= 1u64 << to;
-        }
-        let mut first_angle = f64::NAN;
-        let mut last_angle = f64::NAN;
-        let wrap_masks = masks;
-        let mut pending: Option<f64> = None;
-        for &(angle, i, k) in &self.events {
-            if !set.contains(usize::from(i)) {
-                continue;
-            }
-            if let Some(prev) = pending {
-                if angle - prev >= min_width {
-                    visit(RepresentativeAction {
-                        theta_rad: 0.5 * (prev + angle),
-                        margin_rad: 0.5 * (angle - prev),
-                        cw: StateSet(masks[0]),
-                        ccw: StateSet(masks[1]),
-                    });
-                }
-            } else {
-                first_angle = angle;
-            }
-            let i = usize::from(i);
-            let (_, old_to, old_d) = self.ranges[i][usize::from(current[i])];
-            let c = 2 * usize::from(old_to) + usize::from(old_d);
-            count[c] -= 1;
-            if count[c] == 0 {
-                masks[usize::from(old_d)] &= !(1u64 << old_to);
-            }
-            current[i] = k;
-            let (_, to, d) = self.ranges[i][usize::from(k)];
-            let c = 2 * usize::from(to) + usize::from(d);
-            count[c] += 1;
-            masks[usize::from(d)] |= 1u64 << to;
-            pending = Some(angle);
-            last_angle = angle;
-        }
-        // The range wrapping through 2π.
-        if pending.is_some() {
-            let width = first_angle + TAU - last_angle;
-            if width >= min_width {
-                visit(RepresentativeAction {
-                    theta_rad: fo_geom::angle::wrap_2pi(last_angle + 0.5 * width),
-                    margin_rad: 0.5 * width,
-                    cw: StateSet(wrap_masks[0]),
-                    ccw: StateSet(wrap_masks[1]),
-                });
-            }
-        }
-    }
-
-    /// The distinct representative actions of `set` (paper §4.5): the endpoints of the action
-    /// ranges of all its states are merged; each overlap range between consecutive distinct
-    /// endpoints gives its midpoint as action and half its width as margin. Actions with the
-    /// same outcome are merged, keeping the largest margin. Never an endpoint: ranges narrower
-    /// than [`MIN_OVERLAP_WIDTH_RAD`] are dropped, and so are those whose margin is below the
-    /// planner's minimum ([`Planner::with_min_margin_rad`]).
+    /// The distinct representative actions of `set` (paper §4.5; see
+    /// [`Model::representative_actions`]).
     pub fn representative_actions(&self, set: StateSet, out: &mut Vec<RepresentativeAction>) {
-        out.clear();
-        let set = set & self.all_states();
-        self.for_each_overlap_range(set, |a| out.push(a));
-        // Merge actions with the same outcome, keeping the largest margin.
-        out.sort_unstable_by(|a, b| {
-            (a.cw, a.ccw)
-                .cmp(&(b.cw, b.ccw))
-                .then(b.margin_rad.total_cmp(&a.margin_rad))
-        });
-        out.dedup_by(|later, earlier| (later.cw, later.ccw) == (earlier.cw, earlier.ccw));
+        self.model.representative_actions(set, out);
     }
 
-    /// The outcomes of an action whose CW and CCW target sets are `cw` and `ccw`: one for
-    /// `none`, one per direction for `direction`, per direction the maximal sets of
-    /// indistinguishable forces for `force`, the maximal sets of indistinguishable widths for
-    /// `diameter` (paper §4.2, §5.1).
+    /// The outcomes of an action whose CW and CCW target sets are `cw` and `ccw` (see
+    /// [`Model::outcomes`]).
     pub fn outcomes(&self, cw: StateSet, ccw: StateSet, out: &mut Vec<Outcome>) {
-        out.clear();
-        let mut cliques: Vec<Clique> = Vec::new();
-        match self.sensor {
-            SensorModel::None => {
-                let all = cw | ccw;
-                if !all.is_empty() {
-                    out.push(Outcome {
-                        direction: None,
-                        force_n: None,
-                        width_m: None,
-                        states: all,
-                    });
-                }
-            }
-            SensorModel::Direction => {
-                for (d, set) in [(Rotation::Cw, cw), (Rotation::Ccw, ccw)] {
-                    if !set.is_empty() {
-                        out.push(Outcome {
-                            direction: Some(d),
-                            force_n: None,
-                            width_m: None,
-                            states: set,
-                        });
-                    }
-                }
-            }
-            SensorModel::Force { .. } => {
-                for (k, (d, set)) in [(Rotation::Cw, cw), (Rotation::Ccw, ccw)]
-                    .into_iter()
-                    .enumerate()
-                {
-                    self.channels[k].cliques(set, &mut cliques);
-                    out.extend(cliques.iter().map(|c| Outcome {
-                        direction: Some(d),
-                        force_n: Some(c.range),
-                        width_m: None,
-                        states: c.set,
-                    }));
-                }
-            }
-            SensorModel::Diameter { .. } => {
-                self.channels[0].cliques(cw | ccw, &mut cliques);
-                out.extend(cliques.iter().map(|c| Outcome {
-                    direction: None,
-                    force_n: None,
-                    width_m: Some(c.range),
-                    states: c.set,
-                }));
-            }
-        }
+        self.model.outcomes(cw, ccw, out);
     }
 
-    /// The state sets of the outcomes of an action with CW and CCW target sets `cw`, `ccw`
-    /// (those of [`Planner::outcomes`], without their reading ranges), appended to `out`; a
-    /// set whose intervals pairwise overlap needs no sweep.
-    pub(crate) fn branch_sets(&self, cw: StateSet, ccw: StateSet, out: &mut Vec<StateSet>) {
-        let push_cliques = |ch: &Channel, set: StateSet, out: &mut Vec<StateSet>| {
-            if ch.is_one_clique(set) {
-                if !set.is_empty() {
-                    out.push(set);
-                }
-            } else {
-                ch.clique_sets(set, out);
-            }
-        };
-        match self.sensor {
-            SensorModel::None => out.extend([cw | ccw].into_iter().filter(|s| !s.is_empty())),
-            SensorModel::Direction => out.extend([cw, ccw].into_iter().filter(|s| !s.is_empty())),
-            SensorModel::Force { .. } => {
-                push_cliques(&self.channels[0], cw, out);
-                push_cliques(&self.channels[1], ccw, out);
-            }
-            SensorModel::Diameter { .. } => push_cliques(&self.channels[0], cw | ccw, out),
-        }
-    }
-
-    /// The size of the largest outcome of an action with CW and CCW target sets `cw`, `ccw`
-    /// (as [`Planner::outcomes`] would give, without building them).
-    /// Capped at `cap`: the exact size when it is below `cap`, else `cap` (the sweeps stop early
-    /// once a branch that large is seen).
-    pub(crate) fn largest_outcome_up_to(&self, cw: StateSet, ccw: StateSet, cap: usize) -> usize {
-        match self.sensor {
-            SensorModel::None => (cw | ccw).len().min(cap),
-            SensorModel::Direction => cw.len().max(ccw.len()).min(cap),
-            SensorModel::Force { .. } => {
-                let first = self.channels[0].max_clique_up_to(cw, cap);
-                if first >= cap {
-                    cap
-                } else {
-                    first.max(self.channels[1].max_clique_up_to(ccw, cap))
-                }
-            }
-            SensorModel::Diameter { .. } => self.channels[0].max_clique_up_to(cw | ccw, cap),
-        }
-    }
-
-    /// The outcomes of the first push of a part in unknown orientation (DESIGN.md "What a plan
-    /// means"): every state can be reached with either direction, split by the readings the
-    /// model takes, plus — where the model reads the direction — the no-step branch (the part
-    /// met the fence flat: all states, no information). The diameter sensor reads the width
-    /// whether or not the part turned, so it has no separate no-step branch.
+    /// The outcomes of the first push of a part in unknown orientation (see
+    /// [`Model::first_push_outcomes`]).
     pub fn first_push_outcomes(&self, out: &mut Vec<Outcome>) {
-        let all = self.all_states();
-        match self.sensor {
-            SensorModel::None => self.outcomes(all, StateSet::EMPTY, out),
-            SensorModel::Diameter { .. } => self.outcomes(all, all, out),
-            SensorModel::Direction | SensorModel::Force { .. } => {
-                self.outcomes(all, all, out);
-                out.push(Outcome {
-                    direction: None,
-                    force_n: None,
-                    width_m: None,
-                    states: all,
-                });
-            }
-        }
+        self.model.first_push_outcomes(out);
     }
 }
 
-/// The force reading channels, one per direction: f_ideal·(1 ± tolerance) (paper §4.2,
-/// §7.2.2), or the interval given for the state and direction.
-fn force_channels(
-    forces: &[IdealForces],
-    tolerance: f64,
-    intervals: Option<&ForceIntervals>,
-) -> Vec<Channel> {
-    DIRS.iter()
-        .map(|&d| {
-            Channel::new(
-                forces
-                    .iter()
-                    .enumerate()
-                    .map(|(i, f)| {
-                        intervals.and_then(|iv| iv.get(i, d)).unwrap_or_else(|| {
-                            let v = f.for_direction(d);
-                            [v * (1.0 - tolerance), v * (1.0 + tolerance)]
-                        })
-                    })
-                    .collect(),
-            )
-        })
-        .collect()
+/// The lengths of a plan being wrapped (pushes).
+struct Lengths {
+    length: usize,
+    length_if_first_push_rotates: usize,
+    /// Proven: no plan is shorter.
+    lower_bound: usize,
 }
 
-/// Goal classes (paper §4.1, Lemmas 6.2 and 6.4; DESIGN.md "What a plan means"). A symmetry
-/// shift s (a multiple of n/p, p = `period_count`) maps every state j to j + s and commutes
-/// with the push function, so states j and j + s always reach equivalent states with the same
-/// direction; the readings can separate them only if for some state and channel the reading
-/// intervals of j and j + s are disjoint. The shifts that never separate generate a subgroup of
-/// the rotations; its orbits are the goal classes. With no readings (`none`) or directions only,
-/// that is every shift, so the classes are those of `fo_geom::symmetry::equivalent`.
-fn goal_classes(model: &PushModel, channels: &[Channel]) -> (Vec<StateSet>, GoalKind, usize) {
-    let n = model.n();
-    let p = model.period_count().max(1);
-    let unit = n / p;
-    let mut step = n; // generator of the subgroup of inseparable shifts
-    for k in 1..p {
-        let s = k * unit;
-        let inseparable = channels
+impl Planner {
+    /// Plans from unknown orientation: the root is the first push (`rotate_ccw_deg: 0`) with
+    /// its outcomes, the no-step branch included where the model reads the direction. The
+    /// optimal planner searches within the planner's [`Budget`](crate::Budget): past it the plan
+    /// is the best one found (never longer than the greedy plan) with `optimal: false` and the
+    /// proven lower bound.
+    pub fn plan(&self, algorithm: Algorithm) -> Result<Plan, PlanError> {
+        let mut first = Vec::new();
+        self.first_push_outcomes(&mut first);
+        let roots: Vec<StateSet> = first.iter().map(|o| o.states).collect();
+        let decided = self.decide(&roots, algorithm)?;
+        let branches = first
             .iter()
-            .all(|ch| (0..n).all(|j| ch.overlap(j, (j + s) % n)));
-        if inseparable {
-            step = gcd(step, s);
+            .map(|o| self.branch(o, &decided.decisions, 1))
+            .collect::<Result<Vec<_>, _>>()?;
+        let rotating = |b: &&Branch| !self.sensor().senses_direction() || b.direction.is_some();
+        let worst =
+            |bs: &mut dyn Iterator<Item = &Branch>| bs.map(|b| b.node.depth()).max().unwrap_or(0);
+        let length = 1 + worst(&mut branches.iter());
+        let length_if_first_push_rotates = 1 + worst(&mut branches.iter().filter(rotating));
+        // The first push, then the worst of its branches.
+        let lower_bound = 1 + roots
+            .iter()
+            .map(|&r| usize::from(decided.lower_bound(r)))
+            .max()
+            .unwrap_or(0);
+        let root = Node::Push(PushNode {
+            states: self.all_states().to_vec(),
+            action: Action {
+                rotate_ccw_deg: 0.0,
+                margin_deg: FIRST_PUSH_MARGIN_DEG,
+            },
+            branches,
+        });
+        let lengths = Lengths {
+            length,
+            length_if_first_push_rotates,
+            lower_bound,
+        };
+        Ok(self.wrap(algorithm, root, lengths))
+    }
+
+    /// Plans from a known subset of states (the part lies on one of them after a push), e.g.
+    /// to re-plan from what the readings so far still allow; within the budget as
+    /// [`Planner::plan`].
+    pub fn plan_from(&self, states: StateSet, algorithm: Algorithm) -> Result<Plan, PlanError> {
+        if states.is_empty() || !states.is_subset(self.all_states()) {
+            return Err(PlanError::BadStates {
+                states,
+                n: self.n(),
+            });
+        }
+        let decided = self.decide(&[states], algorithm)?;
+        let root = self.node(states, &decided.decisions, 0)?;
+        let length = root.depth();
+        let lengths = Lengths {
+            length,
+            length_if_first_push_rotates: length,
+            lower_bound: usize::from(decided.lower_bound(states)),
+        };
+        Ok(self.wrap(algorithm, root, lengths))
+    }
+
+    fn wrap(&self, algorithm: Algorithm, root: Node, lengths: Lengths) -> Plan {
+        let smallest_margin_deg = root.smallest_margin_deg();
+        // A lower bound is never above a plan's length; where they meet the plan is optimal.
+        let lower_bound = lengths.lower_bound.min(lengths.length);
+        Plan {
+            format: PLAN_FORMAT.to_owned(),
+            part: PartRef {
+                name: self.part_name.clone(),
+                hash: self.part_hash.clone(),
+            },
+            sensor: SensorSpec {
+                force_intervals: self.force_intervals().cloned(),
+                ..SensorSpec::of(self.sensor())
+            },
+            planner: algorithm,
+            length: lengths.length,
+            length_if_first_push_rotates: lengths.length_if_first_push_rotates,
+            optimal: lower_bound == lengths.length,
+            lower_bound,
+            min_margin_deg: crate::plan::nanodegrees(self.min_margin_rad().to_degrees()),
+            smallest_margin_deg,
+            goal: self.goal_kind(),
+            states: self
+                .push_model()
+                .states()
+                .iter()
+                .map(|s| StateEntry {
+                    id: s.id,
+                    psi_deg: s.psi_rad.to_degrees(),
+                })
+                .collect(),
+            root,
         }
     }
-    let class_of: Vec<StateSet> = (0..n)
-        .map(|i| StateSet::from_ids((0..n).filter(|&j| (j + n - i).is_multiple_of(step))))
-        .collect();
-    let goal = if step == n {
-        GoalKind::State
-    } else {
-        GoalKind::SymmetryClass
-    };
-    (class_of, goal, step)
-}
 
-/// Whether no action can ever take two distinct states to the same state with the same
-/// direction: two sources land together only if their facing angles ψ_i − θ, ψ_j − θ lie in one
-/// open half-basin (a sensor resting range, paper §4.3), so that needs |ψ_i − ψ_j| below the
-/// widest half-basin.
-fn no_merge(model: &PushModel) -> bool {
-    let states = model.states();
-    let widest = states
-        .iter()
-        .map(|s| (s.psi_rad - s.basin.lo_rad).max(s.basin.hi_rad - s.psi_rad))
-        .fold(0.0_f64, f64::max);
-    let n = states.len();
-    (0..n).all(|i| {
-        let next = states[(i + 1) % n].psi_rad;
-        let gap = fo_geom::angle::wrap_2pi(next - states[i].psi_rad);
-        n == 1 || gap >= widest
-    })
-}
-
-fn gcd(a: usize, b: usize) -> usize {
-    if b == 0 { a } else { gcd(b, a % b) }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The pair sweep gives the overlap ranges of the general sweep over the pair's set, with
-    /// each state's transition at the midpoint.
-    #[test]
-    fn pair_ranges_match_the_general_sweep() {
-        let outline: Vec<nalgebra::Point2<f64>> = (0..11)
-            .map(|j| {
-                let a = TAU * f64::from(j) / 11.0 + 0.07 * f64::from(j % 3);
-                let r = 0.03 * (1.0 + 0.02 * f64::from(j % 4));
-                nalgebra::Point2::new(r * a.cos(), r * a.sin())
-            })
-            .collect();
-        let part = fo_geom::Part::new(fo_geom::PartSpec {
-            name: "disc".into(),
-            outline_m: outline,
-            center_of_mass_m: Some(nalgebra::Point2::new(0.0004, -0.0002)),
-            mass_kg: 0.2,
-            friction: 0.4,
-        })
-        .expect("a valid part");
-        let planner = Planner::new(&fo_geom::Mechanics::new(&part), SensorModel::Direction)
-            .expect("a planner");
-        let n = planner.n();
-        assert!(n >= 8, "n = {n}");
-        for a in 0..n {
-            for b in 0..n {
-                let mut general = Vec::new();
-                planner.for_each_overlap_range(StateSet::single(a).with(b), |x| general.push(x));
-                let mut pair = Vec::new();
-                planner.for_each_pair_range(a, b, |x, ta, tb| pair.push((x, ta, tb)));
-                general.sort_by(|x, y| x.theta_rad.total_cmp(&y.theta_rad));
-                pair.sort_by(|x, y| x.0.theta_rad.total_cmp(&y.0.theta_rad));
-                assert_eq!(general.len(), pair.len(), "pair ({a}, {b})");
-                for (g, (p, ta, tb)) in general.iter().zip(&pair) {
-                    assert!((g.theta_rad - p.theta_rad).abs() < 1e-12, "({a}, {b})");
-                    assert!((g.margin_rad - p.margin_rad).abs() < 1e-12, "({a}, {b})");
-                    assert_eq!((g.cw, g.ccw), (p.cw, p.ccw), "({a}, {b})");
-                    assert_eq!(planner.transition(a, p.theta_rad), Some(*ta));
-                    assert_eq!(planner.transition(b, p.theta_rad), Some(*tb));
+    /// Decisions (an action per non-goal set) planning every set of `roots` with the
+    /// strategy `algorithm` picks. With a minimum margin, a set without a plan is reported as
+    /// one that the margin leaves without a plan (every part has one when every overlap range
+    /// is an action, paper §6).
+    fn decide(&self, roots: &[StateSet], algorithm: Algorithm) -> Result<Decided, PlanError> {
+        // The budget's clock starts with the planner call.
+        let meter = Meter::start(&self.budget);
+        let decided = match algorithm {
+            Algorithm::Optimal => optimal::decide(&self.model, &self.arcs, roots, meter),
+            Algorithm::Greedy => greedy::decide(&self.model, &self.arcs, roots),
+        };
+        decided.map_err(|e| match e {
+            PlanError::NoPlan { states, max_pushes } if self.min_margin_rad() > 0.0 => {
+                PlanError::NoPlanWithinMargin {
+                    states,
+                    min_margin_rad: self.min_margin_rad(),
+                    max_pushes,
                 }
             }
+            other => other,
+        })
+    }
+
+    fn branch(
+        &self,
+        o: &Outcome,
+        decisions: &Decisions,
+        level: usize,
+    ) -> Result<Branch, PlanError> {
+        Ok(Branch {
+            direction: o.direction,
+            force_n: o.force_n,
+            width_mm: o.width_m.map(|[lo, hi]| [lo * 1e3, hi * 1e3]),
+            node: self.node(o.states, decisions, level)?,
+        })
+    }
+
+    fn node(&self, set: StateSet, decisions: &Decisions, level: usize) -> Result<Node, PlanError> {
+        if self.is_goal(set) {
+            return Ok(Node::Done(DoneNode {
+                states: set.to_vec(),
+                done: true,
+            }));
         }
+        let internal = || PlanError::NoPlan {
+            states: set,
+            max_pushes: level,
+        };
+        if level > 4 * 64 {
+            return Err(internal());
+        }
+        let action: RepresentativeAction = *decisions.get(&set).ok_or_else(internal)?;
+        let mut outcomes = Vec::new();
+        self.outcomes(action.cw, action.ccw, &mut outcomes);
+        let branches = outcomes
+            .iter()
+            .map(|o| self.branch(o, decisions, level + 1))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Node::Push(PushNode {
+            states: set.to_vec(),
+            action: Action {
+                rotate_ccw_deg: action.theta_rad.to_degrees(),
+                margin_deg: action.margin_rad.to_degrees(),
+            },
+            branches,
+        }))
     }
 }

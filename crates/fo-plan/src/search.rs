@@ -10,10 +10,11 @@
 use std::collections::HashMap;
 
 use crate::budget::Meter;
+use crate::decisions::Decisions;
 use crate::family::SetFamily;
 use crate::leaves::LeafBound;
 use crate::levels::Levels;
-use crate::planner::{Planner, RepresentativeAction};
+use crate::model::{Model, RepresentativeAction};
 use crate::set::{SetHash, StateSet};
 
 /// An action that passed the cheap tests at some set and depth; its branch sets lie in a
@@ -29,9 +30,6 @@ struct Viable {
     total: usize,
 }
 
-/// The decisions of a plan: for each non-goal set in it, the action taken.
-pub(crate) type Decisions = HashMap<StateSet, RepresentativeAction>;
-
 /// Bounds on the optimal remaining number of pushes of a set: `lb ≤ L(set) ≤ ub`.
 #[derive(Debug, Clone, Copy)]
 struct Bounds {
@@ -41,7 +39,7 @@ struct Bounds {
 
 /// Memoised optimal search over the state sets of one planning model.
 pub(crate) struct Search<'a> {
-    planner: &'a Planner,
+    model: &'a Model,
     bounds: HashMap<StateSet, Bounds, SetHash>,
     /// Sets proven to need more than `d` pushes, with strength `d`. A set containing one of
     /// them needs more than `d` too: a plan for the superset would orient the subset
@@ -107,9 +105,9 @@ const DEEP_SEARCH_PUSHES: u16 = 8;
 const MAX_SMALL_SETS: usize = 12_000;
 
 impl<'a> Search<'a> {
-    pub fn new(planner: &'a Planner) -> Self {
+    pub fn new(model: &'a Model) -> Self {
         Self {
-            planner,
+            model,
             bounds: HashMap::default(),
             failed: SetFamily::new(FAMILY_MAX_LEN),
             solved: SetFamily::new(FAMILY_MAX_LEN),
@@ -136,10 +134,10 @@ impl<'a> Search<'a> {
 
     /// A search that answers from the exact `levels` wherever they tell, and searches only
     /// sets and depths beyond them.
-    pub fn with_levels(planner: &'a Planner, levels: Levels) -> Self {
+    pub fn with_levels(model: &'a Model, levels: Levels) -> Self {
         Self {
             exact: Some(levels),
-            ..Self::new(planner)
+            ..Self::new(model)
         }
     }
 
@@ -150,14 +148,14 @@ impl<'a> Search<'a> {
 
     fn bounds(&self, set: StateSet) -> Bounds {
         self.bounds.get(&set).copied().unwrap_or_else(|| Bounds {
-            lb: self.planner.lower_bound(set),
+            lb: self.model.lower_bound(set),
             ub: u16::MAX,
         })
     }
 
-    /// Records that `set` has a plan of at most `ub` pushes (e.g. from the greedy planner).
+    /// Records that `set` has a plan of at most `ub` pushes (e.g. from the greedy model).
     pub fn note_upper_bound(&mut self, set: StateSet, ub: u16) {
-        if self.planner.is_goal(set) {
+        if self.model.is_goal(set) {
             return;
         }
         let b = self.bounds(set);
@@ -174,7 +172,7 @@ impl<'a> Search<'a> {
     /// Whether `set` can be brought to a goal within `depth` pushes (AND/OR: some action all of
     /// whose branches can).
     pub fn solve(&mut self, set: StateSet, depth: u16) -> bool {
-        if self.planner.is_goal(set) {
+        if self.model.is_goal(set) {
             return true;
         }
         if let Some(solved) = self.exactly(set, depth) {
@@ -247,12 +245,12 @@ impl<'a> Search<'a> {
         depth: u16,
         children: &mut Vec<StateSet>,
     ) -> Vec<Viable> {
-        let planner = self.planner;
+        let model = self.model;
         let mut viable: Vec<Viable> = Vec::new();
         // The outcome of the previous overlap range and whether it was kept (neighbouring
         // ranges often share it).
         let mut last: Option<(StateSet, StateSet, bool)> = None;
-        planner.for_each_overlap_range(set, |a| {
+        model.for_each_overlap_range(set, |a| {
             if let Some((cw, ccw, kept)) = last
                 && (cw, ccw) == (a.cw, a.ccw)
             {
@@ -265,7 +263,7 @@ impl<'a> Search<'a> {
                 return;
             }
             let first = children.len();
-            planner.branch_sets(a.cw, a.ccw, children);
+            model.branch_sets(a.cw, a.ccw, children);
             // Distinct branches, largest first: the likeliest to sink the action is searched
             // first.
             children[first..].sort_unstable_by(|x, y| y.len().cmp(&x.len()).then(x.cmp(y)));
@@ -310,7 +308,7 @@ impl<'a> Search<'a> {
     /// Whether `set` is known to need more than `depth` pushes without searching it: from the
     /// table, the pair bound, the leaf-counting bound or a failed subset.
     fn known_to_fail(&self, set: StateSet, depth: u16) -> bool {
-        if self.planner.is_goal(set) {
+        if self.model.is_goal(set) {
             return false;
         }
         match self.exactly(set, depth) {
@@ -344,7 +342,7 @@ impl<'a> Search<'a> {
         if self.far3.is_empty() {
             return false;
         }
-        let n = self.planner.n();
+        let n = self.model.n();
         let mut firsts = set.0;
         while firsts != 0 {
             let a = firsts.trailing_zeros() as usize;
@@ -393,7 +391,7 @@ impl<'a> Search<'a> {
             return;
         }
         self.small_sets_ready = true;
-        let n = self.planner.n().min(64);
+        let n = self.model.n().min(64);
         let mark = |rows: &mut [u64; PAIR_DEPTHS], lb: u16, bit: usize| {
             for (k, row) in rows.iter_mut().enumerate() {
                 if usize::from(lb) > k {
@@ -474,7 +472,7 @@ impl<'a> Search<'a> {
 
     /// Remembers that `set` has a plan of at most `depth` pushes, for the subset test.
     fn note_solved(&mut self, set: StateSet, depth: u16) {
-        let outside = self.planner.all_states().0 & !set.0;
+        let outside = self.model.all_states().0 & !set.0;
         self.solved.insert(outside, u16::MAX - depth);
     }
 
@@ -485,7 +483,7 @@ impl<'a> Search<'a> {
 
     /// Whether `set` lies inside a set known to have a plan of at most `depth` pushes.
     fn within_solved(&self, set: StateSet, depth: u16) -> bool {
-        let outside = self.planner.all_states().0 & !set.0;
+        let outside = self.model.all_states().0 & !set.0;
         self.solved.any_inside(outside, u16::MAX - depth)
     }
 
@@ -493,7 +491,7 @@ impl<'a> Search<'a> {
     /// deepening: every depth below the one being searched is refuted, so when the budget runs
     /// out that depth is a proven lower bound.
     pub fn value(&mut self, set: StateSet, cap: u16) -> Value {
-        if self.planner.is_goal(set) {
+        if self.model.is_goal(set) {
             return Value::Optimal(0);
         }
         if let Some(levels) = &self.exact {
@@ -509,7 +507,7 @@ impl<'a> Search<'a> {
             }
         }
         if !self.small_sets_ready {
-            self.leaves = Some(LeafBound::new(self.planner));
+            self.leaves = Some(LeafBound::new(self.model));
             self.init_small_sets(cap >= DEEP_SEARCH_PUSHES);
         }
         let mut d = self.bounds(set).lb;
@@ -529,7 +527,7 @@ impl<'a> Search<'a> {
     /// each set the action of largest margin among those that achieve its optimal length, and
     /// each branch planned optimally in turn.
     pub fn extract(&mut self, set: StateSet, depth: u16, decisions: &mut Decisions) {
-        if self.planner.is_goal(set) || decisions.contains_key(&set) {
+        if self.model.is_goal(set) || decisions.contains_key(&set) {
             return;
         }
         let mut children = Vec::new();

@@ -3,18 +3,19 @@
 //! distances of arcs (to one state) or breadth-first over sets (to a symmetry class).
 
 use std::collections::HashMap;
+use std::sync::OnceLock;
 
 use crate::arcs::{Arc, for_each_image, gap_arcs};
 use crate::budget::Meter;
 use crate::error::PlanError;
-use crate::planner::{GoalKind, Planner, RepresentativeAction};
+use crate::model::{GoalKind, Model, RepresentativeAction};
 use crate::set::StateSet;
 
 /// The shortest action sequence, ignoring readings, from `start` to a set for which `done`
 /// holds: each step's action with the set it leaves. A set that contains one already reached
 /// is pruned (a plan for it also orients the smaller set). `None` if none within `max_len`.
 pub(crate) fn shortest_sequence(
-    planner: &Planner,
+    model: &Model,
     start: StateSet,
     done: impl Fn(StateSet) -> bool,
     max_len: usize,
@@ -29,7 +30,7 @@ pub(crate) fn shortest_sequence(
     for _ in 0..max_len {
         let mut next = Vec::new();
         for &set in &frontier {
-            planner.representative_actions(set, &mut actions);
+            model.representative_actions(set, &mut actions);
             actions.sort_by(|a, b| b.margin_rad.total_cmp(&a.margin_rad));
             for a in &actions {
                 let image = a.cw | a.ccw;
@@ -76,7 +77,7 @@ pub(crate) struct ArcDistances {
 
 impl std::fmt::Debug for ArcDistances {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        // The table itself (n² entries) is left out of the planner's debug output.
+        // The table itself (n² entries) is left out of the debug output.
         f.debug_struct("ArcDistances")
             .field("n", &self.n)
             .finish_non_exhaustive()
@@ -84,15 +85,15 @@ impl std::fmt::Debug for ArcDistances {
 }
 
 impl ArcDistances {
-    pub fn new(planner: &Planner) -> Self {
-        let n = planner.n();
+    pub fn new(model: &Model) -> Self {
+        let n = model.n();
         let index = |(head, len): Arc| head * n + len;
         // sources[i]: the arcs that one push takes to arc i.
         let mut sources: Vec<Vec<u32>> = vec![Vec::new(); n * n];
         for head in 0..n {
             for len in 1..n {
                 let arc = (head, len);
-                for_each_image(planner, arc, |_, image| {
+                for_each_image(model, arc, |_, image| {
                     sources[index(image)].push(index(arc) as u32);
                 });
             }
@@ -129,7 +130,7 @@ impl ArcDistances {
 
     /// The fewest pushes that collapse some gap arc of `set` (see [`gap_arcs`]): a lower bound
     /// on its blind plans to one state, `u16::MAX` when no gap arc collapses. A sequence whose
-    /// actions are overlap ranges of `set` (and of its images) at least as wide as the planner
+    /// actions are overlap ranges of `set` (and of its images) at least as wide as the model
     /// asks is one of actions on the two end states of a gap arc too (their overlap ranges hold
     /// those of the whole set), so no such sequence is shorter.
     pub fn lower_bound(&self, set: StateSet) -> u16 {
@@ -140,6 +141,19 @@ impl ArcDistances {
     }
 }
 
+/// The arc distances of one model, built when first needed and then shared by every
+/// sensorless search of that model (its owner keeps one per model, and a fresh one when the
+/// model changes).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct ArcCache(OnceLock<ArcDistances>);
+
+impl ArcCache {
+    /// The arc distances of `model`, built on first use.
+    pub fn get(&self, model: &Model) -> &ArcDistances {
+        self.0.get_or_init(|| ArcDistances::new(model))
+    }
+}
+
 /// Iterative-deepening search for the shortest blind sequence from a set to one state, with
 /// [`ArcDistances::lower_bound`] as its admissible bound. Where the set's own overlap ranges are
 /// as wide as its arcs' (always when every range is an action, up to ranges narrower than
@@ -147,7 +161,7 @@ impl ArcDistances {
 /// minimum margin can leave a set fewer actions than its gap arcs, and then the search looks
 /// further.
 struct ToOneState<'a> {
-    planner: &'a Planner,
+    model: &'a Model,
     arcs: &'a ArcDistances,
     /// Per set, the largest budget it was proven not to reach one state within.
     failed: HashMap<StateSet, u16>,
@@ -190,7 +204,7 @@ impl ToOneState<'_> {
         // One action per image (the largest margin of it); an image holding all of `set` is no
         // progress (a plan for it would orient `set` as well, L being monotone).
         let mut actions: Vec<RepresentativeAction> = Vec::new();
-        self.planner
+        self.model
             .for_each_overlap_range(set, |a| match actions.last_mut() {
                 // Neighbouring ranges often share their image.
                 Some(last) if last.cw | last.ccw == a.cw | a.ccw => {
@@ -224,18 +238,19 @@ impl ToOneState<'_> {
 }
 
 /// The shortest blind sequence from `start` to one state whose every action is an overlap
-/// range of the set it acts on (so its margin is at least the planner's minimum); `None` if
+/// range of the set it acts on (so its margin is at least the model's minimum); `None` if
 /// none within `max_len` pushes. Iterative deepening: when `meter` runs out at some length,
 /// every shorter one is refuted.
 fn to_one_state(
-    planner: &Planner,
+    model: &Model,
+    arcs: &ArcCache,
     start: StateSet,
     max_len: usize,
     meter: &mut Meter,
 ) -> Option<Blind> {
-    let arcs = planner.arc_distances();
+    let arcs = arcs.get(model);
     let mut search = ToOneState {
-        planner,
+        model,
         arcs,
         failed: HashMap::new(),
         meter,
@@ -264,15 +279,16 @@ fn to_one_state(
 /// antichain of sets, each a push's image). [`PlanError::NoPlan`] when there is none within
 /// `max_len` pushes; [`Blind::BudgetSpent`] when `meter` ran out first.
 pub(crate) fn sensorless_search(
-    planner: &Planner,
+    model: &Model,
+    arcs: &ArcCache,
     start: StateSet,
     max_len: usize,
     meter: &mut Meter,
 ) -> Result<Blind, PlanError> {
-    let found = if planner.goal_kind() == GoalKind::State {
-        to_one_state(planner, start, max_len, meter)
+    let found = if model.goal_kind() == GoalKind::State {
+        to_one_state(model, arcs, start, max_len, meter)
     } else {
-        shortest_sequence(planner, start, |s| planner.is_goal(s), max_len)
+        shortest_sequence(model, start, |s| model.is_goal(s), max_len)
             .map(|seq| Blind::Shortest(seq.into_iter().map(|(a, _)| a).collect()))
     };
     found.ok_or(PlanError::NoPlan {
@@ -284,11 +300,12 @@ pub(crate) fn sensorless_search(
 /// The shortest sensorless action sequence from `start` to a goal (see [`sensorless_search`]),
 /// searched without a budget.
 pub(crate) fn sensorless_plan(
-    planner: &Planner,
+    model: &Model,
+    arcs: &ArcCache,
     start: StateSet,
     max_len: usize,
 ) -> Result<Vec<RepresentativeAction>, PlanError> {
-    match sensorless_search(planner, start, max_len, &mut Meter::unlimited())? {
+    match sensorless_search(model, arcs, start, max_len, &mut Meter::unlimited())? {
         Blind::Shortest(seq) => Ok(seq),
         // An unlimited meter never runs out; were it to, there is no sequence to give.
         Blind::BudgetSpent { .. } => Err(PlanError::NoPlan {
@@ -301,16 +318,16 @@ pub(crate) fn sensorless_plan(
 /// The action of `set`'s own representative actions with the same outcome on `set` as
 /// `theta_rad` (the one of largest margin), so that the rotation sits in the middle of an
 /// overlap range of every state of the set; `None` when no overlap range of `set` with that
-/// outcome is an action (narrower than the planner's minimum width). A subset of a set that
+/// outcome is an action (narrower than the model's minimum width). A subset of a set that
 /// `theta_rad` is an action of always has one: its overlap ranges hold the set's.
 pub(crate) fn recenter(
-    planner: &Planner,
+    model: &Model,
     set: StateSet,
     theta_rad: f64,
 ) -> Option<RepresentativeAction> {
     let (mut cw, mut ccw) = (StateSet::EMPTY, StateSet::EMPTY);
     for i in set.iter() {
-        if let Some((t, d)) = planner.transition(i, theta_rad) {
+        if let Some((t, d)) = model.transition(i, theta_rad) {
             match d {
                 fo_geom::Rotation::Cw => cw = cw.with(t),
                 fo_geom::Rotation::Ccw => ccw = ccw.with(t),
@@ -318,6 +335,6 @@ pub(crate) fn recenter(
         }
     }
     let mut actions = Vec::new();
-    planner.representative_actions(set, &mut actions);
+    model.representative_actions(set, &mut actions);
     actions.into_iter().find(|a| a.cw == cw && a.ccw == ccw)
 }

@@ -1,0 +1,835 @@
+//! The planning model: immutable tables built once from a part's mechanics and a sensor model —
+//! per state its sensor action ranges with their transitions (sorted), the reading channels
+//! with their cliques, the goal classes under symmetry — and what the strategies read from them:
+//! representative actions (paper §4.4–4.5) with the smallest margin a plan may take, and the
+//! outcomes of an action. It knows nothing of search, budgets or plan trees.
+
+use std::f64::consts::TAU;
+
+use fo_geom::{IdealForces, Mechanics, PushModel, Rotation};
+
+use crate::error::PlanError;
+use crate::intervals::ForceIntervals;
+use crate::readings::{Channel, Clique};
+use crate::sensor::SensorModel;
+use crate::set::StateSet;
+
+/// Overlap ranges narrower than this are dropped (rad): their midpoint would sit within the
+/// push model's boundary tolerance (1e-9 rad) of a range endpoint. A planner with a minimum
+/// margin ([`Model::with_min_margin_rad`]) drops every range narrower than twice it as well.
+pub const MIN_OVERLAP_WIDTH_RAD: f64 = 1e-8;
+
+/// What a plan's goal is (DESIGN.md "What a plan means").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum GoalKind {
+    /// One state.
+    State,
+    /// One class of states equivalent under the push function's symmetry that the model's
+    /// readings can never separate.
+    SymmetryClass,
+}
+
+impl GoalKind {
+    /// `"state"` or `"symmetry-class"`.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::State => "state",
+            Self::SymmetryClass => "symmetry-class",
+        }
+    }
+}
+
+/// A sensor representative action (paper §4.5): the midpoint of an overlap range of the
+/// sensor action ranges of a state set, with the outcome it leads to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RepresentativeAction {
+    /// CCW rotation before the push (rad, in [0, 2π)): the overlap range's midpoint.
+    pub theta_rad: f64,
+    /// Half the overlap range's width (rad): how far the rotation may err.
+    pub margin_rad: f64,
+    /// States reached with CW rotation.
+    pub cw: StateSet,
+    /// States reached with CCW rotation.
+    pub ccw: StateSet,
+}
+
+/// One outcome (branch) of a push: the reading condition and the states it leaves possible.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outcome {
+    /// Rotation direction read; `None` where the model reads none or no step was seen.
+    pub direction: Option<Rotation>,
+    /// Force readings assigned to this branch (N), for `force`.
+    pub force_n: Option<[f64; 2]>,
+    /// Width readings assigned to this branch (m), for `diameter`.
+    pub width_m: Option<[f64; 2]>,
+    /// States possible after this reading.
+    pub states: StateSet,
+}
+
+/// One sensor action range of a state (paper §4.3): where it starts and where the state goes
+/// from there on, until the next range's start (the last range wraps through 2π).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Transition {
+    /// Start of the range (rad, in [0, 2π)).
+    start_rad: f64,
+    /// The state reached.
+    to: u8,
+    /// The rotation direction, as an index: 0 = CW, 1 = CCW.
+    dir: u8,
+}
+
+impl Transition {
+    /// The state reached and the direction.
+    fn target(self) -> (usize, Rotation) {
+        (usize::from(self.to), DIRS[usize::from(self.dir)])
+    }
+}
+
+/// The start of one sensor action range, in the table of all states' range starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RangeStart {
+    /// Where the range starts (rad, in [0, 2π)).
+    angle_rad: f64,
+    /// The state whose range it is.
+    state: u8,
+    /// The range's index among that state's ranges (see [`Transition`]).
+    range: u8,
+}
+
+/// An endpoint of a state's sensor action ranges, where its target changes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Endpoint {
+    /// Where it lies (rad, in [0, 2π)).
+    pub angle_rad: f64,
+    /// The state whose target changes there.
+    pub state: u8,
+    /// The state's target from there on.
+    pub to: u8,
+}
+
+/// The planning model of one part and sensor model, built once ([`Model::new`]) and only read
+/// by the strategies (sensorless, greedy, optimal). Its states, transitions and readings are
+/// tables it owns, indexed by state id (at most 64 states).
+#[derive(Debug, Clone)]
+pub struct Model {
+    sensor: SensorModel,
+    ideal_forces: Option<Vec<IdealForces>>,
+    n: usize,
+    /// The number of periods of the push function (its rotational symmetry).
+    period_count: usize,
+    /// Per state, its sensor action ranges sorted by start.
+    transitions: Vec<Vec<Transition>>,
+    /// All range starts of all states sorted by angle.
+    starts: Vec<RangeStart>,
+    /// Reading channels: `force` has CW and CCW, `diameter` one.
+    channels: Vec<Channel>,
+    /// Per state, the goal class it belongs to.
+    class_of: Vec<StateSet>,
+    goal: GoalKind,
+    /// Goal classes are the residues of state ids modulo this (n for single states).
+    class_step: usize,
+    /// Whether no push can ever land two distinct states on the same state with the same
+    /// direction (every two stable angles are at least the widest half-basin apart).
+    no_merge: bool,
+    /// The smallest margin an action may have (rad, ≥ 0; 0 by default).
+    min_margin_rad: f64,
+}
+
+const DIRS: [Rotation; 2] = [Rotation::Cw, Rotation::Ccw];
+
+impl Model {
+    /// Builds the planning model of a part for `sensor` from its mechanics (push model, and
+    /// for `force` the ideal forces, computed there on first use), taking every overlap range
+    /// as an action.
+    pub fn new(mechanics: &Mechanics, sensor: SensorModel) -> Result<Self, PlanError> {
+        let sensor = sensor.validate()?;
+        let model = mechanics.push_model();
+        let n = model.n();
+        if n == 0 || n > 64 {
+            return Err(PlanError::BadStates {
+                states: StateSet::EMPTY,
+                n,
+            });
+        }
+        let mut transitions = Vec::with_capacity(n);
+        for i in 0..n {
+            let mut r: Vec<Transition> = model
+                .action_ranges(i)?
+                .iter()
+                .map(|a| Transition {
+                    start_rad: a.start_rad,
+                    to: a.to_state as u8,
+                    dir: u8::from(a.direction == Rotation::Ccw),
+                })
+                .collect();
+            r.sort_by(|a, b| a.start_rad.total_cmp(&b.start_rad));
+            transitions.push(r);
+        }
+        let mut starts: Vec<RangeStart> = transitions
+            .iter()
+            .enumerate()
+            .flat_map(|(i, r)| {
+                r.iter().enumerate().map(move |(k, e)| RangeStart {
+                    angle_rad: e.start_rad,
+                    state: i as u8,
+                    range: k as u8,
+                })
+            })
+            .collect();
+        starts.sort_by(|a, b| a.angle_rad.total_cmp(&b.angle_rad));
+        let ideal_forces = match sensor {
+            SensorModel::Force { .. } => Some(mechanics.ideal_forces()?.to_vec()),
+            _ => None,
+        };
+        let channels = match sensor {
+            SensorModel::Force { tolerance } => {
+                force_channels(ideal_forces.as_deref().unwrap_or(&[]), tolerance, None)
+            }
+            SensorModel::Diameter { delta_m } => {
+                let widths: Vec<f64> = model
+                    .states()
+                    .iter()
+                    .map(|s| model.width(s.psi_rad))
+                    .collect();
+                vec![Channel::new(
+                    widths.iter().map(|w| [w - delta_m, w + delta_m]).collect(),
+                )]
+            }
+            _ => Vec::new(),
+        };
+        let period_count = model.period_count();
+        let (class_of, goal, class_step) = goal_classes(n, period_count, &channels);
+        let no_merge = no_merge(model);
+        Ok(Self {
+            sensor,
+            ideal_forces,
+            n,
+            period_count,
+            transitions,
+            starts,
+            channels,
+            class_of,
+            goal,
+            class_step,
+            no_merge,
+            min_margin_rad: 0.0,
+        })
+    }
+
+    /// This model reading forces within `intervals` where they give a state and direction,
+    /// and within the model's f_ideal·(1 ± tolerance) elsewhere (paper §7.2.3). Only for the
+    /// force sensor model; the intervals are checked against the part
+    /// ([`ForceIntervals::validate`]).
+    pub fn with_force_intervals(mut self, intervals: &ForceIntervals) -> Result<Self, PlanError> {
+        let SensorModel::Force { tolerance } = self.sensor else {
+            return Err(PlanError::IntervalsWithoutForce(self.sensor.kind()));
+        };
+        intervals.validate(self.n)?;
+        let forces = self.ideal_forces.as_deref().unwrap_or(&[]);
+        self.channels = force_channels(forces, tolerance, Some(intervals));
+        let (class_of, goal, class_step) = goal_classes(self.n, self.period_count, &self.channels);
+        self.class_of = class_of;
+        self.goal = goal;
+        self.class_step = class_step;
+        Ok(self)
+    }
+
+    /// This model taking only actions whose margin is at least `margin_rad` (rad): the
+    /// midpoints of overlap ranges at least 2·`margin_rad` wide (paper §4.5: an action from
+    /// the middle of an overlap range gives the planned outcome as long as the rotation errs by
+    /// less than half the range's width). 0 takes every overlap range (wider than
+    /// [`MIN_OVERLAP_WIDTH_RAD`]). Fails with [`PlanError::BadMinMargin`] when `margin_rad`
+    /// is negative or not finite.
+    pub fn with_min_margin_rad(mut self, margin_rad: f64) -> Result<Self, PlanError> {
+        if !(margin_rad.is_finite() && margin_rad >= 0.0) {
+            return Err(PlanError::BadMinMargin { margin_rad });
+        }
+        self.min_margin_rad = margin_rad;
+        Ok(self)
+    }
+
+    /// The smallest margin an action may have (rad; 0 by default).
+    #[must_use]
+    pub fn min_margin_rad(&self) -> f64 {
+        self.min_margin_rad
+    }
+
+    /// The narrowest overlap range that is an action (rad): [`MIN_OVERLAP_WIDTH_RAD`], or twice
+    /// the minimum margin when that is wider. A range of width w gives the margin w/2, and
+    /// w ≥ 2·m exactly when w/2 ≥ m (halving is exact in floating point).
+    pub(crate) fn min_overlap_width_rad(&self) -> f64 {
+        MIN_OVERLAP_WIDTH_RAD.max(2.0 * self.min_margin_rad)
+    }
+
+    /// Number of stable states n.
+    #[must_use]
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// The sensor model.
+    #[must_use]
+    pub fn sensor(&self) -> SensorModel {
+        self.sensor
+    }
+
+    /// The ideal forces per state (N), when known.
+    #[must_use]
+    pub fn ideal_forces(&self) -> Option<&[IdealForces]> {
+        self.ideal_forces.as_deref()
+    }
+
+    /// All states.
+    #[must_use]
+    pub fn all_states(&self) -> StateSet {
+        StateSet::all(self.n)
+    }
+
+    /// What the goal is: one state, or one symmetry class.
+    #[must_use]
+    pub fn goal_kind(&self) -> GoalKind {
+        self.goal
+    }
+
+    /// The goal class of state `id` (just `{id}` when the goal is one state).
+    #[must_use]
+    pub fn goal_class(&self, id: usize) -> StateSet {
+        self.class_of.get(id).copied().unwrap_or(StateSet::EMPTY)
+    }
+
+    /// Whether `set` is a goal: non-empty and inside one goal class.
+    #[must_use]
+    pub fn is_goal(&self, set: StateSet) -> bool {
+        set.first()
+            .is_some_and(|f| self.class_of.get(f).is_some_and(|c| set.is_subset(*c)))
+    }
+
+    /// A lower bound on the pushes `set` needs (0 for a goal). With direction readings only and
+    /// no merges possible (see `no_merge`), a push splits the goal classes present into at most
+    /// two branches without losing any, so at least ⌈log₂(classes)⌉ pushes remain.
+    pub(crate) fn lower_bound(&self, set: StateSet) -> u16 {
+        if self.is_goal(set) {
+            return 0;
+        }
+        if self.no_merge && self.sensor == SensorModel::Direction {
+            let mut residues = 0u64;
+            for id in set.iter() {
+                residues |= 1u64 << (id % self.class_step);
+            }
+            let classes = residues.count_ones();
+            return (u32::BITS - (classes - 1).leading_zeros()).max(1) as u16;
+        }
+        1
+    }
+
+    /// Size m of the largest set of states with indistinguishable readings (paper §6.3): for
+    /// `force` the largest maximal set over both directions, for `diameter` over widths (m_d),
+    /// otherwise n.
+    #[must_use]
+    pub fn largest_indistinguishable_set(&self) -> usize {
+        let largest = self
+            .channels
+            .iter()
+            .flat_map(Channel::all_cliques)
+            .map(|q| q.count_ones() as usize)
+            .max();
+        largest.unwrap_or(self.n)
+    }
+
+    /// Whether every push has exactly one branch: `none`, and `diameter` when all width
+    /// intervals overlap (then the readings never separate states, and plans are sensorless
+    /// action sequences).
+    pub(crate) fn reads_nothing(&self) -> bool {
+        match self.sensor {
+            SensorModel::None => true,
+            SensorModel::Diameter { .. } => self.channels.iter().all(Channel::is_common),
+            SensorModel::Direction | SensorModel::Force { .. } => false,
+        }
+    }
+
+    /// The most branches one push can have (B): 1 for `none`, 2 for `direction`, the number
+    /// of maximal indistinguishable sets of all states summed over both directions for `force`
+    /// and over widths for `diameter`. A set's maximal sets map one-to-one into maximal sets of
+    /// any superset (a clique of the subset lies in one of the superset, and two distinct ones
+    /// cannot lie in the same), so no action on any set has more.
+    pub(crate) fn max_branches(&self) -> usize {
+        match self.sensor {
+            SensorModel::None => 1,
+            SensorModel::Direction => 2,
+            SensorModel::Force { .. } | SensorModel::Diameter { .. } => {
+                self.channels.iter().map(|ch| ch.all_cliques().len()).sum()
+            }
+        }
+    }
+
+    /// Whether two states reached by one push, `(state, direction)` each, can have readings in
+    /// a common branch: always for `none`; the same direction for `direction`; the same
+    /// direction and overlapping force intervals for `force`; overlapping widths for `diameter`.
+    pub(crate) fn may_share_branch(&self, a: (usize, Rotation), b: (usize, Rotation)) -> bool {
+        match self.sensor {
+            SensorModel::None => true,
+            SensorModel::Direction => a.1 == b.1,
+            SensorModel::Force { .. } => {
+                a.1 == b.1 && self.channels[usize::from(a.1 == Rotation::Ccw)].overlap(a.0, b.0)
+            }
+            SensorModel::Diameter { .. } => self.channels[0].overlap(a.0, b.0),
+        }
+    }
+
+    /// Where state `from` goes under action θ (rad): `(state, direction)`, from the cached
+    /// sensor action ranges. θ must not be a range endpoint (representative actions never are).
+    #[must_use]
+    pub fn transition(&self, from: usize, theta_rad: f64) -> Option<(usize, Rotation)> {
+        let r = self.transitions.get(from)?;
+        let t = fo_geom::angle::wrap_2pi(theta_rad);
+        let k = r.partition_point(|e| e.start_rad <= t);
+        let e = if k == 0 { r.last()? } else { &r[k - 1] };
+        Some(e.target())
+    }
+
+    /// Every endpoint of every state's sensor action ranges in increasing angle.
+    pub(crate) fn endpoints(&self) -> Vec<Endpoint> {
+        self.starts
+            .iter()
+            .map(|s| Endpoint {
+                angle_rad: s.angle_rad,
+                state: s.state,
+                to: self.transitions[usize::from(s.state)][usize::from(s.range)].to,
+            })
+            .collect()
+    }
+
+    /// Where `state` goes in its range that wraps through 2π (the last one to start).
+    pub(crate) fn wrap_target(&self, state: usize) -> Option<u8> {
+        self.transitions.get(state)?.last().map(|e| e.to)
+    }
+
+    /// For models whose branches split one image by readings alone (`none`, `diameter`):
+    /// the maximal sets of all states with shared readings (just all states for `none`).
+    /// `None` for `direction` and `force`, whose branches also split by direction.
+    pub(crate) fn single_channel_cliques(&self) -> Option<Vec<u64>> {
+        match self.sensor {
+            SensorModel::None => Some(vec![self.all_states().0]),
+            SensorModel::Diameter { .. } => Some(self.channels.first()?.all_cliques().to_vec()),
+            SensorModel::Direction | SensorModel::Force { .. } => None,
+        }
+    }
+
+    /// Calls `visit(action, to_a, to_b)` with every overlap range of the sensor action ranges
+    /// of the two states `a` and `b` (unmerged: ranges with equal target sets may still send
+    /// the two to different states) and where each of them goes there. A merge of the two
+    /// sorted range lists, so O(ranges of a + ranges of b), where
+    /// [`Model::for_each_overlap_range`] scans the ranges of all states.
+    pub(crate) fn for_each_pair_range(
+        &self,
+        a: usize,
+        b: usize,
+        mut visit: impl FnMut(RepresentativeAction, (usize, Rotation), (usize, Rotation)),
+    ) {
+        let (Some(ra), Some(rb)) = (self.transitions.get(a), self.transitions.get(b)) else {
+            return;
+        };
+        if ra.is_empty() || rb.is_empty() {
+            return;
+        }
+        let min_width = self.min_overlap_width_rad();
+        let mut emit = |lo: f64, hi: f64, ea: &Transition, eb: &Transition| {
+            if hi - lo < min_width {
+                return;
+            }
+            let (ta, tb) = (ea.target(), eb.target());
+            let (mut cw, mut ccw) = (StateSet::EMPTY, StateSet::EMPTY);
+            for (state, dir) in [ta, tb] {
+                match dir {
+                    Rotation::Cw => cw = cw.with(state),
+                    Rotation::Ccw => ccw = ccw.with(state),
+                }
+            }
+            let action = RepresentativeAction {
+                theta_rad: fo_geom::angle::wrap_2pi(0.5 * (lo + hi)),
+                margin_rad: 0.5 * (hi - lo),
+                cw,
+                ccw,
+            };
+            visit(action, ta, tb);
+        };
+        // Before the first start of either list, both are in their last (wrapping) range.
+        let (mut ia, mut ib) = (ra.len() - 1, rb.len() - 1);
+        let (mut i, mut j) = (0, 0);
+        let first = ra[0].start_rad.min(rb[0].start_rad);
+        let mut prev = first;
+        while i < ra.len() || j < rb.len() {
+            let next = match (ra.get(i), rb.get(j)) {
+                (Some(x), Some(y)) => x.start_rad.min(y.start_rad),
+                (Some(x), None) => x.start_rad,
+                (None, Some(y)) => y.start_rad,
+                (None, None) => break,
+            };
+            emit(prev, next, &ra[ia], &rb[ib]);
+            while ra.get(i).is_some_and(|x| x.start_rad <= next) {
+                ia = i;
+                i += 1;
+            }
+            while rb.get(j).is_some_and(|y| y.start_rad <= next) {
+                ib = j;
+                j += 1;
+            }
+            prev = next;
+        }
+        // The range wrapping through 2π.
+        emit(prev, first + TAU, &ra[ia], &rb[ib]);
+    }
+
+    /// Calls `visit` with every overlap range of `set`'s sensor action ranges (midpoint,
+    /// half-width and outcome) at least [`Model::min_overlap_width_rad`] wide, unmerged, in
+    /// increasing angle after the one wrapping through 0.
+    pub(crate) fn for_each_overlap_range(
+        &self,
+        set: StateSet,
+        mut visit: impl FnMut(RepresentativeAction),
+    ) {
+        let set = set & self.all_states();
+        let min_width = self.min_overlap_width_rad();
+        // count[2·to + dir]: how many states of `set` currently go to `to` via `dir`.
+        let mut count = [0u16; 128];
+        let mut masks = [0u64; 2];
+        let mut current = [0u8; 64];
+        for i in set.iter() {
+            let k = self.transitions[i].len() - 1; // the range wrapping past 2π
+            current[i] = k as u8;
+            let Transition { to, dir: d, .. } = self.transitions[i][k];
+            let c = 2 * usize::from(to) + usize::from(d);
+            count[c] += 1;
+            masks[usize::from(d)] |= 1u64 << to;
+        }
+        let mut first_angle = f64::NAN;
+        let mut last_angle = f64::NAN;
+        let wrap_masks = masks;
+        let mut pending: Option<f64> = None;
+        for &RangeStart {
+            angle_rad: angle,
+            state: i,
+            range: k,
+        } in &self.starts
+        {
+            if !set.contains(usize::from(i)) {
+                continue;
+            }
+            if let Some(prev) = pending {
+                if angle - prev >= min_width {
+                    visit(RepresentativeAction {
+                        theta_rad: 0.5 * (prev + angle),
+                        margin_rad: 0.5 * (angle - prev),
+                        cw: StateSet(masks[0]),
+                        ccw: StateSet(masks[1]),
+                    });
+                }
+            } else {
+                first_angle = angle;
+            }
+            let i = usize::from(i);
+            let Transition {
+                to: old_to,
+                dir: old_d,
+                ..
+            } = self.transitions[i][usize::from(current[i])];
+            let c = 2 * usize::from(old_to) + usize::from(old_d);
+            count[c] -= 1;
+            if count[c] == 0 {
+                masks[usize::from(old_d)] &= !(1u64 << old_to);
+            }
+            current[i] = k;
+            let Transition { to, dir: d, .. } = self.transitions[i][usize::from(k)];
+            let c = 2 * usize::from(to) + usize::from(d);
+            count[c] += 1;
+            masks[usize::from(d)] |= 1u64 << to;
+            pending = Some(angle);
+            last_angle = angle;
+        }
+        // The range wrapping through 2π.
+        if pending.is_some() {
+            let width = first_angle + TAU - last_angle;
+            if width >= min_width {
+                visit(RepresentativeAction {
+                    theta_rad: fo_geom::angle::wrap_2pi(last_angle + 0.5 * width),
+                    margin_rad: 0.5 * width,
+                    cw: StateSet(wrap_masks[0]),
+                    ccw: StateSet(wrap_masks[1]),
+                });
+            }
+        }
+    }
+
+    /// The distinct representative actions of `set` (paper §4.5): the endpoints of the action
+    /// ranges of all its states are merged; each overlap range between consecutive distinct
+    /// endpoints gives its midpoint as action and half its width as margin. Actions with the
+    /// same outcome are merged, keeping the largest margin. Never an endpoint: ranges narrower
+    /// than [`MIN_OVERLAP_WIDTH_RAD`] are dropped, and so are those whose margin is below the
+    /// model's minimum ([`Model::with_min_margin_rad`]).
+    pub fn representative_actions(&self, set: StateSet, out: &mut Vec<RepresentativeAction>) {
+        out.clear();
+        let set = set & self.all_states();
+        self.for_each_overlap_range(set, |a| out.push(a));
+        // Merge actions with the same outcome, keeping the largest margin.
+        out.sort_unstable_by(|a, b| {
+            (a.cw, a.ccw)
+                .cmp(&(b.cw, b.ccw))
+                .then(b.margin_rad.total_cmp(&a.margin_rad))
+        });
+        out.dedup_by(|later, earlier| (later.cw, later.ccw) == (earlier.cw, earlier.ccw));
+    }
+
+    /// The outcomes of an action whose CW and CCW target sets are `cw` and `ccw`: one for
+    /// `none`, one per direction for `direction`, per direction the maximal sets of
+    /// indistinguishable forces for `force`, the maximal sets of indistinguishable widths for
+    /// `diameter` (paper §4.2, §5.1).
+    pub fn outcomes(&self, cw: StateSet, ccw: StateSet, out: &mut Vec<Outcome>) {
+        out.clear();
+        let mut cliques: Vec<Clique> = Vec::new();
+        match self.sensor {
+            SensorModel::None => {
+                let all = cw | ccw;
+                if !all.is_empty() {
+                    out.push(Outcome {
+                        direction: None,
+                        force_n: None,
+                        width_m: None,
+                        states: all,
+                    });
+                }
+            }
+            SensorModel::Direction => {
+                for (d, set) in [(Rotation::Cw, cw), (Rotation::Ccw, ccw)] {
+                    if !set.is_empty() {
+                        out.push(Outcome {
+                            direction: Some(d),
+                            force_n: None,
+                            width_m: None,
+                            states: set,
+                        });
+                    }
+                }
+            }
+            SensorModel::Force { .. } => {
+                for (k, (d, set)) in [(Rotation::Cw, cw), (Rotation::Ccw, ccw)]
+                    .into_iter()
+                    .enumerate()
+                {
+                    self.channels[k].cliques(set, &mut cliques);
+                    out.extend(cliques.iter().map(|c| Outcome {
+                        direction: Some(d),
+                        force_n: Some(c.range),
+                        width_m: None,
+                        states: c.set,
+                    }));
+                }
+            }
+            SensorModel::Diameter { .. } => {
+                self.channels[0].cliques(cw | ccw, &mut cliques);
+                out.extend(cliques.iter().map(|c| Outcome {
+                    direction: None,
+                    force_n: None,
+                    width_m: Some(c.range),
+                    states: c.set,
+                }));
+            }
+        }
+    }
+
+    /// The state sets of the outcomes of an action with CW and CCW target sets `cw`, `ccw`
+    /// (those of [`Model::outcomes`], without their reading ranges), appended to `out`; a
+    /// set whose intervals pairwise overlap needs no sweep.
+    pub(crate) fn branch_sets(&self, cw: StateSet, ccw: StateSet, out: &mut Vec<StateSet>) {
+        let push_cliques = |ch: &Channel, set: StateSet, out: &mut Vec<StateSet>| {
+            if ch.is_one_clique(set) {
+                if !set.is_empty() {
+                    out.push(set);
+                }
+            } else {
+                ch.clique_sets(set, out);
+            }
+        };
+        match self.sensor {
+            SensorModel::None => out.extend([cw | ccw].into_iter().filter(|s| !s.is_empty())),
+            SensorModel::Direction => out.extend([cw, ccw].into_iter().filter(|s| !s.is_empty())),
+            SensorModel::Force { .. } => {
+                push_cliques(&self.channels[0], cw, out);
+                push_cliques(&self.channels[1], ccw, out);
+            }
+            SensorModel::Diameter { .. } => push_cliques(&self.channels[0], cw | ccw, out),
+        }
+    }
+
+    /// The size of the largest outcome of an action with CW and CCW target sets `cw`, `ccw`
+    /// (as [`Model::outcomes`] would give, without building them).
+    /// Capped at `cap`: the exact size when it is below `cap`, else `cap` (the sweeps stop early
+    /// once a branch that large is seen).
+    pub(crate) fn largest_outcome_up_to(&self, cw: StateSet, ccw: StateSet, cap: usize) -> usize {
+        match self.sensor {
+            SensorModel::None => (cw | ccw).len().min(cap),
+            SensorModel::Direction => cw.len().max(ccw.len()).min(cap),
+            SensorModel::Force { .. } => {
+                let first = self.channels[0].max_clique_up_to(cw, cap);
+                if first >= cap {
+                    cap
+                } else {
+                    first.max(self.channels[1].max_clique_up_to(ccw, cap))
+                }
+            }
+            SensorModel::Diameter { .. } => self.channels[0].max_clique_up_to(cw | ccw, cap),
+        }
+    }
+
+    /// The outcomes of the first push of a part in unknown orientation (DESIGN.md "What a plan
+    /// means"): every state can be reached with either direction, split by the readings the
+    /// model takes, plus — where the model reads the direction — the no-step branch (the part
+    /// met the fence flat: all states, no information). The diameter sensor reads the width
+    /// whether or not the part turned, so it has no separate no-step branch.
+    pub fn first_push_outcomes(&self, out: &mut Vec<Outcome>) {
+        let all = self.all_states();
+        match self.sensor {
+            SensorModel::None => self.outcomes(all, StateSet::EMPTY, out),
+            SensorModel::Diameter { .. } => self.outcomes(all, all, out),
+            SensorModel::Direction | SensorModel::Force { .. } => {
+                self.outcomes(all, all, out);
+                out.push(Outcome {
+                    direction: None,
+                    force_n: None,
+                    width_m: None,
+                    states: all,
+                });
+            }
+        }
+    }
+}
+
+/// The force reading channels, one per direction: f_ideal·(1 ± tolerance) (paper §4.2,
+/// §7.2.2), or the interval given for the state and direction.
+fn force_channels(
+    forces: &[IdealForces],
+    tolerance: f64,
+    intervals: Option<&ForceIntervals>,
+) -> Vec<Channel> {
+    DIRS.iter()
+        .map(|&d| {
+            Channel::new(
+                forces
+                    .iter()
+                    .enumerate()
+                    .map(|(i, f)| {
+                        intervals.and_then(|iv| iv.get(i, d)).unwrap_or_else(|| {
+                            let v = f.for_direction(d);
+                            [v * (1.0 - tolerance), v * (1.0 + tolerance)]
+                        })
+                    })
+                    .collect(),
+            )
+        })
+        .collect()
+}
+
+/// Goal classes (paper §4.1, Lemmas 6.2 and 6.4; DESIGN.md "What a plan means"). A symmetry
+/// shift s (a multiple of n/p, p = `period_count`) maps every state j to j + s and commutes
+/// with the push function, so states j and j + s always reach equivalent states with the same
+/// direction; the readings can separate them only if for some state and channel the reading
+/// intervals of j and j + s are disjoint. The shifts that never separate generate a subgroup of
+/// the rotations; its orbits are the goal classes. With no readings (`none`) or directions only,
+/// that is every shift, so the classes are those of `fo_geom::symmetry::equivalent`.
+fn goal_classes(
+    n: usize,
+    period_count: usize,
+    channels: &[Channel],
+) -> (Vec<StateSet>, GoalKind, usize) {
+    let p = period_count.max(1);
+    let unit = n / p;
+    let mut step = n; // generator of the subgroup of inseparable shifts
+    for k in 1..p {
+        let s = k * unit;
+        let inseparable = channels
+            .iter()
+            .all(|ch| (0..n).all(|j| ch.overlap(j, (j + s) % n)));
+        if inseparable {
+            step = gcd(step, s);
+        }
+    }
+    let class_of: Vec<StateSet> = (0..n)
+        .map(|i| StateSet::from_ids((0..n).filter(|&j| (j + n - i).is_multiple_of(step))))
+        .collect();
+    let goal = if step == n {
+        GoalKind::State
+    } else {
+        GoalKind::SymmetryClass
+    };
+    (class_of, goal, step)
+}
+
+/// Whether no action can ever take two distinct states to the same state with the same
+/// direction: two sources land together only if their facing angles ψ_i − θ, ψ_j − θ lie in one
+/// open half-basin (a sensor resting range, paper §4.3), so that needs |ψ_i − ψ_j| below the
+/// widest half-basin.
+fn no_merge(model: &PushModel) -> bool {
+    let states = model.states();
+    let widest = states
+        .iter()
+        .map(|s| (s.psi_rad - s.basin.lo_rad).max(s.basin.hi_rad - s.psi_rad))
+        .fold(0.0_f64, f64::max);
+    let n = states.len();
+    (0..n).all(|i| {
+        let next = states[(i + 1) % n].psi_rad;
+        let gap = fo_geom::angle::wrap_2pi(next - states[i].psi_rad);
+        n == 1 || gap >= widest
+    })
+}
+
+fn gcd(a: usize, b: usize) -> usize {
+    if b == 0 { a } else { gcd(b, a % b) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The pair sweep gives the overlap ranges of the general sweep over the pair's set, with
+    /// each state's transition at the midpoint.
+    #[test]
+    fn pair_ranges_match_the_general_sweep() {
+        let outline: Vec<nalgebra::Point2<f64>> = (0..11)
+            .map(|j| {
+                let a = TAU * f64::from(j) / 11.0 + 0.07 * f64::from(j % 3);
+                let r = 0.03 * (1.0 + 0.02 * f64::from(j % 4));
+                nalgebra::Point2::new(r * a.cos(), r * a.sin())
+            })
+            .collect();
+        let part = fo_geom::Part::new(fo_geom::PartSpec {
+            name: "disc".into(),
+            outline_m: outline,
+            center_of_mass_m: Some(nalgebra::Point2::new(0.0004, -0.0002)),
+            mass_kg: 0.2,
+            friction: 0.4,
+        })
+        .expect("a valid part");
+        let model =
+            Model::new(&fo_geom::Mechanics::new(&part), SensorModel::Direction).expect("a model");
+        let n = model.n();
+        assert!(n >= 8, "n = {n}");
+        for a in 0..n {
+            for b in 0..n {
+                let mut general = Vec::new();
+                model.for_each_overlap_range(StateSet::single(a).with(b), |x| general.push(x));
+                let mut pair = Vec::new();
+                model.for_each_pair_range(a, b, |x, ta, tb| pair.push((x, ta, tb)));
+                general.sort_by(|x, y| x.theta_rad.total_cmp(&y.theta_rad));
+                pair.sort_by(|x, y| x.0.theta_rad.total_cmp(&y.0.theta_rad));
+                assert_eq!(general.len(), pair.len(), "pair ({a}, {b})");
+                for (g, (p, ta, tb)) in general.iter().zip(&pair) {
+                    assert!((g.theta_rad - p.theta_rad).abs() < 1e-12, "({a}, {b})");
+                    assert!((g.margin_rad - p.margin_rad).abs() < 1e-12, "({a}, {b})");
+                    assert_eq!((g.cw, g.ccw), (p.cw, p.ccw), "({a}, {b})");
+                    assert_eq!(model.transition(a, p.theta_rad), Some(*ta));
+                    assert_eq!(model.transition(b, p.theta_rad), Some(*tb));
+                }
+            }
+        }
+    }
+}
