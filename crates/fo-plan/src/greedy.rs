@@ -37,6 +37,18 @@ pub(crate) fn decide(
     })
 }
 
+/// The size of the largest branch of an action with CW and CCW target sets `cw` and `ccw`,
+/// as a sweep capped at some size found it.
+#[derive(Debug, Clone, Copy)]
+struct LargestBranch {
+    cw: StateSet,
+    ccw: StateSet,
+    /// The largest branch's size, or the cap where the sweep stopped there.
+    size: usize,
+    /// Whether `size` is exact (below the cap).
+    exact: bool,
+}
+
 /// Plans greedily from `set`, adding decisions; returns the plan's length (pushes).
 pub(crate) fn plan_greedy(
     model: &Model,
@@ -66,9 +78,9 @@ fn greedy(
     // The action whose largest branch is smallest, ties to the larger margin, scanning the
     // overlap ranges directly (no merging needed to pick the best).
     let mut best: Option<(usize, RepresentativeAction)> = None;
-    // The last action's largest branch: (cw, ccw, value, exact). Consecutive overlap ranges
-    // often share their target sets.
-    let mut last: Option<(StateSet, StateSet, usize, bool)> = None;
+    // The last action's largest branch. Consecutive overlap ranges often share their target
+    // sets.
+    let mut last: Option<LargestBranch> = None;
     model.for_each_overlap_range(set, |a| {
         // Only a largest branch below `cap` can beat the best so far (or, for the first
         // action, shrink the set), so the sweeps may stop at `cap`.
@@ -78,14 +90,17 @@ fn greedy(
             Some((l, _)) => *l,
         };
         let known = match last {
-            Some((cw, ccw, v, exact)) if (cw, ccw) == (a.cw, a.ccw) && (exact || v >= cap) => {
-                Some(v)
-            }
+            Some(l) if (l.cw, l.ccw) == (a.cw, a.ccw) && (l.exact || l.size >= cap) => Some(l.size),
             _ => None,
         };
         let largest = known.unwrap_or_else(|| {
             let v = model.largest_outcome_up_to(a.cw, a.ccw, cap);
-            last = Some((a.cw, a.ccw, v, v < cap));
+            last = Some(LargestBranch {
+                cw: a.cw,
+                ccw: a.ccw,
+                size: v,
+                exact: v < cap,
+            });
             v
         });
         if largest < cap {

@@ -29,9 +29,9 @@ use std::f64::consts::TAU;
 use crate::model::{Endpoint, Model};
 use crate::set::StateSet;
 
-/// Work (candidate sets, preimage bit updates and subset tests) one induction may spend:
-/// 20–40 ms on a 2-core VM. The 23-state rough disc with the diameter sensor needs a quarter
-/// of it.
+/// Work (candidate sets, preimage bit updates and subset tests) one induction may spend (what
+/// it costs in time, and how much of it the many-state parts use: BENCHMARKS.md, "The
+/// many-state rough discs").
 pub(crate) const LEVEL_BUDGET: u64 = 20_000_000;
 
 /// The exact families G_0, G_1, … of one planning model, each as its maximal sets.
@@ -209,10 +209,20 @@ fn solvable_images(level: &[u64], cliques: &[u64], all: u64, work: &mut Work) ->
 struct Sweep {
     /// Where each state goes in the range that wraps through 2π (the sweep's start).
     start: Vec<u8>,
-    /// Per endpoint in increasing angle: the state whose target changes there and its new
-    /// target; and, at the last endpoint of each angle, the window that starts there: the
-    /// states with an endpoint inside it (`Some`), which do not keep their target across it.
-    steps: Vec<(u8, u8, Option<u64>)>,
+    /// Per endpoint in increasing angle, the sweep's step there.
+    steps: Vec<SweepStep>,
+}
+
+/// One endpoint of the [`Sweep`]: a state's target changes, and a window may start.
+#[derive(Debug, Clone, Copy)]
+struct SweepStep {
+    /// The state whose target changes here.
+    state: u8,
+    /// Its new target.
+    to: u8,
+    /// At the last endpoint of each angle, the window that starts there: the states with an
+    /// endpoint inside it, which do not keep their target across it (`None` elsewhere).
+    window: Option<u64>,
 }
 
 impl Sweep {
@@ -262,7 +272,11 @@ impl Sweep {
                     end += 1;
                 }
             }
-            steps.push((state, to, last_of_angle.then_some(moving)));
+            steps.push(SweepStep {
+                state,
+                to,
+                window: last_of_angle.then_some(moving),
+            });
         }
         Some(Self { start, steps })
     }
@@ -279,7 +293,7 @@ impl Sweep {
             .fold(0u64, |m, (s, &to)| m | (image >> to & 1) << s);
         let (mut first, mut prev): (Option<u64>, Option<u64>) = (None, None);
         let mut kept_any = false;
-        for &(state, to, window) in &self.steps {
+        for &SweepStep { state, to, window } in &self.steps {
             let bit = 1u64 << state;
             mask = mask & !bit | (image >> to & 1) << state;
             let Some(moving) = window else {
@@ -306,21 +320,19 @@ impl Sweep {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use std::f64::consts::TAU;
 
     use fo_geom::{Part, PartSpec};
     use nalgebra::Point2;
 
     use super::*;
-    use crate::search::{Search, Value};
     use crate::sensor::SensorModel;
-    use crate::sensorless::{ArcCache, sensorless_plan};
 
     /// A disc of `vertices` corners with radius `radius_m` roughened by a few per cent and
     /// its centre of mass off centre, so that its stable states are many and its widths
     /// differ by fractions of a millimetre.
-    fn rough_disc(vertices: u32, radius_m: f64, seed: u32) -> Part {
+    pub(crate) fn rough_disc(vertices: u32, radius_m: f64, seed: u32) -> Part {
         let outline = (0..vertices)
             .map(|j| {
                 let wobble = f64::from((j * 7 + seed * 3) % 5) - 2.0;
@@ -340,7 +352,7 @@ mod tests {
     }
 
     /// Pseudo-random subsets of all `n` states with at least two states, the same on every run.
-    fn subsets(n: usize, count: u64) -> impl Iterator<Item = StateSet> {
+    pub(crate) fn subsets(n: usize, count: u64) -> impl Iterator<Item = StateSet> {
         let all = StateSet::all(n).0;
         (1..=count)
             .map(move |k| {
@@ -351,77 +363,8 @@ mod tests {
             .filter(|s| s.len() >= 2)
     }
 
-    fn model(part: &Part, sensor: SensorModel) -> Model {
+    pub(crate) fn model(part: &Part, sensor: SensorModel) -> Model {
         Model::new(&fo_geom::Mechanics::new(part), sensor).expect("a model")
-    }
-
-    /// With nothing read, the levels' values are the lengths of the shortest sensorless
-    /// sequences, which the arc-bounded search finds by a different route (collapsing gap
-    /// arcs), with every overlap range an action and with minimum margins.
-    #[test]
-    fn sensorless_values_match_the_arc_search() {
-        for (seed, margin_deg) in (0..3).flat_map(|s| [(s, 0.0), (s, 0.4), (s, 1.5)]) {
-            let p = model(&rough_disc(13 + 3 * seed, 0.03, seed), SensorModel::None)
-                .with_min_margin_rad(f64::to_radians(margin_deg))
-                .expect("a margin");
-            let n = p.n();
-            let levels = Levels::build(&p, &[p.all_states()], 64, LEVEL_BUDGET)
-                .expect("levels of a small part");
-            for set in subsets(n, 60).chain([p.all_states()]) {
-                let arcs = sensorless_plan(&p, &ArcCache::default(), set, 4 * n)
-                    .ok()
-                    .map(|s| s.len() as u16);
-                assert_eq!(
-                    levels.value(set),
-                    arcs,
-                    "n = {n}, ±{margin_deg}°, set {set}"
-                );
-            }
-        }
-    }
-
-    /// With widths read, the levels' values are those of the AND/OR search on its own
-    /// (which `tests/optimality.rs` checks against a plain reference).
-    #[test]
-    fn diameter_values_match_the_search() {
-        for (seed, margin_deg) in [(0, 0.0), (1, 0.0), (2, 0.0), (0, 0.5), (1, 1.0)] {
-            let sensor = SensorModel::Diameter { delta_m: 0.0004 };
-            let p = model(&rough_disc(17 + seed, 0.03, seed), sensor)
-                .with_min_margin_rad(f64::to_radians(margin_deg))
-                .expect("a margin");
-            let n = p.n();
-            let levels = Levels::build(&p, &[p.all_states()], 64, LEVEL_BUDGET)
-                .expect("levels of a small part");
-            assert!(
-                p.single_channel_cliques().is_some_and(|c| c.len() > 1),
-                "the widths should separate some states"
-            );
-            // Levels stopped after G_1 answer only the search's shallow questions.
-            let cut = Levels::build(&p, &[p.all_states()], 1, LEVEL_BUDGET).expect("levels");
-            let mut search = Search::new(&p);
-            let mut helped = Search::with_levels(&p, cut);
-            let mut exact = Search::with_levels(&p, levels.clone());
-            let cap = 4 * n as u16;
-            for set in subsets(n, 40).chain([p.all_states()]) {
-                let searched = search.value(set, cap);
-                let as_option = match searched {
-                    Value::Optimal(v) => Some(v),
-                    Value::NoPlan => None,
-                    Value::BudgetSpent { .. } => panic!("an unlimited search ran out"),
-                };
-                assert_eq!(
-                    levels.value(set),
-                    as_option,
-                    "n = {n}, ±{margin_deg}°, set {set}"
-                );
-                assert_eq!(helped.value(set, cap), searched, "n = {n}, set {set}");
-                assert_eq!(exact.value(set, cap), searched, "n = {n}, set {set}");
-                assert_eq!(levels.solves(set, 0), Some(p.is_goal(set)));
-            }
-            // Complete levels leave nothing to search, not even the small-set tables.
-            assert_eq!(exact.meter().expansions(), 0);
-            assert!(search.meter().expansions() > 0);
-        }
     }
 
     /// The sweep's preimages of an image are, up to sets inside others, those of every

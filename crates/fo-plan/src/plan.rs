@@ -192,7 +192,7 @@ impl SensorSpec {
     }
 }
 
-// The goal kind is the planning model's (crate::planner); its names in plan files live here,
+// The goal kind is the planning model's (crate::model); its names in plan files live here,
 // with the rest of the format.
 const GOAL_NAMES: [&str; 2] = ["state", "symmetry-class"];
 

@@ -98,8 +98,8 @@ const FAMILY_MAX_LEN: usize = 1 << 18;
 const PAIR_DEPTHS: usize = 32;
 /// A search whose plans may be this long (its greedy plan is) also tabulates the exact values
 /// of all triples and quadruples of states: deep refutations are where the search spends its
-/// time, and small subsets bound them well (on the 23-state rough disc with the diameter
-/// sensor, searched without [`Levels`], pairs reach 8 pushes of an optimal 12, triples 11).
+/// time, and small subsets bound them well (how well on the many-state parts: BENCHMARKS.md,
+/// "The many-state rough discs").
 const DEEP_SEARCH_PUSHES: u16 = 8;
 /// Triples (quadruples) are tabulated only when there are at most this many.
 const MAX_SMALL_SETS: usize = 12_000;
