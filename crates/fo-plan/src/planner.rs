@@ -216,7 +216,7 @@ struct Lengths {
 impl Planner {
     /// Plans from unknown orientation: the root is the first push (`rotate_ccw_deg: 0`) with
     /// its outcomes, the no-step branch included where the model reads the direction. The
-    /// optimal planner searches within the planner's [`Budget`](crate::Budget): past it the plan
+    /// optimal planner searches within the planner's [`Budget`]: past it the plan
     /// is the best one found (never longer than the greedy plan) with `optimal: false` and the
     /// proven lower bound.
     pub fn plan(&self, algorithm: Algorithm) -> Result<Plan, PlanError> {
