@@ -264,6 +264,7 @@ impl Model {
 
     /// Number of stable states n.
     #[must_use]
+    #[inline]
     pub fn n(&self) -> usize {
         self.n
     }
@@ -282,6 +283,7 @@ impl Model {
 
     /// All states.
     #[must_use]
+    #[inline]
     pub fn all_states(&self) -> StateSet {
         StateSet::all(self.n)
     }
@@ -294,12 +296,14 @@ impl Model {
 
     /// The goal class of state `id` (just `{id}` when the goal is one state).
     #[must_use]
+    #[inline]
     pub fn goal_class(&self, id: usize) -> StateSet {
         self.class_of.get(id).copied().unwrap_or(StateSet::EMPTY)
     }
 
     /// Whether `set` is a goal: non-empty and inside one goal class.
     #[must_use]
+    #[inline]
     pub fn is_goal(&self, set: StateSet) -> bool {
         set.first()
             .is_some_and(|f| self.class_of.get(f).is_some_and(|c| set.is_subset(*c)))
@@ -308,6 +312,7 @@ impl Model {
     /// A lower bound on the pushes `set` needs (0 for a goal). With direction readings only and
     /// no merges possible (see `no_merge`), a push splits the goal classes present into at most
     /// two branches without losing any, so at least ⌈log₂(classes)⌉ pushes remain.
+    #[inline]
     pub(crate) fn lower_bound(&self, set: StateSet) -> u16 {
         if self.is_goal(set) {
             return 0;
@@ -366,6 +371,7 @@ impl Model {
     /// Whether two states reached by one push, `(state, direction)` each, can have readings in
     /// a common branch: always for `none`; the same direction for `direction`; the same
     /// direction and overlapping force intervals for `force`; overlapping widths for `diameter`.
+    #[inline]
     pub(crate) fn may_share_branch(&self, a: (usize, Rotation), b: (usize, Rotation)) -> bool {
         match self.sensor {
             SensorModel::None => true,
@@ -380,6 +386,7 @@ impl Model {
     /// Where state `from` goes under action θ (rad): `(state, direction)`, from the cached
     /// sensor action ranges. θ must not be a range endpoint (representative actions never are).
     #[must_use]
+    #[inline]
     pub fn transition(&self, from: usize, theta_rad: f64) -> Option<(usize, Rotation)> {
         let r = self.transitions.get(from)?;
         let t = fo_geom::angle::wrap_2pi(theta_rad);
@@ -640,6 +647,7 @@ impl Model {
     /// The state sets of the outcomes of an action with CW and CCW target sets `cw`, `ccw`
     /// (those of [`Model::outcomes`], without their reading ranges), appended to `out`; a
     /// set whose intervals pairwise overlap needs no sweep.
+    #[inline]
     pub(crate) fn branch_sets(&self, cw: StateSet, ccw: StateSet, out: &mut Vec<StateSet>) {
         let push_cliques = |ch: &Channel, set: StateSet, out: &mut Vec<StateSet>| {
             if ch.is_one_clique(set) {
@@ -665,6 +673,7 @@ impl Model {
     /// (as [`Model::outcomes`] would give, without building them).
     /// Capped at `cap`: the exact size when it is below `cap`, else `cap` (the sweeps stop early
     /// once a branch that large is seen).
+    #[inline]
     pub(crate) fn largest_outcome_up_to(&self, cw: StateSet, ccw: StateSet, cap: usize) -> usize {
         match self.sensor {
             SensorModel::None => (cw | ccw).len().min(cap),
