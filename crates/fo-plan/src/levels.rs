@@ -14,7 +14,7 @@
 //! one action fits such an image I is the preimage f⁻¹(I), so the maximal sets of G_{k+1}
 //! are the maximal ones among G_k's and these preimages.
 //!
-//! The actions of a set S are its overlap ranges (paper §4.5) at least as wide as the planner
+//! The actions of a set S are its overlap ranges (paper §4.5) at least as wide as the model
 //! asks (twice its minimum margin): across one, each state of S goes to the same state. They
 //! are found as windows of that width starting at the endpoints of all states' sensor action
 //! ranges (see [`Sweep`]). As the angle sweeps, one state's target changes per endpoint, so the
@@ -26,12 +26,12 @@
 
 use std::f64::consts::TAU;
 
-use crate::planner::Planner;
+use crate::model::{Endpoint, Model};
 use crate::set::StateSet;
 
-/// Work (candidate sets, preimage bit updates and subset tests) one induction may spend:
-/// 20–40 ms on a 2-core VM. The 23-state rough disc with the diameter sensor needs a quarter
-/// of it.
+/// Work (candidate sets, preimage bit updates and subset tests) one induction may spend (what
+/// it costs in time, and how much of it the many-state parts use: BENCHMARKS.md, "The
+/// many-state rough discs").
 pub(crate) const LEVEL_BUDGET: u64 = 20_000_000;
 
 /// The exact families G_0, G_1, … of one planning model, each as its maximal sets.
@@ -50,16 +50,16 @@ impl Levels {
     /// for models with more than one reading channel (`direction`, `force`: the images of the
     /// two directions combine, and the antichains grow with their product).
     pub fn build(
-        planner: &Planner,
+        model: &Model,
         targets: &[StateSet],
         max_pushes: u16,
         budget: u64,
     ) -> Option<Self> {
-        let cliques = planner.single_channel_cliques()?;
-        let sweep = Sweep::new(planner)?;
-        let all = planner.all_states().0;
+        let cliques = model.single_channel_cliques()?;
+        let sweep = Sweep::new(model)?;
+        let all = model.all_states().0;
         let mut work = Work(budget);
-        let goals: Vec<u64> = (0..planner.n()).map(|i| planner.goal_class(i).0).collect();
+        let goals: Vec<u64> = (0..model.n()).map(|i| model.goal_class(i).0).collect();
         let mut levels = vec![maximal(goals, &mut Work(u64::MAX))?];
         let mut closed = false;
         while let Some(last) = levels.last() {
@@ -199,7 +199,7 @@ fn solvable_images(level: &[u64], cliques: &[u64], all: u64, work: &mut Work) ->
 }
 
 /// The actions of the induction as windows: an action of a set S is an overlap range of S at
-/// least w wide (w = [`Planner::min_overlap_width_rad`]), across which every state of S keeps
+/// least w wide (w = [`Model::min_overlap_width_rad`]), across which every state of S keeps
 /// its target. Such a range starts at an endpoint p of some state's ranges and holds the window
 /// (p, p + w); conversely the states without an endpoint inside (p, p + w) share an overlap
 /// range that holds it. So the preimage of an image I under the actions of all sets is, at each
@@ -209,26 +209,36 @@ fn solvable_images(level: &[u64], cliques: &[u64], all: u64, work: &mut Work) ->
 struct Sweep {
     /// Where each state goes in the range that wraps through 2π (the sweep's start).
     start: Vec<u8>,
-    /// Per endpoint in increasing angle: the state whose target changes there and its new
-    /// target; and, at the last endpoint of each angle, the window that starts there: the
-    /// states with an endpoint inside it (`Some`), which do not keep their target across it.
-    steps: Vec<(u8, u8, Option<u64>)>,
+    /// Per endpoint in increasing angle, the sweep's step there.
+    steps: Vec<SweepStep>,
+}
+
+/// One endpoint of the [`Sweep`]: a state's target changes, and a window may start.
+#[derive(Debug, Clone, Copy)]
+struct SweepStep {
+    /// The state whose target changes here.
+    state: u8,
+    /// Its new target.
+    to: u8,
+    /// At the last endpoint of each angle, the window that starts there: the states with an
+    /// endpoint inside it, which do not keep their target across it (`None` elsewhere).
+    window: Option<u64>,
 }
 
 impl Sweep {
-    /// The windows of `planner`'s range endpoints.
-    fn new(planner: &Planner) -> Option<Self> {
-        let n = planner.n();
+    /// The windows of `model`'s range endpoints.
+    fn new(model: &Model) -> Option<Self> {
+        let n = model.n();
         let start: Vec<u8> = (0..n)
-            .map(|s| planner.wrap_target(s))
+            .map(|s| model.wrap_target(s))
             .collect::<Option<_>>()?;
-        let events = planner.range_events();
+        let events = model.endpoints();
         let m = events.len();
         if m == 0 {
             return None;
         }
-        let width = planner.min_overlap_width_rad();
-        let angle = |k: usize| events[k % m].0 + if k >= m { TAU } else { 0.0 };
+        let width = model.min_overlap_width_rad();
+        let angle = |k: usize| events[k % m].angle_rad + if k >= m { TAU } else { 0.0 };
         // inside[s]: the endpoints of s inside the current window, the indices k + 1 .. end of
         // the endpoint list run twice round (the window may wrap through 2π).
         let mut inside = [0u16; 64];
@@ -236,7 +246,11 @@ impl Sweep {
         let mut end = 0usize;
         let mut steps = Vec::with_capacity(m);
         for k in 0..m {
-            let (p, state, to) = events[k];
+            let Endpoint {
+                angle_rad: p,
+                state,
+                to,
+            } = events[k];
             // The endpoint itself is the window's start, not inside it.
             if end > k {
                 let s = usize::from(state);
@@ -247,18 +261,22 @@ impl Sweep {
             } else {
                 end = k + 1;
             }
-            let last_of_angle = k + 1 == m || events[k + 1].0 > p;
+            let last_of_angle = k + 1 == m || events[k + 1].angle_rad > p;
             if last_of_angle {
                 // Take in the endpoints after p and less than `width` past it (at most one lap).
                 // (Past the last endpoint of p, every angle is above p.)
                 while end < k + m && angle(end) - p < width {
-                    let s = usize::from(events[end % m].1);
+                    let s = usize::from(events[end % m].state);
                     inside[s] += 1;
                     moving |= 1u64 << s;
                     end += 1;
                 }
             }
-            steps.push((state, to, last_of_angle.then_some(moving)));
+            steps.push(SweepStep {
+                state,
+                to,
+                window: last_of_angle.then_some(moving),
+            });
         }
         Some(Self { start, steps })
     }
@@ -275,7 +293,7 @@ impl Sweep {
             .fold(0u64, |m, (s, &to)| m | (image >> to & 1) << s);
         let (mut first, mut prev): (Option<u64>, Option<u64>) = (None, None);
         let mut kept_any = false;
-        for &(state, to, window) in &self.steps {
+        for &SweepStep { state, to, window } in &self.steps {
             let bit = 1u64 << state;
             mask = mask & !bit | (image >> to & 1) << state;
             let Some(moving) = window else {
@@ -302,21 +320,19 @@ impl Sweep {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use std::f64::consts::TAU;
 
     use fo_geom::{Part, PartSpec};
     use nalgebra::Point2;
 
     use super::*;
-    use crate::search::{Search, Value};
     use crate::sensor::SensorModel;
-    use crate::sensorless::sensorless_plan;
 
     /// A disc of `vertices` corners with radius `radius_m` roughened by a few per cent and
     /// its centre of mass off centre, so that its stable states are many and its widths
     /// differ by fractions of a millimetre.
-    fn rough_disc(vertices: u32, radius_m: f64, seed: u32) -> Part {
+    pub(crate) fn rough_disc(vertices: u32, radius_m: f64, seed: u32) -> Part {
         let outline = (0..vertices)
             .map(|j| {
                 let wobble = f64::from((j * 7 + seed * 3) % 5) - 2.0;
@@ -336,7 +352,7 @@ mod tests {
     }
 
     /// Pseudo-random subsets of all `n` states with at least two states, the same on every run.
-    fn subsets(n: usize, count: u64) -> impl Iterator<Item = StateSet> {
+    pub(crate) fn subsets(n: usize, count: u64) -> impl Iterator<Item = StateSet> {
         let all = StateSet::all(n).0;
         (1..=count)
             .map(move |k| {
@@ -347,75 +363,8 @@ mod tests {
             .filter(|s| s.len() >= 2)
     }
 
-    fn planner(part: &Part, sensor: SensorModel) -> Planner {
-        Planner::new(&fo_geom::Mechanics::new(part), sensor).expect("a planner")
-    }
-
-    /// With nothing read, the levels' values are the lengths of the shortest sensorless
-    /// sequences, which the arc-bounded search finds by a different route (collapsing gap
-    /// arcs), with every overlap range an action and with minimum margins.
-    #[test]
-    fn sensorless_values_match_the_arc_search() {
-        for (seed, margin_deg) in (0..3).flat_map(|s| [(s, 0.0), (s, 0.4), (s, 1.5)]) {
-            let p = planner(&rough_disc(13 + 3 * seed, 0.03, seed), SensorModel::None)
-                .with_min_margin_rad(f64::to_radians(margin_deg))
-                .expect("a margin");
-            let n = p.n();
-            let levels = Levels::build(&p, &[p.all_states()], 64, LEVEL_BUDGET)
-                .expect("levels of a small part");
-            for set in subsets(n, 60).chain([p.all_states()]) {
-                let arcs = sensorless_plan(&p, set, 4 * n).ok().map(|s| s.len() as u16);
-                assert_eq!(
-                    levels.value(set),
-                    arcs,
-                    "n = {n}, ±{margin_deg}°, set {set}"
-                );
-            }
-        }
-    }
-
-    /// With widths read, the levels' values are those of the AND/OR search on its own
-    /// (which `tests/optimality.rs` checks against a plain reference).
-    #[test]
-    fn diameter_values_match_the_search() {
-        for (seed, margin_deg) in [(0, 0.0), (1, 0.0), (2, 0.0), (0, 0.5), (1, 1.0)] {
-            let sensor = SensorModel::Diameter { delta_m: 0.0004 };
-            let p = planner(&rough_disc(17 + seed, 0.03, seed), sensor)
-                .with_min_margin_rad(f64::to_radians(margin_deg))
-                .expect("a margin");
-            let n = p.n();
-            let levels = Levels::build(&p, &[p.all_states()], 64, LEVEL_BUDGET)
-                .expect("levels of a small part");
-            assert!(
-                p.single_channel_cliques().is_some_and(|c| c.len() > 1),
-                "the widths should separate some states"
-            );
-            // Levels stopped after G_1 answer only the search's shallow questions.
-            let cut = Levels::build(&p, &[p.all_states()], 1, LEVEL_BUDGET).expect("levels");
-            let mut search = Search::new(&p);
-            let mut helped = Search::with_levels(&p, cut);
-            let mut exact = Search::with_levels(&p, levels.clone());
-            let cap = 4 * n as u16;
-            for set in subsets(n, 40).chain([p.all_states()]) {
-                let searched = search.value(set, cap);
-                let as_option = match searched {
-                    Value::Optimal(v) => Some(v),
-                    Value::NoPlan => None,
-                    Value::BudgetSpent { .. } => panic!("an unlimited search ran out"),
-                };
-                assert_eq!(
-                    levels.value(set),
-                    as_option,
-                    "n = {n}, ±{margin_deg}°, set {set}"
-                );
-                assert_eq!(helped.value(set, cap), searched, "n = {n}, set {set}");
-                assert_eq!(exact.value(set, cap), searched, "n = {n}, set {set}");
-                assert_eq!(levels.solves(set, 0), Some(p.is_goal(set)));
-            }
-            // Complete levels leave nothing to search, not even the small-set tables.
-            assert_eq!(exact.meter().expansions(), 0);
-            assert!(search.meter().expansions() > 0);
-        }
+    pub(crate) fn model(part: &Part, sensor: SensorModel) -> Model {
+        Model::new(&fo_geom::Mechanics::new(part), sensor).expect("a model")
     }
 
     /// The sweep's preimages of an image are, up to sets inside others, those of every
@@ -423,7 +372,7 @@ mod tests {
     /// midpoint).
     #[test]
     fn sweep_preimages_are_those_of_every_action() {
-        let p = planner(&rough_disc(12, 0.02, 1), SensorModel::None);
+        let p = model(&rough_disc(12, 0.02, 1), SensorModel::None);
         let n = p.n();
         let sweep = Sweep::new(&p).expect("no wide runs of narrow ranges");
         let mut work = Work(u64::MAX);
@@ -457,14 +406,14 @@ mod tests {
     #[test]
     fn sweep_preimages_hold_the_sets_with_a_wide_enough_action() {
         let part = rough_disc(12, 0.02, 1);
-        let every = planner(&part, SensorModel::None);
+        let every = model(&part, SensorModel::None);
         let n = every.n();
         let pairs = (0..n).flat_map(|a| (a + 1..n).map(move |b| StateSet::single(a).with(b)));
         let sets: Vec<StateSet> = subsets(n, 40).chain(pairs).collect();
         let mut work = Work(u64::MAX);
         let (mut with, mut without) = (0, 0);
         for margin_deg in [0.0, 0.3, 1.0, 3.0, 8.0] {
-            let p = planner(&part, SensorModel::None)
+            let p = model(&part, SensorModel::None)
                 .with_min_margin_rad(f64::to_radians(margin_deg))
                 .expect("a margin");
             let sweep = Sweep::new(&p).expect("a sweep");
@@ -504,7 +453,7 @@ mod tests {
     /// widths, as the planner splits an image) all lie in the level: checked over every set.
     #[test]
     fn solvable_images_are_those_whose_branches_fit_the_level() {
-        let p = planner(
+        let p = model(
             &rough_disc(12, 0.02, 2),
             SensorModel::Diameter { delta_m: 0.0001 },
         );
@@ -537,10 +486,10 @@ mod tests {
     #[test]
     fn two_channel_models_and_spent_budgets() {
         let part = rough_disc(16, 0.03, 0);
-        let direction = planner(&part, SensorModel::Direction);
+        let direction = model(&part, SensorModel::Direction);
         let all = direction.all_states();
         assert!(Levels::build(&direction, &[all], 64, LEVEL_BUDGET).is_none());
-        let none = planner(&part, SensorModel::None);
+        let none = model(&part, SensorModel::None);
         let full = Levels::build(&none, &[all], 64, LEVEL_BUDGET).expect("levels");
         let v = full.value(all).expect("a sensorless plan");
         assert!(v >= 3, "v = {v}");

@@ -6,10 +6,10 @@ use std::fmt;
 use fo_geom::Rotation;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use crate::build::Algorithm;
+use crate::algorithm::Algorithm;
 use crate::error::PlanError;
 use crate::intervals::ForceIntervals;
-use crate::planner::GoalKind;
+use crate::model::GoalKind;
 use crate::sensor::{SensorKind, SensorModel};
 
 /// The format tag of plan files written by this version.
@@ -192,7 +192,7 @@ impl SensorSpec {
     }
 }
 
-// The goal kind is the planning model's (crate::planner); its names in plan files live here,
+// The goal kind is the planning model's (crate::model); its names in plan files live here,
 // with the rest of the format.
 const GOAL_NAMES: [&str; 2] = ["state", "symmetry-class"];
 
