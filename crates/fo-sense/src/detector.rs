@@ -86,6 +86,23 @@ pub struct DetectedStep {
     /// The contact-location uncertainty of one sample at the onset (m): eq. 6 for the
     /// configured sensor, scaled by the stream's own noise once measured (for rule 1, §7.1.4).
     pub location_sigma_m: f64,
+    /// Whether this step only settles the step before it: the same way, beginning within
+    /// `landing_s` of that step's end, and ending at a level short of the farthest level (a
+    /// mean over the smoothing window) the contact reached since that step began. A landing
+    /// with a rigid impact hits the edge's far vertex and rocks back onto the centre of
+    /// pressure; the transient's last move is no new landing. Every further edge of a real
+    /// sequence (an unstable edge's step, then the stable one's) takes the contact past where
+    /// it has been (§7.1.3).
+    pub settles_previous: bool,
+}
+
+/// The step before the current one, for [`DetectedStep::settles_previous`].
+#[derive(Debug, Clone, Copy)]
+struct Previous {
+    positive: bool,
+    /// Run index where it began and the number of samples in the run when it ended.
+    onset_c: usize,
+    end_n: usize,
 }
 
 /// The gradient with the slip's share taken off: a slip in the gradient's direction reduces it
@@ -100,6 +117,14 @@ fn take_off_slip(g_m: f64, slip_share_m: f64) -> f64 {
         g_m - slip_share_m.clamp(g_m, 0.0)
     }
 }
+
+/// A sample before a landing is free of it when its contact location is within this
+/// fraction of the jump of the line through the two samples before it (see
+/// [`StepDetector`]'s force window).
+pub const UNTOUCHED_JUMP_FRACTION: f64 = 0.02;
+
+/// … and its f_x within this fraction of that line.
+pub const UNTOUCHED_FORCE_FRACTION: f64 = 0.005;
 
 /// An early jump must exceed this multiple of `min_jump_m` (fast slip right after contact is
 /// only partly taken off there).
@@ -224,6 +249,8 @@ pub struct StepDetector {
     w: usize,
     h: usize,
     guard: usize,
+    /// The guard time in samples, rounded (0 at a rate below one sample per guard time).
+    guard_time: usize,
     force_window: usize,
     settle: usize,
     landing: usize,
@@ -247,6 +274,8 @@ pub struct StepDetector {
     barrier: usize,
     active: Option<Active>,
     early_jump: Option<EarlyJump>,
+    /// The last step of this run, if any.
+    previous: Option<Previous>,
     /// The slip per sample estimated at the last step's onset (m).
     last_slip_m: f64,
     noise: NoiseEstimate,
@@ -272,6 +301,7 @@ impl StepDetector {
             w,
             h,
             guard: d.force_guard,
+            guard_time: (config.force_guard_s * config.sensor.sample_rate_hz).round() as usize,
             force_window: d.force_window,
             settle: d.settle,
             landing: d.landing,
@@ -294,6 +324,7 @@ impl StepDetector {
             barrier: 0,
             active: None,
             early_jump: None,
+            previous: None,
             last_slip_m: 0.0,
             noise: NoiseEstimate::new(),
             model_noise: config.sensor.force_sigma_n() > 0.0
@@ -531,6 +562,11 @@ impl StepDetector {
                     let a = *a;
                     self.active = None;
                     let step = self.finish(&a);
+                    self.previous = Some(Previous {
+                        positive: a.positive,
+                        onset_c: a.onset_c,
+                        end_n: self.n,
+                    });
                     self.last_slip_m = a.slip_m;
                     self.holdoff = self.settle;
                     // The next step's windows start after this one's peak: the level after a
@@ -608,18 +644,40 @@ impl StepDetector {
         let (plateau, mut still) = ((w / 2).max(1), 0usize);
         // Where the last part began, and the first quiet sample before it (the plateau).
         let (mut last_part, mut plateau_from) = (start, start);
+        // The farthest the contact has come the step's way: a part takes it farther (a fall
+        // back after the part rocked back from the far vertex is no new part).
+        let mut farthest = f64::NEG_INFINITY;
+        let inc_at = |i: usize| (self.slot(i).y_m - self.slot(i - span).y_m) * sign;
+        // Whether the still run began with a valley (see below): its first sample is the
+        // sensor's blend of the two levels, not the plateau.
+        let mut blended = false;
         for i in (first..=last).filter(|_| resolvable) {
-            let inc = (self.slot(i).y_m - self.slot(i - span).y_m) * sign;
+            let inc = inc_at(i);
+            let here = self.slot(i).y_m * sign;
+            let new_ground = here > farthest;
+            farthest = farthest.max(here);
+            // A valley between two moves: a move less than half the move before and the one
+            // after, both large. At a low rate the sensor's own filter blends a move into the
+            // sample after it, so one sample at the level between two moves need not be
+            // within `quiet` of the sample before.
+            let valley = i >= first + span
+                && i + span <= last
+                && inc.abs() < 0.5 * inc_at(i - span).min(inc_at(i + span))
+                && inc_at(i - span) >= big
+                && inc_at(i + span) >= big;
             if inc >= big {
-                if !in_part {
+                if !in_part && new_ground {
                     parts += 1;
                     // The move over (i − span, i] began after i − span.
                     last_part = (i + 1).saturating_sub(span);
-                    plateau_from = i.saturating_sub(still + span);
+                    plateau_from = i.saturating_sub(still + span) + usize::from(blended);
                 }
                 in_part = true;
                 still = 0;
-            } else if inc.abs() < quiet {
+            } else if inc.abs() < quiet || valley {
+                if still == 0 {
+                    blended = inc.abs() >= quiet;
+                }
                 still += 1;
                 if still >= plateau {
                     in_part = false;
@@ -632,12 +690,28 @@ impl StepDetector {
         // when there are several (the paper's force before the final step), then within the
         // plateau before it, and `None` when the plateau is shorter than the guard.
         let (end_at, floor) = if parts > 1 {
-            (last_part, plateau_from.max(self.barrier))
+            // The guard after the part before, too: its impact is in the first samples of the
+            // plateau.
+            (
+                last_part,
+                (plateau_from + self.guard_time).max(self.barrier),
+            )
         } else {
             (start, self.barrier)
         };
+        // At a rate too low for the guard time to be a whole sample, the sample just before
+        // the landing is taken when nothing of the landing is in it (it follows the samples
+        // before it), else the guard is one sample.
+        let guard = if self.guard_time < self.guard
+            && end_at >= floor + 3
+            && self.untouched(end_at - 1 - self.guard_time, jump_m)
+        {
+            self.guard_time
+        } else {
+            self.guard
+        };
         let window = end_at
-            .checked_sub(self.guard + 1)
+            .checked_sub(guard + 1)
             .filter(|&b| b >= floor)
             .map(|b| {
                 let lo = (b + 1)
@@ -648,6 +722,7 @@ impl StepDetector {
             });
         let force_before_n = window.map(|(lo, b)| self.mean_fx(lo, b));
         let force_window_s = window.map(|(lo, b)| [self.slot(lo).t_s, self.slot(b).t_s]);
+        let settles_previous = self.settles_previous(a, after, sign);
         DetectedStep {
             t_s: self.slot(a.peak_c).t_s,
             jump_m,
@@ -663,7 +738,48 @@ impl StepDetector {
             location_sigma_m: a.location_sigma_m,
             near_contact_start: a.near_contact_start,
             parts: parts.max(1),
+            settles_previous,
         }
+    }
+
+    /// Whether sample `k` (with the two before it stored) shows nothing of a landing of
+    /// `jump_m`: its contact location and f_x lie on the line through the two samples before
+    /// it, within [`UNTOUCHED_JUMP_FRACTION`] of the jump and [`UNTOUCHED_FORCE_FRACTION`] of
+    /// the force. The location is f_x-weighted within a sample, so an impact's force in it
+    /// moves the location too; a noisy sample fails and keeps the guard.
+    fn untouched(&self, k: usize, jump_m: f64) -> bool {
+        let fx = |i: usize| self.window(i, i, self.sum_fx, |s| s.sum_fx);
+        let y = |i: usize| self.slot(i).y_m;
+        let on_line = |dy: f64, dfx: f64| {
+            dy.abs() <= UNTOUCHED_JUMP_FRACTION * jump_m.abs()
+                && dfx.abs() <= UNTOUCHED_FORCE_FRACTION * fx(k).abs()
+        };
+        // On the line through the two samples before, or level with the one before (a
+        // plateau whose first sample follows a move).
+        on_line(
+            y(k) - 2.0 * y(k - 1) + y(k - 2),
+            fx(k) - 2.0 * fx(k - 1) + fx(k - 2),
+        ) || on_line(y(k) - y(k - 1), fx(k) - fx(k - 1))
+    }
+
+    /// Whether the step of `a`, its level after `after_m`, settles the step before it (see
+    /// [`DetectedStep::settles_previous`]): the farthest mean over w samples the step's way
+    /// (`sign`), from the previous step's onset to this one's, against the level after.
+    fn settles_previous(&self, a: &Active, after_m: f64, sign: f64) -> bool {
+        let Some(p) = self.previous else {
+            return false;
+        };
+        if p.positive != a.positive || a.onset_c > p.end_n + self.landing {
+            return false;
+        }
+        let w = a.w;
+        let oldest = self.n.saturating_sub(self.ring.len() - 1);
+        let from = p.onset_c.max(oldest);
+        let farthest = (from..=a.onset_c.saturating_sub(w).max(from))
+            .filter(|&k| k + w <= self.n)
+            .map(|k| self.window(k, k + w - 1, self.sum_y, |s| s.sum_y) / w as f64 * sign)
+            .fold(f64::NEG_INFINITY, f64::max);
+        after_m * sign < farthest
     }
 
     /// A step can be measured once its two windows and two slip windows fit into the run
@@ -726,6 +842,7 @@ impl StepDetector {
         let step = self.active.take().map(|a| self.finish(&a));
         self.n = 0;
         self.barrier = 0;
+        self.previous = None;
         self.sum_y = 0.0;
         self.sum_fx = 0.0;
         self.sum_var = 0.0;

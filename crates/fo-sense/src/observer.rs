@@ -214,6 +214,11 @@ impl PushObserver {
     /// after a rebound, with it again (it fell back flat).
     fn grouped_with_landing(&self, s: &DetectedStep) -> Option<bool> {
         let (landing, rebounded) = self.landing?;
+        // The last move of the step before's transient (it came no farther): the way back,
+        // or on again, the step before went.
+        if s.settles_previous {
+            return Some(s.direction != landing.direction);
+        }
         if s.t_s - self.last_step_t_s > self.rebound_s {
             return None;
         }
