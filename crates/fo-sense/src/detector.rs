@@ -94,6 +94,11 @@ pub struct DetectedStep {
     /// sequence (an unstable edge's step, then the stable one's) takes the contact past where
     /// it has been (§7.1.3).
     pub settles_previous: bool,
+    /// How far an f_x sample before the landing strayed from the others' median (N), when more
+    /// than [`UNSTEADY_FORCE_FRACTION`] of the force and [`UNSTEADY_FORCE_SIGMA`] standard
+    /// deviations of its noise (checked where the sample period exceeds the guard time): the
+    /// force was not steady there, and `force_before_n` is `None`.
+    pub unsteady_force_n: Option<f64>,
 }
 
 /// The step before the current one, for [`DetectedStep::settles_previous`].
@@ -125,6 +130,18 @@ pub const UNTOUCHED_JUMP_FRACTION: f64 = 0.02;
 
 /// … and its f_x within this fraction of that line.
 pub const UNTOUCHED_FORCE_FRACTION: f64 = 0.005;
+
+/// At a rate whose sample period is longer than the guard time, the force before a landing
+/// is unsteady when one of its last samples strays from their median by more than this
+/// fraction of the force … (a force chattering between a contact solver's or a sensor's
+/// steps shows up to about ±4 % at 200 Hz; a contact dropout within one sample, 20 %)
+pub const UNSTEADY_FORCE_FRACTION: f64 = 0.12;
+
+/// Samples, at most, whose spread tells an unsteady force.
+const UNSTEADY_SAMPLES: usize = 8;
+
+/// … plus this many standard deviations of the force noise.
+pub const UNSTEADY_FORCE_SIGMA: f64 = 5.0;
 
 /// An early jump must exceed this multiple of `min_jump_m` (fast slip right after contact is
 /// only partly taken off there).
@@ -252,6 +269,8 @@ pub struct StepDetector {
     /// The guard time in samples, rounded (0 at a rate below one sample per guard time).
     guard_time: usize,
     force_window: usize,
+    /// The configured sensor's f_x noise (N).
+    force_sigma_n: f64,
     settle: usize,
     landing: usize,
     decimate: usize,
@@ -303,6 +322,7 @@ impl StepDetector {
             guard: d.force_guard,
             guard_time: (config.force_guard_s * config.sensor.sample_rate_hz).round() as usize,
             force_window: d.force_window,
+            force_sigma_n: config.sensor.force_sigma_n(),
             settle: d.settle,
             landing: d.landing,
             // One gradient value per 2w + 1 samples: their windows do not overlap, so the
@@ -720,7 +740,18 @@ impl StepDetector {
                     .max((self.n).saturating_sub(self.ring.len() - 1));
                 (lo.min(b), b)
             });
-        let force_before_n = window.map(|(lo, b)| self.mean_fx(lo, b));
+        let read = window.map(|(lo, b)| self.force_before(lo, b, floor));
+        // A sample this far from the others is no force the part pressed with steadily (an
+        // impact, a contact dropout, the landing's start).
+        let unsteady_force_n = read
+            .filter(|&(f, stray)| {
+                stray
+                    > UNSTEADY_FORCE_FRACTION * f.abs()
+                        + UNSTEADY_FORCE_SIGMA * self.force_sigma_n()
+            })
+            .map(|(_, stray)| stray);
+        let window = window.filter(|_| unsteady_force_n.is_none());
+        let force_before_n = read.filter(|_| unsteady_force_n.is_none()).map(|(f, _)| f);
         let force_window_s = window.map(|(lo, b)| [self.slot(lo).t_s, self.slot(b).t_s]);
         let settles_previous = self.settles_previous(a, after, sign);
         DetectedStep {
@@ -739,6 +770,69 @@ impl StepDetector {
             near_contact_start: a.near_contact_start,
             parts: parts.max(1),
             settles_previous,
+            unsteady_force_n,
+        }
+    }
+
+    /// The force before a landing from the force window `[lo, b]` (run indices), no sample
+    /// before `floor` used, and how far the samples there stray from their median at a low rate
+    /// (N; 0 at a rate of a sample per guard time or more, where the window's mean averages a
+    /// short glitch out).
+    ///
+    /// The force is the mean f_x over the window (paper §8.4). Where the guard time is under
+    /// one sample period, each sample averages over its whole period and the window's mean is
+    /// the force half the window's length (m·T/2 for m samples) before the end of the last
+    /// sample, so long before the landing that a force changing at a fast belt is off by more
+    /// than the 2 % the ideal force is compared with: the mean is carried to that end along the
+    /// slope of the least-squares line through the window and the samples before it (three at
+    /// least, where there are). The stray is the largest distance of the last of those samples
+    /// (eight at most) from their median.
+    fn force_before(&self, lo: usize, b: usize, floor: usize) -> (f64, f64) {
+        let mean = self.mean_fx(lo, b);
+        let oldest = self.n.saturating_sub(self.ring.len() - 1);
+        let m = b - lo + 1;
+        let first = (b + 1)
+            .saturating_sub(m.max(MIN_WINDOW_SAMPLES))
+            .max(floor)
+            .max(oldest)
+            .min(lo);
+        if b < first + 2 {
+            return (mean, 0.0);
+        }
+        let fx = |i: usize| self.window(i, i, self.sum_fx, |s| s.sum_fx);
+        let centre = 0.5 * (first + b) as f64;
+        let f_mean = self.mean_fx(first, b);
+        let (mut sxy, mut sxx) = (0.0, 0.0);
+        for i in first..=b {
+            let dx = i as f64 - centre;
+            sxy += dx * (fx(i) - f_mean);
+            sxx += dx * dx;
+        }
+        let slope = sxy / sxx;
+        if self.guard_time >= self.guard {
+            return (mean, 0.0);
+        }
+        // The median of the last samples (a fixed buffer: at such a rate the window holds a
+        // few samples).
+        let mut last = [0.0; UNSTEADY_SAMPLES];
+        let k = (b - first + 1).min(UNSTEADY_SAMPLES);
+        for (j, v) in last[..k].iter_mut().enumerate() {
+            *v = fx(b - j);
+        }
+        let median = NoiseEstimate::median(&mut last[..k]);
+        let stray = last[..k]
+            .iter()
+            .map(|v| (v - median).abs())
+            .fold(0.0, f64::max);
+        (mean + slope * 0.5 * m as f64, stray)
+    }
+
+    /// The standard deviation of one f_x sample (N): the configured sensor's, scaled by the
+    /// stream's own noise once measured (as the contact location's is).
+    fn force_sigma_n(&self) -> f64 {
+        match self.noise_ratio() {
+            Some(r) if self.model_noise => r * self.force_sigma_n,
+            _ => self.force_sigma_n,
         }
     }
 

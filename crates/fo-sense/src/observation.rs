@@ -153,6 +153,17 @@ pub enum Anomaly {
         /// Sub-steps seen.
         parts: usize,
     },
+    /// The force before the final step was not steady: at a rate whose sample period is
+    /// longer than the guard time, one of its samples there strayed from their median by more
+    /// than 12 % of it and five standard deviations of its noise (an impact just before, a
+    /// contact dropout within a sample). No force before the step is reported; the direction
+    /// stands.
+    UnsteadyForce {
+        /// Time of the step (s).
+        t_s: f64,
+        /// The largest distance of a sample from the median (N).
+        stray_n: f64,
+    },
     /// More steps than `max_steps`: only the latest are listed.
     TooManySteps {
         /// Steps left out.
@@ -266,6 +277,10 @@ impl std::fmt::Display for Anomaly {
             Self::MergedSteps { t_s, parts } => write!(
                 f,
                 "the step at {t_s:.4} s holds {parts} steps too close together to tell apart: no force before the landing"
+            ),
+            Self::UnsteadyForce { t_s, stray_n } => write!(
+                f,
+                "the force before the step at {t_s:.4} s was not steady (a sample {stray_n:.4} N off the others): no force before the landing"
             ),
             Self::TooManySteps { dropped } => {
                 write!(f, "too many steps: the first {dropped} are not listed")

@@ -480,7 +480,7 @@ impl PushObserver {
         if let (Some(e), Some((l, _))) = (this.early_direction, this.landing)
             && e != l.direction
             && l.near_contact_start
-            && this.steps.len() == 1
+            && cw + ccw == 1
         {
             match l.direction {
                 Rotation::Cw => cw -= 1,
@@ -489,10 +489,19 @@ impl PushObserver {
             force_before = None;
             force_window = None;
             landing = None;
-            anomalies.push(Anomaly::Rebound {
-                t_s: l.t_s,
-                jump_m: l.jump_m,
-            });
+            // Every step is then of that landing's transient: the landing's own, and those
+            // grouped with it (its rock-back, fall back, settling).
+            for s in &this.steps {
+                if !anomalies
+                    .iter()
+                    .any(|a| matches!(a, Anomaly::Rebound { t_s, .. } if *t_s == s.t_s))
+                {
+                    anomalies.push(Anomaly::Rebound {
+                        t_s: s.t_s,
+                        jump_m: s.jump_m,
+                    });
+                }
+            }
         }
 
         if self.non_finite.count > 0 {
@@ -554,7 +563,15 @@ impl PushObserver {
         }
         // Several steps in one whose last plateau was too short to read the force on.
         let merged = landing.filter(|(l, _)| l.parts > 1 && l.force_before_n.is_none());
-        if let Some((l, _)) = merged {
+        if let Some((l, _)) = landing
+            && let Some(stray_n) = l.unsteady_force_n
+            && force_before.is_none()
+        {
+            anomalies.push(Anomaly::UnsteadyForce {
+                t_s: l.t_s,
+                stray_n,
+            });
+        } else if let Some((l, _)) = merged {
             anomalies.push(Anomaly::MergedSteps {
                 t_s: l.t_s,
                 parts: l.parts,
@@ -582,8 +599,8 @@ impl PushObserver {
                     match (l, self.smallest_jump_m) {
                         (None, Some(j)) => self.confident_jump_m.min(j),
                         (None, None) => self.confident_jump_m,
-                        (Some((s, _)), Some(j)) if s.jump_m.abs() < 4.0 * j => j,
-                        (Some(_), _) => f64::INFINITY,
+                        (Some(_), Some(j)) => j,
+                        (Some(_), None) => f64::INFINITY,
                     }
                 } =>
             {

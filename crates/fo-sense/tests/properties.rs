@@ -64,7 +64,10 @@ fn well_formed(obs: &Observation, config: &SenseConfig) -> Result<(), TestCaseEr
         }
     }
     if cw > 0 && ccw > 0 {
-        let all_rebounds = obs.direction.is_some();
+        // With a direction the steps against it are its rebounds; without one, every step
+        // may be of a landing at contact start, each said as a rebound.
+        let all_rebounds =
+            obs.direction.is_some() || obs.steps.iter().all(|s| rebound_at(s.t_s)) || !listed;
         prop_assert!(both || all_rebounds, "steps both ways without the anomaly");
     }
     for f in [obs.force_before_step_n, obs.force_after_n]

@@ -32,7 +32,8 @@ fn anomaly_time(a: &Anomaly) -> Option<f64> {
         | Anomaly::LowConfidence { t_s, .. }
         | Anomaly::EndedDuringStep { t_s }
         | Anomaly::NoForceBeforeStep { t_s }
-        | Anomaly::MergedSteps { t_s, .. } => Some(*t_s),
+        | Anomaly::MergedSteps { t_s, .. }
+        | Anomaly::UnsteadyForce { t_s, .. } => Some(*t_s),
         _ => None,
     }
 }
