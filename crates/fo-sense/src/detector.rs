@@ -293,6 +293,7 @@ pub struct StepDetector {
     barrier: usize,
     active: Option<Active>,
     early_jump: Option<EarlyJump>,
+    weak_early_jump: Option<EarlyJump>,
     /// The last step of this run, if any.
     previous: Option<Previous>,
     /// The slip per sample estimated at the last step's onset (m).
@@ -344,6 +345,7 @@ impl StepDetector {
             barrier: 0,
             active: None,
             early_jump: None,
+            weak_early_jump: None,
             previous: None,
             last_slip_m: 0.0,
             noise: NoiseEstimate::new(),
@@ -710,11 +712,11 @@ impl StepDetector {
         // when there are several (the paper's force before the final step), then within the
         // plateau before it, and `None` when the plateau is shorter than the guard.
         let (end_at, floor) = if parts > 1 {
-            // The guard after the part before, too: its impact is in the first samples of the
-            // plateau.
+            // The guard after the part before, too, a sample at least: its impact is in the
+            // first samples of the plateau.
             (
                 last_part,
-                (plateau_from + self.guard_time).max(self.barrier),
+                (plateau_from + self.guard_time.max(1)).max(self.barrier),
             )
         } else {
             (start, self.barrier)
@@ -723,7 +725,8 @@ impl StepDetector {
         // the landing is taken when nothing of the landing is in it (it follows the samples
         // before it), else the guard is one sample.
         let guard = if self.guard_time < self.guard
-            && end_at >= floor + 3
+            && end_at > floor + self.guard_time
+            && end_at >= self.n.saturating_sub(self.ring.len() - 1) + 3 + self.guard_time
             && self.untouched(end_at - 1 - self.guard_time, jump_m)
         {
             self.guard_time
@@ -921,6 +924,15 @@ impl StepDetector {
                 t_s: self.slot(0).t_s,
                 jump_m: net,
             });
+            return;
+        }
+        // Over a step's floor, under the early floor: a landing as small as this right at
+        // contact cannot be told from the slip there.
+        if jump.abs() > self.min_jump_m && jump * jump > t2 * var {
+            self.weak_early_jump = Some(EarlyJump {
+                t_s: self.slot(w).t_s,
+                jump_m: jump,
+            });
         }
     }
 
@@ -929,6 +941,20 @@ impl StepDetector {
     /// the part may have landed right as it met the fence, so "no step" would be a guess.
     pub fn take_early_jump(&mut self) -> Option<EarlyJump> {
         self.early_jump.take()
+    }
+
+    /// A jump in the first 3w samples of a contact run over `min_jump_m` (and the noise) but
+    /// under the early-jump floor ([`EARLY_JUMP_FLOOR`] × `min_jump_m`), in the latest run
+    /// that had one: too small to tell a landing there from the slip right after contact.
+    #[must_use]
+    pub fn weak_early_jump(&self) -> Option<EarlyJump> {
+        self.weak_early_jump
+    }
+
+    /// The early-jump floor (m): jumps at contact start under it are not reported as such.
+    #[must_use]
+    pub fn early_jump_floor_m(&self) -> f64 {
+        EARLY_JUMP_FLOOR * self.min_jump_m
     }
 
     /// Contact was lost: ends the run (and a step in progress, which is returned).

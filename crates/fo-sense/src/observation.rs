@@ -121,8 +121,11 @@ pub enum Anomaly {
     /// landing edge at least ten times the contact uncertainty). Either the final landing's
     /// jump is under `threshold_m`, five contact-location uncertainties (eq. 6, scaled by the
     /// stream's own noise), or (`jump_m` = `None`) at the end of the push the noise kept
-    /// jumps under `threshold_m` from being seen, more than `confident_jump_m`: "no step", or
-    /// "no step after the last one", would be a guess.
+    /// jumps under `threshold_m` from being seen, more than `confident_jump_m`, or a push with
+    /// no step jumped at contact start by less than the early-jump floor
+    /// ([`EARLY_JUMP_FLOOR`](crate::detector::EARLY_JUMP_FLOOR) × `min_jump_m`, then
+    /// `threshold_m`), too little to tell a landing there from the slip right after contact:
+    /// "no step", or "no step after the last one", would be a guess.
     LowConfidence {
         /// Time of the landing, or of the last contact sample when no step was seen (s).
         t_s: f64,

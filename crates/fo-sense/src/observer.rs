@@ -119,6 +119,8 @@ pub struct PushObserver {
     rebound_m: f64,
     /// The way the contact jumped right at contact start, if it did.
     early_direction: Option<Rotation>,
+    /// That jump (m).
+    early_jump_m: f64,
 
     /// Contact samples still to skip before the steady force is averaged.
     steady_wait: usize,
@@ -182,6 +184,7 @@ impl PushObserver {
             landing_jump_m: 0.0,
             rebound_m: 0.0,
             early_direction: None,
+            early_jump_m: 0.0,
             steady_wait: 0,
             steady_sum_n: 0.0,
             steady_count: 0,
@@ -418,6 +421,7 @@ impl PushObserver {
             })
         {
             self.early_direction = Rotation::from_jump(e.jump_m);
+            self.early_jump_m = e.jump_m;
             self.event(Anomaly::JumpAtContactStart {
                 t_s: e.t_s,
                 jump_m: e.jump_m,
@@ -555,6 +559,18 @@ impl PushObserver {
         } else if !self.had_contact {
             anomalies.push(Anomaly::NoContact);
         }
+        // A jump at contact start larger than the landing and the other way: which of the two
+        // was the landing the stream cannot tell (the later step may be the part settling
+        // after it landed as it met the fence). Both ways, then.
+        if let (Some(e), Some((l, _))) = (this.early_direction, landing)
+            && e != l.direction
+            && this.early_jump_m.abs() > this.landing_jump_m.abs()
+        {
+            match e {
+                Rotation::Cw => cw += 1,
+                Rotation::Ccw => ccw += 1,
+            }
+        }
         if cw > 0 && ccw > 0 {
             anomalies.push(Anomaly::StepsInBothDirections { cw, ccw });
         }
@@ -611,6 +627,22 @@ impl PushObserver {
                 });
             }
             _ => {}
+        }
+        // No step at all, and a jump at contact start too small to tell from slip there: a
+        // landing as the part met the fence may hide in it.
+        if let Some(e) = self.detector.weak_early_jump()
+            && landing.is_none()
+            && this.steps.is_empty()
+            && this.early_direction.is_none()
+            && !anomalies
+                .iter()
+                .any(|a| matches!(a, Anomaly::LowConfidence { .. }))
+        {
+            anomalies.push(Anomaly::LowConfidence {
+                t_s: e.t_s,
+                jump_m: None,
+                threshold_m: self.detector.early_jump_floor_m(),
+            });
         }
         if dropped > 0 {
             anomalies.push(Anomaly::TooManySteps { dropped });
