@@ -137,6 +137,11 @@ pub const UNTOUCHED_FORCE_FRACTION: f64 = 0.005;
 /// steps shows up to about ±4 % at 200 Hz; a contact dropout within one sample, 20 %)
 pub const UNSTEADY_FORCE_FRACTION: f64 = 0.12;
 
+/// Fewest samples of the line the force before a landing is carried along at a low rate
+/// (twice the force window's where that is more): fewer let a force that chatters from sample
+/// to sample tilt it.
+const FORCE_FIT_SAMPLES: usize = 5;
+
 /// Samples, at most, whose spread tells an unsteady force.
 const UNSTEADY_SAMPLES: usize = 8;
 
@@ -787,15 +792,15 @@ impl StepDetector {
     /// the force half the window's length (m·T/2 for m samples) before the end of the last
     /// sample, so long before the landing that a force changing at a fast belt is off by more
     /// than the 2 % the ideal force is compared with: the mean is carried to that end along the
-    /// slope of the least-squares line through the window and the samples before it (three at
-    /// least, where there are). The stray is the largest distance of the last of those samples
+    /// slope of the least-squares line through the window and the samples before it (twice
+    /// the window's samples and [`FORCE_FIT_SAMPLES`] at least, where there are). The stray is the largest distance of the last of those samples
     /// (eight at most) from their median.
     fn force_before(&self, lo: usize, b: usize, floor: usize) -> (f64, f64) {
         let mean = self.mean_fx(lo, b);
         let oldest = self.n.saturating_sub(self.ring.len() - 1);
         let m = b - lo + 1;
         let first = (b + 1)
-            .saturating_sub(m.max(MIN_WINDOW_SAMPLES))
+            .saturating_sub((2 * m).max(FORCE_FIT_SAMPLES))
             .max(floor)
             .max(oldest)
             .min(lo);

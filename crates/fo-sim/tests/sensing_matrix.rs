@@ -6,8 +6,9 @@
 //!
 //! Where the paper's rule 1 holds (§7.1.4: the landing edge is at least ten times the contact
 //! uncertainty), the sensed direction must be the true one and the force before the step within
-//! 2 % (plus the noise of its window) of the true force just before landing; elsewhere the
-//! observation must either be right or carry an anomaly.
+//! 2 % (plus the noise of its window) of the true force just before landing, or the observation
+//! must say it cannot tell (an anomaly a cell rejects the reading for); elsewhere it is
+//! measured and listed.
 
 mod common;
 
@@ -171,7 +172,8 @@ enum Verdict {
     /// Direction right, force before within tolerance (or none to read).
     Right,
     /// Not right, but the observation says so: no direction with an anomaly that makes a cell
-    /// reject the reading, or no force before with `NoForceBeforeStep`.
+    /// reject the reading, or no force before with `NoForceBeforeStep`, `MergedSteps`,
+    /// `UnsteadyForce` or `LowConfidence`, or a force out of tolerance with `LowConfidence`.
     Declared(String),
     /// Silently wrong: a wrong direction, a missed step without an anomaly, or a force out of
     /// tolerance.
@@ -230,7 +232,10 @@ fn verdict(g: &Generated, rate_hz: f64, noisy: bool) -> Verdict {
             let said = obs.anomalies.iter().any(|a| {
                 matches!(
                     a,
-                    Anomaly::NoForceBeforeStep { .. } | Anomaly::MergedSteps { .. }
+                    Anomaly::NoForceBeforeStep { .. }
+                        | Anomaly::MergedSteps { .. }
+                        | Anomaly::UnsteadyForce { .. }
+                        | Anomaly::LowConfidence { .. }
                 )
             });
             let what = format!("{label}: no force before the step");
@@ -285,37 +290,65 @@ fn run_matrix(gens: &[Generated], rates: &[f64]) -> (usize, Vec<String>, Vec<Str
     (jobs.len(), declared, wrong)
 }
 
-/// Where the detector must be right, by belt speed and rate, where rule 1 holds (the rest is
-/// measured and listed).
-/// Directions: every rate at 2 and 15 mm/s, and from 500 Hz at 50 mm/s (at 100–200 Hz a part
-/// on a 50 mm/s belt can land and rock back within the first two or three samples of its
-/// contact). Forces: from 500 Hz at 2 and 15 mm/s (at 100 Hz an unstable edge's step less
-/// than about 20 ms before the landing blurs into it through the sensor's own averaging; at
-/// 200 Hz a noisy 1.7 mm landing of a rough disc right after such a step goes unseen; at
-/// 50 mm/s the landing is a rigid impact and the force before it changes within the windows).
+/// The belt speed (mm/s) and sensor rate (Hz) of a reading's label.
+fn speed_rate(what: &str) -> Option<(u32, u32)> {
+    let (_, rest) = what.split_once("° ")?;
+    let mut it = rest.split_whitespace();
+    let speed = it.next()?.parse().ok()?;
+    it.next()?;
+    let rate = it.next()?.parse().ok()?;
+    Some((speed, rate))
+}
+
+/// Prints declared / wrong direction / wrong force per belt speed and rate, as the README's
+/// table.
+fn print_table(declared: &[String], wrong: &[String], speeds_mm_s: &[u32], rates_hz: &[u32]) {
+    let count = |list: &[String], speed: u32, rate: u32, force: Option<bool>| {
+        list.iter()
+            .filter(|w| speed_rate(w) == Some((speed, rate)))
+            .filter(|w| force.is_none_or(|f| w.contains("force before") == f))
+            .count()
+    };
+    eprintln!(
+        "| belt | {} |",
+        rates_hz
+            .iter()
+            .map(|r| format!("{r} Hz"))
+            .collect::<Vec<_>>()
+            .join(" | ")
+    );
+    for &v in speeds_mm_s {
+        let cells: Vec<String> = rates_hz
+            .iter()
+            .map(|&r| {
+                format!(
+                    "{} / {} / {}",
+                    count(declared, v, r, None),
+                    count(wrong, v, r, Some(false)),
+                    count(wrong, v, r, Some(true))
+                )
+            })
+            .collect();
+        eprintln!("| {v} mm/s | {} |", cells.join(" | "));
+    }
+}
+
+/// Where the detector must be right (or say it cannot tell), where rule 1 holds: every
+/// direction at every rate and belt speed, and every force from 200 Hz. At 100 Hz a force
+/// sample averages over 10 ms, as long as the force window, and a few landings are still read
+/// off by more than 2 %: [`FORCES_OFF_AT_100_HZ`] at most (the rest is measured and listed).
 fn must_be_right(what: &str) -> bool {
-    let speed_rate = |s: &str| -> Option<(u32, u32)> {
-        let (_, rest) = s.split_once("° ")?;
-        let mut it = rest.split_whitespace();
-        let speed = it.next()?.parse().ok()?;
-        it.next()?;
-        let rate = it.next()?.parse().ok()?;
-        Some((speed, rate))
-    };
-    let Some((speed, rate)) = speed_rate(what) else {
-        return true;
-    };
     if what.contains("rule 1 false") {
         return false;
     }
-    let force = what.contains("force before");
-    match (force, speed) {
-        (false, 50) => rate >= 500,
-        (false, _) => true,
-        (true, 50) => false,
-        (true, _) => rate >= 500,
-    }
+    !(what.contains("force before") && what.contains(" 100 Hz "))
 }
+
+/// Readings at 100 Hz, of the 3 168 there, whose force before the step is off by more than
+/// the tolerance without an anomaly: an unstable edge's step 17 ms before the landing that the
+/// sensor's filter blends with it into one move at 15 mm/s (the force read is the one before
+/// the edge's step), clean and noisy.
+const FORCES_OFF_AT_100_HZ: usize = 2;
 
 /// The whole matrix: every shipped part and 12 random parts (5–12 vertices, radii ±35 %, centre
 /// of mass off the centroid), 16 facing angles each, belts at 2, 15 and 50 mm/s, sensors at
@@ -339,6 +372,12 @@ fn every_rate_and_belt_speed() {
     for f in &declared {
         eprintln!("declared: {f}");
     }
+    print_table(
+        &declared,
+        &wrong,
+        &[2, 15, 50],
+        &[100, 200, 500, 1000, 7000],
+    );
     let (required, measured): (Vec<&String>, Vec<&String>) =
         wrong.iter().partition(|w| must_be_right(w));
     for f in &measured {
@@ -350,6 +389,64 @@ fn every_rate_and_belt_speed() {
         declared.len(),
         measured.len(),
         required.len()
+    );
+    assert!(
+        measured.len() <= FORCES_OFF_AT_100_HZ,
+        "{} forces off at 100 Hz (at most {FORCES_OFF_AT_100_HZ}):\n{}",
+        measured.len(),
+        measured
+            .iter()
+            .map(|s| s.as_str())
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
+    assert!(
+        required.is_empty(),
+        "{}",
+        required
+            .iter()
+            .map(|s| s.as_str())
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
+}
+
+/// Belt speeds and sensor rates the matrix does not hold (1 and 30 mm/s, 150 Hz and 3 kHz), on
+/// shipped parts the detector was not tuned on, 8 facing angles each: right or declared
+/// wherever rule 1 holds, forces included but at 150 Hz (at most four off there).
+#[test]
+fn other_belt_speeds_and_rates() {
+    let parts: Vec<Part> = library()
+        .into_iter()
+        .filter(|p| ["l-bracket", "hammer", "t-bar"].contains(&p.name()))
+        .collect();
+    assert_eq!(parts.len(), 3, "the parts are shipped");
+    let gens: Vec<Generated> = parts
+        .iter()
+        .flat_map(|p| generate(p, 8, &[0.001, 0.03]))
+        .collect();
+    assert!(gens.len() * 100 >= parts.len() * 8 * 2 * 95);
+    let (total, declared, wrong) = run_matrix(&gens, &[150.0, 3000.0]);
+    for f in declared.iter().chain(&wrong) {
+        eprintln!("{f}");
+    }
+    print_table(&declared, &wrong, &[1, 30], &[150, 3000]);
+    eprintln!(
+        "{} pushes, {total} readings: {} declared, {} wrong",
+        gens.len(),
+        declared.len(),
+        wrong.len()
+    );
+    // Known gap: at 150 Hz on a 1 mm/s belt a few forces before the landing are read 2.5–6 %
+    // high without an anomaly; they are counted, not required.
+    let (forces_150, required): (Vec<&String>, Vec<&String>) = wrong
+        .iter()
+        .filter(|w| !w.contains("rule 1 false"))
+        .partition(|w| w.contains("force before") && w.contains(" 150 Hz "));
+    assert!(
+        forces_150.len() <= 4,
+        "{} forces off at 150 Hz",
+        forces_150.len()
     );
     assert!(
         required.is_empty(),
