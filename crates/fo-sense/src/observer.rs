@@ -121,6 +121,9 @@ pub struct PushObserver {
     early_direction: Option<Rotation>,
     /// That jump (m).
     early_jump_m: f64,
+    /// Whether the smoothing window is held at its fewest samples (its time is under
+    /// [`MIN_WINDOW_SAMPLES`](crate::detector::MIN_WINDOW_SAMPLES) samples at this rate).
+    few_samples_per_window: bool,
 
     /// Contact samples still to skip before the steady force is averaged.
     steady_wait: usize,
@@ -185,6 +188,8 @@ impl PushObserver {
             rebound_m: 0.0,
             early_direction: None,
             early_jump_m: 0.0,
+            few_samples_per_window: config.smoothing_s * config.sensor.sample_rate_hz
+                < crate::detector::MIN_WINDOW_SAMPLES as f64,
             steady_wait: 0,
             steady_sum_n: 0.0,
             steady_count: 0,
@@ -611,12 +616,20 @@ impl PushObserver {
                 && self.detector.noise_threshold_m() > {
                     // No step: a jump this small could have been missed. After a step no larger
                     // than four times the smallest landing to expect (it may have been an
-                    // unstable edge's, of that size): a landing after it could have been.
+                    // unstable edge's, of that size), or after any step at a low rate (an
+                    // unstable edge's step can be the larger): a landing after it could have
+                    // been.
                     match (l, self.smallest_jump_m) {
                         (None, Some(j)) => self.confident_jump_m.min(j),
                         (None, None) => self.confident_jump_m,
-                        (Some(_), Some(j)) => j,
-                        (Some(_), None) => f64::INFINITY,
+                        // At a rate where the smoothing window is held at its fewest samples
+                        // (a landing's jump is then read on few samples), after any step.
+                        (Some((s, _)), Some(j))
+                            if s.jump_m.abs() < 4.0 * j || self.few_samples_per_window =>
+                        {
+                            j
+                        }
+                        (Some(_), _) => f64::INFINITY,
                     }
                 } =>
             {
