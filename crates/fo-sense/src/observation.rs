@@ -121,8 +121,11 @@ pub enum Anomaly {
     /// landing edge at least ten times the contact uncertainty). Either the final landing's
     /// jump is under `threshold_m`, five contact-location uncertainties (eq. 6, scaled by the
     /// stream's own noise), or (`jump_m` = `None`) at the end of the push the noise kept
-    /// jumps under `threshold_m` from being seen, more than `confident_jump_m`: "no step", or
-    /// "no step after the last one", would be a guess.
+    /// jumps under `threshold_m` from being seen, more than `confident_jump_m`, or a push with
+    /// no step jumped at contact start by less than the early-jump floor
+    /// ([`EARLY_JUMP_FLOOR`](crate::detector::EARLY_JUMP_FLOOR) × `min_jump_m`, then
+    /// `threshold_m`), too little to tell a landing there from the slip right after contact:
+    /// "no step", or "no step after the last one", would be a guess.
     LowConfidence {
         /// Time of the landing, or of the last contact sample when no step was seen (s).
         t_s: f64,
@@ -152,6 +155,17 @@ pub enum Anomaly {
         t_s: f64,
         /// Sub-steps seen.
         parts: usize,
+    },
+    /// The force before the final step was not steady: at a rate whose sample period is
+    /// longer than the guard time, one of its samples there strayed from their median by more
+    /// than 12 % of it and five standard deviations of its noise (an impact just before, a
+    /// contact dropout within a sample). No force before the step is reported; the direction
+    /// stands.
+    UnsteadyForce {
+        /// Time of the step (s).
+        t_s: f64,
+        /// The largest distance of a sample from the median (N).
+        stray_n: f64,
     },
     /// More steps than `max_steps`: only the latest are listed.
     TooManySteps {
@@ -266,6 +280,10 @@ impl std::fmt::Display for Anomaly {
             Self::MergedSteps { t_s, parts } => write!(
                 f,
                 "the step at {t_s:.4} s holds {parts} steps too close together to tell apart: no force before the landing"
+            ),
+            Self::UnsteadyForce { t_s, stray_n } => write!(
+                f,
+                "the force before the step at {t_s:.4} s was not steady (a sample {stray_n:.4} N off the others): no force before the landing"
             ),
             Self::TooManySteps { dropped } => {
                 write!(f, "too many steps: the first {dropped} are not listed")

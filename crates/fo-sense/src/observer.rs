@@ -119,6 +119,11 @@ pub struct PushObserver {
     rebound_m: f64,
     /// The way the contact jumped right at contact start, if it did.
     early_direction: Option<Rotation>,
+    /// That jump (m).
+    early_jump_m: f64,
+    /// Whether the smoothing window is held at its fewest samples (its time is under
+    /// [`MIN_WINDOW_SAMPLES`](crate::detector::MIN_WINDOW_SAMPLES) samples at this rate).
+    few_samples_per_window: bool,
 
     /// Contact samples still to skip before the steady force is averaged.
     steady_wait: usize,
@@ -182,6 +187,9 @@ impl PushObserver {
             landing_jump_m: 0.0,
             rebound_m: 0.0,
             early_direction: None,
+            early_jump_m: 0.0,
+            few_samples_per_window: config.smoothing_s * config.sensor.sample_rate_hz
+                < crate::detector::MIN_WINDOW_SAMPLES as f64,
             steady_wait: 0,
             steady_sum_n: 0.0,
             steady_count: 0,
@@ -214,6 +222,11 @@ impl PushObserver {
     /// after a rebound, with it again (it fell back flat).
     fn grouped_with_landing(&self, s: &DetectedStep) -> Option<bool> {
         let (landing, rebounded) = self.landing?;
+        // The last move of the step before's transient (it came no farther): the way back,
+        // or on again, the step before went.
+        if s.settles_previous {
+            return Some(s.direction != landing.direction);
+        }
         if s.t_s - self.last_step_t_s > self.rebound_s {
             return None;
         }
@@ -413,6 +426,7 @@ impl PushObserver {
             })
         {
             self.early_direction = Rotation::from_jump(e.jump_m);
+            self.early_jump_m = e.jump_m;
             self.event(Anomaly::JumpAtContactStart {
                 t_s: e.t_s,
                 jump_m: e.jump_m,
@@ -475,7 +489,7 @@ impl PushObserver {
         if let (Some(e), Some((l, _))) = (this.early_direction, this.landing)
             && e != l.direction
             && l.near_contact_start
-            && this.steps.len() == 1
+            && cw + ccw == 1
         {
             match l.direction {
                 Rotation::Cw => cw -= 1,
@@ -484,10 +498,19 @@ impl PushObserver {
             force_before = None;
             force_window = None;
             landing = None;
-            anomalies.push(Anomaly::Rebound {
-                t_s: l.t_s,
-                jump_m: l.jump_m,
-            });
+            // Every step is then of that landing's transient: the landing's own, and those
+            // grouped with it (its rock-back, fall back, settling).
+            for s in &this.steps {
+                if !anomalies
+                    .iter()
+                    .any(|a| matches!(a, Anomaly::Rebound { t_s, .. } if *t_s == s.t_s))
+                {
+                    anomalies.push(Anomaly::Rebound {
+                        t_s: s.t_s,
+                        jump_m: s.jump_m,
+                    });
+                }
+            }
         }
 
         if self.non_finite.count > 0 {
@@ -541,6 +564,18 @@ impl PushObserver {
         } else if !self.had_contact {
             anomalies.push(Anomaly::NoContact);
         }
+        // A jump at contact start larger than the landing and the other way: which of the two
+        // was the landing the stream cannot tell (the later step may be the part settling
+        // after it landed as it met the fence). Both ways, then.
+        if let (Some(e), Some((l, _))) = (this.early_direction, landing)
+            && e != l.direction
+            && this.early_jump_m.abs() > this.landing_jump_m.abs()
+        {
+            match e {
+                Rotation::Cw => cw += 1,
+                Rotation::Ccw => ccw += 1,
+            }
+        }
         if cw > 0 && ccw > 0 {
             anomalies.push(Anomaly::StepsInBothDirections { cw, ccw });
         }
@@ -549,7 +584,15 @@ impl PushObserver {
         }
         // Several steps in one whose last plateau was too short to read the force on.
         let merged = landing.filter(|(l, _)| l.parts > 1 && l.force_before_n.is_none());
-        if let Some((l, _)) = merged {
+        if let Some((l, _)) = landing
+            && let Some(stray_n) = l.unsteady_force_n
+            && force_before.is_none()
+        {
+            anomalies.push(Anomaly::UnsteadyForce {
+                t_s: l.t_s,
+                stray_n,
+            });
+        } else if let Some((l, _)) = merged {
             anomalies.push(Anomaly::MergedSteps {
                 t_s: l.t_s,
                 parts: l.parts,
@@ -573,11 +616,19 @@ impl PushObserver {
                 && self.detector.noise_threshold_m() > {
                     // No step: a jump this small could have been missed. After a step no larger
                     // than four times the smallest landing to expect (it may have been an
-                    // unstable edge's, of that size): a landing after it could have been.
+                    // unstable edge's, of that size), or after any step at a low rate (an
+                    // unstable edge's step can be the larger): a landing after it could have
+                    // been.
                     match (l, self.smallest_jump_m) {
                         (None, Some(j)) => self.confident_jump_m.min(j),
                         (None, None) => self.confident_jump_m,
-                        (Some((s, _)), Some(j)) if s.jump_m.abs() < 4.0 * j => j,
+                        // At a rate where the smoothing window is held at its fewest samples
+                        // (a landing's jump is then read on few samples), after any step.
+                        (Some((s, _)), Some(j))
+                            if s.jump_m.abs() < 4.0 * j || self.few_samples_per_window =>
+                        {
+                            j
+                        }
                         (Some(_), _) => f64::INFINITY,
                     }
                 } =>
@@ -589,6 +640,22 @@ impl PushObserver {
                 });
             }
             _ => {}
+        }
+        // No step at all, and a jump at contact start too small to tell from slip there: a
+        // landing as the part met the fence may hide in it.
+        if let Some(e) = self.detector.weak_early_jump()
+            && landing.is_none()
+            && this.steps.is_empty()
+            && this.early_direction.is_none()
+            && !anomalies
+                .iter()
+                .any(|a| matches!(a, Anomaly::LowConfidence { .. }))
+        {
+            anomalies.push(Anomaly::LowConfidence {
+                t_s: e.t_s,
+                jump_m: None,
+                threshold_m: self.detector.early_jump_floor_m(),
+            });
         }
         if dropped > 0 {
             anomalies.push(Anomaly::TooManySteps { dropped });
