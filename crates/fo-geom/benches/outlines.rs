@@ -1,6 +1,6 @@
 //! Loading parts of many vertices: validation (the sweep line, the hull) and the ideal forces
-//! (the grid quadrature), for outlines of 100 000 vertices that the former quadratic checks
-//! took minutes over.
+//! (the limit surface's closed forms, summed over every loaded edge), for outlines of 100 000
+//! vertices that the former quadratic checks took minutes over.
 #![allow(missing_docs)] // criterion's macros generate undocumented items
 
 use std::hint::black_box;

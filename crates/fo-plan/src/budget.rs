@@ -175,8 +175,9 @@ mod tests {
 
     #[test]
     fn a_time_limit_runs_out() {
-        let mut m = Meter::start(&Budget::seconds(0.02));
+        // The clock read before the meter's: its deadline is at least 20 ms after this.
         let t = Instant::now();
+        let mut m = Meter::start(&Budget::seconds(0.02));
         while m.spend() {
             assert!(t.elapsed() < Duration::from_secs(5), "never ran out");
         }

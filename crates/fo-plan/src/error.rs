@@ -2,7 +2,7 @@
 
 use fo_geom::GeomError;
 
-use crate::sensor::SensorKind;
+use crate::sensor_kind::SensorKind;
 use crate::set::StateSet;
 
 /// Why a planner, a plan file or a plan check was refused.
@@ -85,7 +85,7 @@ pub enum PlanError {
     },
     /// Force intervals were given to a planner that reads no force.
     #[error("force intervals need the force sensor model, not {0}")]
-    IntervalsWithoutForce(crate::sensor::SensorKind),
+    IntervalsWithoutForce(SensorKind),
     /// The push model could not answer a query.
     #[error(transparent)]
     Geom(#[from] GeomError),

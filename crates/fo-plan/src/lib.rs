@@ -67,8 +67,10 @@ pub mod plan;
 pub mod planner;
 mod readings;
 pub mod render;
+pub mod robust;
 mod search;
 pub mod sensor;
+mod sensor_kind;
 mod sensorless;
 pub mod set;
 pub mod uncertainty;
@@ -92,7 +94,8 @@ pub use plan::{
     SensorSpec, StateEntry,
 };
 pub use planner::Planner;
+pub use robust::UncertaintyReport;
 pub use sensor::{DEFAULT_DIAMETER_DELTA_M, DEFAULT_FORCE_TOLERANCE, SensorKind, SensorModel};
 pub use set::StateSet;
-pub use uncertainty::{Uncertainty, UncertaintyReport};
+pub use uncertainty::Uncertainty;
 pub use verify::{VerifyConfig, VerifyReport, verify};

@@ -1,59 +1,15 @@
 //! Sensor models (DESIGN.md "Sensor models and readings"; paper §4.2, §4.6, §6.6): what a push
 //! tells the planner.
 
-use std::fmt;
 use std::str::FromStr;
 
-use serde::{Deserialize, Serialize};
-
 use crate::error::PlanError;
+pub use crate::sensor_kind::SensorKind;
 
 /// Default relative force tolerance: readings are f_ideal·(1 ± 0.4) (paper §8.2).
 pub const DEFAULT_FORCE_TOLERANCE: f64 = 0.4;
 /// Default diameter sensor uncertainty: width ± 0.5 mm (m).
 pub const DEFAULT_DIAMETER_DELTA_M: f64 = 0.5e-3;
-
-/// The name of a sensor model, as on the command line and in plan files (serde: `"none"`,
-/// `"direction"`, `"force"`, `"diameter"`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SensorKind {
-    /// No sensing: sensorless orienting to symmetry.
-    None,
-    /// Rotation direction (CW or CCW) of each push.
-    Direction,
-    /// Rotation direction and the fence force just before the step.
-    Force,
-    /// The width across the fence after each push (a diameter sensor, after Akella and Mason).
-    Diameter,
-}
-
-impl SensorKind {
-    /// All kinds, in the order of the paper's comparison table.
-    pub const ALL: [SensorKind; 4] = [
-        SensorKind::None,
-        SensorKind::Direction,
-        SensorKind::Force,
-        SensorKind::Diameter,
-    ];
-
-    /// `"none"`, `"direction"`, `"force"` or `"diameter"`.
-    #[must_use]
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::None => "none",
-            Self::Direction => "direction",
-            Self::Force => "force",
-            Self::Diameter => "diameter",
-        }
-    }
-}
-
-impl fmt::Display for SensorKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
 
 impl FromStr for SensorKind {
     type Err = PlanError;
