@@ -116,17 +116,15 @@ pub fn rate_hz(value: &str) -> Result<f64, String> {
     }
 }
 
-/// A fence position across the sensor: within [`fo_sense::sensor::MAX_FENCE_OFFSET_M`] of it
-/// (mm, signed).
+/// A distance from the sensor axis (the fence's, or a contact's across it): within
+/// [`fo_sense::sensor::MAX_FENCE_OFFSET_M`] of it (mm, signed).
 pub fn fence_x_mm(value: &str) -> Result<f64, String> {
     let x = number(value)?;
     let max_mm = fo_sense::sensor::MAX_FENCE_OFFSET_M * 1e3;
     if x.abs() <= max_mm {
         Ok(x)
     } else {
-        Err(format!(
-            "the fence must be within {max_mm} mm of the sensor"
-        ))
+        Err(format!("must be within {max_mm} mm of the sensor axis"))
     }
 }
 

@@ -43,9 +43,50 @@ pub fn main() -> ExitCode {
     match commands::run(cli.command).and_then(|code| out::finish().map(|()| code)) {
         Ok(code) => code,
         Err(err) => {
-            // One line: the error and its causes, joined by ": ".
-            eprintln!("fo: error: {err:#}");
+            eprintln!("fo: error: {}", one_line(&err));
             ExitCode::FAILURE
         }
+    }
+}
+
+/// The error and its causes in one line, joined by ": ", each cause once: a library error that
+/// already says its cause in its own message is not followed by that cause again.
+fn one_line(err: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in err.chain() {
+        let text = cause.to_string().replace('\n', " ");
+        if line.ends_with(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("inner")]
+    struct Inner;
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("outer: {0}")]
+    struct SaysItsCause(#[source] Inner);
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("outer")]
+    struct Wraps(#[source] Inner);
+
+    #[test]
+    fn causes_are_joined_once() {
+        let said = anyhow::Error::new(SaysItsCause(Inner)).context("file.json");
+        assert_eq!(one_line(&said), "file.json: outer: inner");
+        let wrapped = anyhow::Error::new(Wraps(Inner)).context("file.json");
+        assert_eq!(one_line(&wrapped), "file.json: outer: inner");
     }
 }
