@@ -38,7 +38,8 @@ pub enum PartErrorKind {
         /// The most accepted.
         max: usize,
     },
-    /// The name holds a control character (a newline, a tab, …).
+    /// The name holds a control character (a newline, a tab, …) or a bidirectional-text
+    /// control (a right-to-left override, …).
     ControlCharacterInName {
         /// Its 0-based index among the name's characters.
         index: usize,

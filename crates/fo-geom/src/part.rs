@@ -177,13 +177,14 @@ impl Part {
         let origin = path.display().to_string();
         let text = read_capped(path, MAX_PART_FILE_BYTES)
             .map_err(|kind| PartError::new(origin.clone(), None, kind))?;
-        match path.extension().and_then(|e| e.to_str()) {
-            Some("json") => Self::from_json_str(&text, &origin),
-            Some("toml") => Self::from_toml_str(&text, &origin),
-            other => Err(PartError::new(
+        let extension = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        match extension.to_ascii_lowercase().as_str() {
+            "json" => Self::from_json_str(&text, &origin),
+            "toml" => Self::from_toml_str(&text, &origin),
+            _ => Err(PartError::new(
                 origin,
                 None,
-                PartErrorKind::UnknownFormat(other.unwrap_or("").to_owned()),
+                PartErrorKind::UnknownFormat(extension.to_owned()),
             )),
         }
     }
@@ -412,7 +413,9 @@ fn extent(points: &[Point2<f64>]) -> f64 {
 }
 
 /// A name refused, or accepted: not blank, at most [`MAX_NAME_CHARS`] characters, no control
-/// characters (a newline or a tab would break the tables, plans and graphs it heads).
+/// characters (a newline or a tab would break the tables, plans and graphs it heads) and no
+/// bidirectional-text controls (U+202A–U+202E, U+2066–U+2069: they reorder what is printed
+/// after them).
 fn check_name(name: &str) -> Result<(), PartErrorKind> {
     if name.trim().is_empty() {
         return Err(PartErrorKind::EmptyName);
@@ -424,7 +427,12 @@ fn check_name(name: &str) -> Result<(), PartErrorKind> {
             max: MAX_NAME_CHARS,
         });
     }
-    if let Some((index, c)) = name.chars().enumerate().find(|(_, c)| c.is_control()) {
+    let bidi = |c: char| matches!(c, '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}');
+    if let Some((index, c)) = name
+        .chars()
+        .enumerate()
+        .find(|&(_, c)| c.is_control() || bidi(c))
+    {
         return Err(PartErrorKind::ControlCharacterInName { index, c });
     }
     Ok(())

@@ -245,6 +245,8 @@ fn names_are_one_line_of_text() {
     for (name, want) in [
         ("a\\nb", "control character '\\n'"),
         ("tab\\there", "control character '\\t'"),
+        // A right-to-left override would print what follows it backwards.
+        ("safe\\u202Eevil", "control character '\\u{202e}'"),
     ] {
         let text = format!("name = \"{name}\"\nmass_kg = 0.2\nfriction = 0.3\n{SQUARE}");
         let (msg, kind) = refusal("name.toml", &text);
@@ -364,4 +366,14 @@ fn absurd_mass() {
         assert!(matches!(kind, PartErrorKind::Absurd(_)), "{mass}: {kind:?}");
         assert_mentions(&msg, &["field \"mass_kg\"", "kg"]);
     }
+}
+
+/// The file's kind is its extension in any case: `.TOML` and `.Json` load as `.toml` and `.json`.
+#[test]
+fn extensions_are_read_in_any_case() {
+    let toml = format!("name = \"sq\"\nmass_kg = 0.2\nfriction = 0.3\n{SQUARE}");
+    let upper = write("square.TOML", &toml);
+    assert_eq!(Part::from_path(&upper).expect("loads").name(), "sq");
+    let (msg, _) = refusal("square.tml", &toml);
+    assert_mentions(&msg, &["tml"]);
 }

@@ -207,17 +207,28 @@ impl FtSensor {
         }
         if let Some(q) = self.force_resolution_n {
             positive("sensor.force_resolution_n", q)?;
+            at_most("sensor.force_resolution_n", q, MAX_FORCE_N, "N")?;
         }
         if let Some(q) = self.torque_resolution_nm {
             positive("sensor.torque_resolution_nm", q)?;
+            at_most("sensor.torque_resolution_nm", q, MAX_TORQUE_NM, "N·m")?;
         }
         non_negative("sensor.force_noise_n", self.force_noise_n)?;
+        at_most("sensor.force_noise_n", self.force_noise_n, MAX_FORCE_N, "N")?;
         non_negative("sensor.torque_noise_nm", self.torque_noise_nm)?;
+        at_most(
+            "sensor.torque_noise_nm",
+            self.torque_noise_nm,
+            MAX_TORQUE_NM,
+            "N·m",
+        )?;
         for v in self.force_bias_n.iter() {
             finite("sensor.force_bias_n", *v)?;
+            at_most("sensor.force_bias_n", v.abs(), MAX_FORCE_N, "N")?;
         }
         for v in self.torque_bias_nm.iter() {
             finite("sensor.torque_bias_nm", *v)?;
+            at_most("sensor.torque_bias_nm", v.abs(), MAX_TORQUE_NM, "N·m")?;
         }
         positive("sensor.filter_s", self.filter_s)?;
         if self.filter_s > 1.0 {
@@ -228,6 +239,26 @@ impl FtSensor {
         }
         Ok(())
     }
+}
+
+/// Largest force a sensor's resolution, noise or bias may be (N): ten times the range of the
+/// largest six-axis F/T sensors; beyond it a value is a typing error, not a sensor.
+pub const MAX_FORCE_N: f64 = 1e5;
+/// Largest torque a sensor's resolution, noise or bias may be (N·m); see [`MAX_FORCE_N`].
+pub const MAX_TORQUE_NM: f64 = 1e4;
+
+/// `field`'s `value` (in `unit`) at most `max`.
+fn at_most(field: &'static str, value: f64, max: f64, unit: &str) -> Result<(), SenseError> {
+    if value > max {
+        return Err(SenseError::config(
+            field,
+            format!(
+                "{} {unit} is more than {max} {unit}",
+                fo_geom::number::short(value)
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Farthest fence face from the sensor origin accepted (m), as part coordinates are.
@@ -273,6 +304,27 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("sensor.force_resolution_n"), "{err}");
+        // Finite but beyond any sensor: a typing error, named, and printed short.
+        for (sensor, field) in [
+            (
+                FtSensor::default().with_resolution(Some(1e308), None),
+                "sensor.force_resolution_n",
+            ),
+            (
+                FtSensor::default().with_noise(0.0, 1e300),
+                "sensor.torque_noise_nm",
+            ),
+            (
+                FtSensor {
+                    force_bias_n: Vector3::new(-1e300, 0.0, 0.0),
+                    ..FtSensor::default()
+                },
+                "sensor.force_bias_n",
+            ),
+        ] {
+            let err = sensor.validate().unwrap_err().to_string();
+            assert!(err.contains(field) && err.len() < 200, "{err}");
+        }
     }
 
     #[test]

@@ -96,6 +96,10 @@ impl Default for CellConfig {
 
 /// Fastest belt simulated (m/s): pushes stay quasi-static well below it.
 const MAX_BELT_SPEED_M_S: f64 = 0.2;
+
+/// The slowest belt accepted (m/s): 0.1 mm/s; slower, a push takes hours of simulated time
+/// and never settles in the trial's time.
+const MIN_BELT_SPEED_M_S: f64 = 1e-4;
 /// Longest sensor filter accepted in a cell (s).
 const MAX_FILTER_S: f64 = 0.05;
 
@@ -217,8 +221,8 @@ impl CellConfig {
         check(
             "belt_speed_m_s",
             v,
-            v > 0.0 && v <= MAX_BELT_SPEED_M_S,
-            "must be a speed in (0, 0.2] m/s (quasi-static pushing)",
+            (MIN_BELT_SPEED_M_S..=MAX_BELT_SPEED_M_S).contains(&v),
+            "must be a speed in [0.0001, 0.2] m/s (quasi-static pushing that settles)",
         )?;
         for (field, v) in [
             ("friction_push_spread", self.friction_push_spread),
@@ -619,6 +623,11 @@ mod tests {
             ("[sensor]\nsample_rate_hz = 0.0\n", "sensor.sample_rate_hz"),
             ("jerk_probability = 2.0\n", "jerk_probability"),
             ("belt_speed_m_s = \"fast\"\n", "belt_speed_m_s"),
+            ("belt_speed_m_s = 1e-300\n", "belt_speed_m_s"),
+            (
+                "[sensor]\nforce_bias_n = [1e300, 0, 0]\n",
+                "sensor.force_bias_n",
+            ),
         ] {
             let err = CellConfig::from_toml_str(text, "c.toml")
                 .unwrap_err()
