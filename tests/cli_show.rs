@@ -123,6 +123,11 @@ fn a_part_gives_its_five_figures() {
         "-o",
         s(&here),
     ]);
+    // Five figures go in a directory, not in one file.
+    let svg = here.join("one.svg");
+    let to_file = fo(&["show", "parts/hammer.toml", "-o", s(&svg)]);
+    assert!(one_line_error(&to_file).contains("-o takes the directory"));
+    assert!(!svg.exists());
     // Out of its range: a usage error, exit 2.
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     let err = stderr(&out);

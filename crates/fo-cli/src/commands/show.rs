@@ -232,6 +232,15 @@ fn show_part(args: &Args) -> Result<()> {
     let part = Part::from_path(&args.input)?;
     let mechanics = Mechanics::new(&part);
     let dir = args.output.clone().unwrap_or_else(|| PathBuf::from("."));
+    if dir
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
+    {
+        bail!(
+            "-o {}: a part draws five figures; -o takes the directory they go in",
+            dir.display()
+        );
+    }
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let model = mechanics.push_model();
     let name = || args.input.display().to_string();
