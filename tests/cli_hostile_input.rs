@@ -114,6 +114,15 @@ fn a_closed_output_ends_every_command_quietly() {
         &["plan", "parts/hammer.toml", "--sensor", "force"],
         &["compare", "parts/square-25.toml", "parts/l-bracket.toml"],
         &["check", "parts/square-25.toml", "--angles", "3"],
+        // A file output that is the closed pipe.
+        &[
+            "push",
+            "parts/hammer.toml",
+            "--facing-deg",
+            "10",
+            "--trace",
+            "/dev/stdout",
+        ],
         &[
             "sensor-check",
             "parts/hammer.toml",

@@ -42,11 +42,25 @@ pub fn main() -> ExitCode {
     };
     match commands::run(cli.command).and_then(|code| out::finish().map(|()| code)) {
         Ok(code) => code,
+        // An output that is a closed pipe (`--trace /dev/stdout | head -c1`) ends the program
+        // quietly, as a closed standard output does.
+        Err(err) if closed_pipe(&err) => ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("fo: error: {}", one_line(&err));
             ExitCode::FAILURE
         }
     }
+}
+
+/// Whether `err` comes from writing into a pipe whose reader has gone (an I/O error of its own,
+/// or one the trace and log writers pass on as theirs).
+fn closed_pipe(err: &anyhow::Error) -> bool {
+    let broken = |e: &std::io::Error| e.kind() == std::io::ErrorKind::BrokenPipe;
+    err.chain().any(|cause| {
+        cause.downcast_ref::<std::io::Error>().is_some_and(broken)
+            || matches!(cause.downcast_ref(), Some(fo_sense::SenseError::Io(e)) if broken(e))
+            || matches!(cause.downcast_ref(), Some(fo_mcap::LogError::Io(e)) if broken(e))
+    })
 }
 
 /// The error and its causes in one line, joined by ": ", each cause once: a library error that
