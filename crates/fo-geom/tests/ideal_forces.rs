@@ -17,19 +17,7 @@ use proptest::prelude::*;
 
 /// Every part file in `parts/`, with its file name.
 fn library() -> Vec<(String, Part)> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../parts");
-    let mut paths: Vec<_> = std::fs::read_dir(dir)
-        .expect("parts/")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            matches!(
-                p.extension().and_then(|e| e.to_str()),
-                Some("toml" | "json")
-            )
-        })
-        .collect();
-    paths.sort();
-    paths
+    fo_testkit::part_files()
         .iter()
         .map(|p| {
             let part = Part::from_path(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));

@@ -18,20 +18,9 @@ fn planner(part: &Part, sensor: SensorModel) -> Option<Planner> {
 }
 
 fn library_parts() -> Vec<Part> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../parts");
-    let mut paths: Vec<_> = std::fs::read_dir(dir)
-        .map(|d| d.filter_map(|e| e.ok().map(|e| e.path())).collect())
-        .unwrap_or_default();
-    paths.sort();
-    paths
-        .into_iter()
-        .filter(|p| {
-            matches!(
-                p.extension().and_then(|e| e.to_str()),
-                Some("toml" | "json")
-            )
-        })
-        .filter_map(|p| Part::from_path(&p).ok())
+    fo_testkit::part_files()
+        .iter()
+        .filter_map(|p| Part::from_path(p).ok())
         .collect()
 }
 

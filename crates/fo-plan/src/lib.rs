@@ -51,7 +51,6 @@ mod arcs;
 pub mod budget;
 pub mod calibration;
 pub mod cell;
-#[cfg(test)]
 mod cross_check;
 mod decisions;
 pub mod error;

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::part_mm;
+use common::{l_bracket, part_mm};
 use fo_plan::{Algorithm, GoalKind, Node, Planner, SensorKind, SensorModel, VerifyConfig, verify};
 
 fn plan(part: &fo_geom::Part, sensor: SensorModel) -> fo_plan::Plan {
@@ -176,30 +176,23 @@ fn representative_actions_agree_with_the_push_function() {
     }
 }
 
+/// The L bracket's direction planner and its optimal plan.
+fn l_bracket_direction_plan() -> (Planner, fo_plan::Plan) {
+    let planner = Planner::new(
+        &fo_geom::Mechanics::new(&l_bracket()),
+        SensorModel::with_defaults(SensorKind::Direction),
+    )
+    .expect("planner");
+    let plan = planner.plan(Algorithm::Optimal).expect("plan");
+    (planner, plan)
+}
+
 /// Every done node's states widened to the whole root set: the part is still "in" each done
 /// node, but the plan orients nothing, and the replay must say so; a plan claiming a
 /// symmetry-class goal for a part whose goal is one state is refused outright.
 #[test]
 fn edited_plans_that_orient_nothing_are_refused() {
-    let part = part_mm(
-        "l",
-        &[
-            [0.0, 0.0],
-            [60.0, 0.0],
-            [60.0, 10.0],
-            [10.0, 10.0],
-            [10.0, 40.0],
-            [0.0, 40.0],
-        ],
-        None,
-    )
-    .unwrap();
-    let planner = Planner::new(
-        &fo_geom::Mechanics::new(&part),
-        SensorModel::with_defaults(SensorKind::Direction),
-    )
-    .expect("planner");
-    let plan = planner.plan(Algorithm::Optimal).expect("plan");
+    let (planner, plan) = l_bracket_direction_plan();
     assert_eq!(plan.goal, GoalKind::State);
     let all = plan.root.states().to_vec();
     fn widen(node: &mut Node, all: &[usize]) {
@@ -231,25 +224,7 @@ fn edited_plans_that_orient_nothing_are_refused() {
 /// branches that read the same, a state's ψ moved.
 #[test]
 fn edited_plan_files_are_refused_by_their_check() {
-    let part = part_mm(
-        "l",
-        &[
-            [0.0, 0.0],
-            [60.0, 0.0],
-            [60.0, 10.0],
-            [10.0, 10.0],
-            [10.0, 40.0],
-            [0.0, 40.0],
-        ],
-        None,
-    )
-    .unwrap();
-    let planner = Planner::new(
-        &fo_geom::Mechanics::new(&part),
-        SensorModel::with_defaults(SensorKind::Direction),
-    )
-    .expect("planner");
-    let plan = planner.plan(Algorithm::Optimal).expect("plan");
+    let (planner, plan) = l_bracket_direction_plan();
     plan.check().expect("as planned");
     let Node::Push(root) = &plan.root else {
         panic!("a push first")

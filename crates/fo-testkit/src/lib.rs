@@ -1,5 +1,5 @@
 //! Test support shared by the fo crates (a dev-dependency only): the configuration every
-//! property test runs with.
+//! property test runs with, and the shipped part files.
 //!
 //! By default a property test is replayable: a fixed seed and the few cases it asks for (24 to
 //! 256), so that CI sees the same inputs on every run. A developer who wants new inputs sets
@@ -41,6 +41,27 @@ pub fn proptest_config(cases: u32, seed: u64) -> Config {
         ))),
         ..Config::default()
     }
+}
+
+/// The part files the workspace ships (`parts/*.toml` and `parts/*.json`), in name order.
+///
+/// # Panics
+/// When `parts/` cannot be read: a test run outside the workspace has nothing to test.
+#[must_use]
+pub fn part_files() -> Vec<std::path::PathBuf> {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../parts");
+    let mut paths: Vec<_> = std::fs::read_dir(dir)
+        .expect("the workspace's parts/")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            matches!(
+                p.extension().and_then(|e| e.to_str()),
+                Some("toml" | "json")
+            )
+        })
+        .collect();
+    paths.sort();
+    paths
 }
 
 #[cfg(test)]

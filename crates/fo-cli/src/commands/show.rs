@@ -224,11 +224,8 @@ pub fn run(args: &Args) -> Result<ExitCode> {
 }
 
 fn show_part(args: &Args) -> Result<()> {
+    // In (0, 1): --tolerance is range-checked as it is parsed.
     let tolerance = args.tolerance.unwrap_or(fo_plan::DEFAULT_FORCE_TOLERANCE);
-    finite("tolerance", tolerance)?;
-    if !(tolerance > 0.0 && tolerance < 1.0) {
-        bail!("--tolerance {tolerance}: must be in (0, 1)");
-    }
     let part = Part::from_path(&args.input)?;
     let mechanics = Mechanics::new(&part);
     let dir = args.output.clone().unwrap_or_else(|| PathBuf::from("."));
