@@ -142,6 +142,50 @@ pub const UNSTEADY_FORCE_FRACTION: f64 = 0.12;
 /// to sample tilt it.
 const FORCE_FIT_SAMPLES: usize = 5;
 
+/// A force before a landing chatters when its samples' high-frequency scatter exceeds this
+/// fraction of it (plus the sensor's noise): a quarter of the 2 % a reading is held to.
+pub const CHATTER_FRACTION: f64 = 0.005;
+
+/// … and when the samples' deviations from their line alternate: their lag-1 autocorrelation
+/// is below minus this (a chatter repeating every two samples has −1, every three −0.5).
+pub const CHATTER_CORRELATION: f64 = 0.3;
+
+/// A chattering force is read off the line through the samples of this long before the
+/// landing (s), where they follow a line: its samples average the chatter out.
+pub const CHATTER_FIT_S: f64 = 0.15;
+
+/// A chattering force is unsteady when the standard error of its reading exceeds this
+/// fraction of it (plus the sensor's noise): 2.5 standard errors within the 2 % a reading is
+/// held to.
+pub const CHATTER_ERROR_FRACTION: f64 = 0.008;
+
+/// … or when the samples stray from that line by more than this multiple of their
+/// high-frequency scatter (a trend that bends within the fit; chatter alone strays by at most
+/// its scatter).
+pub const CHATTER_BEND: f64 = 1.5;
+
+/// The force before a landing as read at a low rate ([`StepDetector::force_before`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ForceRead {
+    /// The force (N).
+    force_n: f64,
+    /// How far the last samples (eight at most) stray from their median (N).
+    stray_n: f64,
+    /// The reading's standard error where the force chatters (N; 0 elsewhere).
+    error_n: f64,
+}
+
+/// A least-squares line through samples by index.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Line {
+    /// Mean value (N), at the samples' centre.
+    mean_n: f64,
+    /// Change per sample (N).
+    slope_n: f64,
+    /// Σ (i − centre)² over the samples.
+    sxx: f64,
+}
+
 /// Samples, at most, whose spread tells an unsteady force.
 const UNSTEADY_SAMPLES: usize = 8;
 
@@ -274,6 +318,8 @@ pub struct StepDetector {
     /// The guard time in samples, rounded (0 at a rate below one sample per guard time).
     guard_time: usize,
     force_window: usize,
+    /// Samples of [`CHATTER_FIT_S`] where the guard time is under a sample (0 elsewhere).
+    chatter_fit: usize,
     /// The configured sensor's f_x noise (N).
     force_sigma_n: f64,
     settle: usize,
@@ -317,7 +363,15 @@ impl StepDetector {
     pub fn new(config: &SenseConfig) -> Result<Self, SenseError> {
         let d: Derived = config.derive()?;
         let (w, h) = (d.long_smoothing, d.slip_window);
+        let guard_time = (config.force_guard_s * config.sensor.sample_rate_hz).round() as usize;
+        // ok: the rate is validated finite and bounded, so the product is a small count.
+        let chatter_fit = if guard_time < d.force_guard {
+            (CHATTER_FIT_S * config.sensor.sample_rate_hz).ceil() as usize
+        } else {
+            0
+        };
         let len = (4 * w + d.landing + d.force_guard + d.force_window)
+            .max(3 * w + d.landing + d.force_guard + chatter_fit)
             .max(2 * w + 2 * h + 1)
             .max(3 * w + 2 * h + 1)
             + 2;
@@ -326,8 +380,9 @@ impl StepDetector {
             w,
             h,
             guard: d.force_guard,
-            guard_time: (config.force_guard_s * config.sensor.sample_rate_hz).round() as usize,
+            guard_time,
             force_window: d.force_window,
+            chatter_fit,
             force_sigma_n: config.sensor.force_sigma_n(),
             settle: d.settle,
             landing: d.landing,
@@ -683,16 +738,18 @@ impl StepDetector {
             let here = self.slot(i).y_m * sign;
             let new_ground = here > farthest;
             farthest = farthest.max(here);
-            // A valley between two moves: a move less than half the move before and the one
-            // after, both large. At a low rate the sensor's own filter blends a move into the
-            // sample after it, so one sample at the level between two moves need not be
-            // within `quiet` of the sample before.
+            // A valley between two moves: a move smaller, by `quiet` at least, than the move
+            // before and the one after, both large. At a low rate the sensor's own filter
+            // blends a move into the sample after it, so one sample at the level between two
+            // moves need not be within `quiet` of the sample before; but one jump, blended,
+            // only spreads its move evenly over the samples of the filter, and slows down
+            // and speeds up again only between two jumps.
             let valley = i >= first + span
                 && i + span <= last
-                && inc.abs() < 0.5 * inc_at(i - span).min(inc_at(i + span))
+                && inc.abs() < inc_at(i - span).min(inc_at(i + span)) - quiet
                 && inc_at(i - span) >= big
                 && inc_at(i + span) >= big;
-            if inc >= big {
+            if inc >= big && !valley {
                 if !in_part && new_ground {
                     parts += 1;
                     // The move over (i − span, i] began after i − span.
@@ -750,16 +807,19 @@ impl StepDetector {
             });
         let read = window.map(|(lo, b)| self.force_before(lo, b, floor));
         // A sample this far from the others is no force the part pressed with steadily (an
-        // impact, a contact dropout, the landing's start).
+        // impact, a contact dropout, the landing's start); nor is a chatter whose reading is
+        // this uncertain.
+        let sigma = self.force_sigma_n();
         let unsteady_force_n = read
-            .filter(|&(f, stray)| {
-                stray
-                    > UNSTEADY_FORCE_FRACTION * f.abs()
-                        + UNSTEADY_FORCE_SIGMA * self.force_sigma_n()
+            .filter(|r| {
+                r.stray_n > UNSTEADY_FORCE_FRACTION * r.force_n.abs() + UNSTEADY_FORCE_SIGMA * sigma
+                    || r.error_n > CHATTER_ERROR_FRACTION * r.force_n.abs() + sigma
             })
-            .map(|(_, stray)| stray);
+            .map(|r| r.stray_n);
         let window = window.filter(|_| unsteady_force_n.is_none());
-        let force_before_n = read.filter(|_| unsteady_force_n.is_none()).map(|(f, _)| f);
+        let force_before_n = read
+            .filter(|_| unsteady_force_n.is_none())
+            .map(|r| r.force_n);
         let force_window_s = window.map(|(lo, b)| [self.slot(lo).t_s, self.slot(b).t_s]);
         let settles_previous = self.settles_previous(a, after, sign);
         DetectedStep {
@@ -783,9 +843,7 @@ impl StepDetector {
     }
 
     /// The force before a landing from the force window `[lo, b]` (run indices), no sample
-    /// before `floor` used, and how far the samples there stray from their median at a low rate
-    /// (N; 0 at a rate of a sample per guard time or more, where the window's mean averages a
-    /// short glitch out).
+    /// before `floor` used (see [`ForceRead`]).
     ///
     /// The force is the mean f_x over the window (paper §8.4). Where the guard time is under
     /// one sample period, each sample averages over its whole period and the window's mean is
@@ -793,10 +851,24 @@ impl StepDetector {
     /// sample, so long before the landing that a force changing at a fast belt is off by more
     /// than the 2 % the ideal force is compared with: the mean is carried to that end along the
     /// slope of the least-squares line through the window and the samples before it (twice
-    /// the window's samples and [`FORCE_FIT_SAMPLES`] at least, where there are). The stray is the largest distance of the last of those samples
-    /// (eight at most) from their median.
-    fn force_before(&self, lo: usize, b: usize, floor: usize) -> (f64, f64) {
+    /// the window's samples and [`FORCE_FIT_SAMPLES`] at least, where there are).
+    ///
+    /// A force that chatters from sample to sample (a contact that alternates faster than the
+    /// sensor samples) makes the last samples a poor reading whatever the window: where the
+    /// samples' high-frequency scatter (the spread of their second differences, which a smooth
+    /// trend does not have) is more than [`CHATTER_FRACTION`] of the force above the sensor's
+    /// noise, and the samples alternate about their line ([`CHATTER_CORRELATION`]), the
+    /// reading is the end of the line through the samples of the last
+    /// [`CHATTER_FIT_S`] (the whole window and fit at least), and its standard error is that
+    /// line's at its end from the samples' spread about it and its correlation from sample to
+    /// sample (infinite where the samples bend away from the line).
+    fn force_before(&self, lo: usize, b: usize, floor: usize) -> ForceRead {
         let mean = self.mean_fx(lo, b);
+        let steady = |force_n| ForceRead {
+            force_n,
+            stray_n: 0.0,
+            error_n: 0.0,
+        };
         let oldest = self.n.saturating_sub(self.ring.len() - 1);
         let m = b - lo + 1;
         let first = (b + 1)
@@ -804,22 +876,12 @@ impl StepDetector {
             .max(floor)
             .max(oldest)
             .min(lo);
-        if b < first + 2 {
-            return (mean, 0.0);
+        if b < first + 2 || self.guard_time >= self.guard {
+            return steady(mean);
         }
         let fx = |i: usize| self.window(i, i, self.sum_fx, |s| s.sum_fx);
-        let centre = 0.5 * (first + b) as f64;
-        let f_mean = self.mean_fx(first, b);
-        let (mut sxy, mut sxx) = (0.0, 0.0);
-        for i in first..=b {
-            let dx = i as f64 - centre;
-            sxy += dx * (fx(i) - f_mean);
-            sxx += dx * dx;
-        }
-        let slope = sxy / sxx;
-        if self.guard_time >= self.guard {
-            return (mean, 0.0);
-        }
+        let line = self.line_fx(first, b);
+        let carried = mean + line.slope_n * 0.5 * m as f64;
         // The median of the last samples (a fixed buffer: at such a rate the window holds a
         // few samples).
         let mut last = [0.0; UNSTEADY_SAMPLES];
@@ -828,11 +890,93 @@ impl StepDetector {
             *v = fx(b - j);
         }
         let median = NoiseEstimate::median(&mut last[..k]);
-        let stray = last[..k]
+        let stray_n = last[..k]
             .iter()
             .map(|v| (v - median).abs())
             .fold(0.0, f64::max);
-        (mean + slope * 0.5 * m as f64, stray)
+        // High-frequency scatter: for independent samples of spread σ a second difference
+        // has spread √6·σ.
+        let (mut s2, mut count) = (0.0, 0usize);
+        for i in first + 1..b {
+            let d2 = fx(i - 1) - 2.0 * fx(i) + fx(i + 1);
+            s2 += d2 * d2;
+            count += 1;
+        }
+        let scatter_n = (s2 / (6.0 * count as f64)).sqrt();
+        if scatter_n <= CHATTER_FRACTION * carried.abs() + self.force_sigma_n() {
+            return ForceRead {
+                force_n: carried,
+                stray_n,
+                error_n: 0.0,
+            };
+        }
+        let span = self.chatter_fit.max(b + 1 - first);
+        let from = (b + 1)
+            .saturating_sub(span)
+            .max(floor)
+            .max(oldest)
+            .min(first);
+        let wide = self.line_fx(from, b);
+        let centre = 0.5 * (from + b) as f64;
+        let end = b as f64 + 0.5 - centre;
+        let samples = (b + 1 - from) as f64;
+        let residual = |i: usize| fx(i) - wide.mean_n - wide.slope_n * (i as f64 - centre);
+        let (mut rr, mut lag) = (0.0, 0.0);
+        for i in from..=b {
+            rr += residual(i).powi(2);
+            if i > from {
+                lag += residual(i) * residual(i - 1);
+            }
+        }
+        let off_line = (rr / samples).sqrt();
+        let rho = if rr > 0.0 { lag / rr } else { 0.0 };
+        // Scatter that does not alternate (a contact dropout, bumps now and then) is no
+        // chatter the line would average out: the last samples stand, as for a steady force.
+        if rho > -CHATTER_CORRELATION {
+            return ForceRead {
+                force_n: carried,
+                stray_n,
+                error_n: 0.0,
+            };
+        }
+        // The line's standard error at its end, from the samples' own spread about it (two
+        // degrees of freedom taken by the line), for residuals correlated from sample to
+        // sample as their lag-1 autocorrelation ρ says: the variance of a mean of such
+        // samples is (1 + ρ)/(1 − ρ) times that of independent ones (a chatter that alternates
+        // from sample to sample, ρ near −1, averages out; a wander, ρ > 0, does not). ρ is
+        // held within [−0.8, 0.95] so that no reading is trusted for its pattern alone.
+        let error_n = if off_line > CHATTER_BEND * scatter_n + self.force_sigma_n() {
+            f64::INFINITY
+        } else {
+            let spread_n = off_line * (samples / (samples - 2.0).max(1.0)).sqrt();
+            let rho = rho.clamp(-0.8, 0.95);
+            spread_n
+                * (1.0 / samples + end * end / wide.sxx).sqrt()
+                * ((1.0 + rho) / (1.0 - rho)).sqrt()
+        };
+        ForceRead {
+            force_n: wide.mean_n + wide.slope_n * end,
+            stray_n,
+            error_n,
+        }
+    }
+
+    /// The least-squares line through f_x of samples `[a, b]` (run indices, b ≥ a + 1).
+    fn line_fx(&self, a: usize, b: usize) -> Line {
+        let fx = |i: usize| self.window(i, i, self.sum_fx, |s| s.sum_fx);
+        let centre = 0.5 * (a + b) as f64;
+        let mean_n = self.mean_fx(a, b);
+        let (mut sxy, mut sxx) = (0.0, 0.0);
+        for i in a..=b {
+            let dx = i as f64 - centre;
+            sxy += dx * (fx(i) - mean_n);
+            sxx += dx * dx;
+        }
+        Line {
+            mean_n,
+            slope_n: sxy / sxx,
+            sxx,
+        }
     }
 
     /// The standard deviation of one f_x sample (N): the configured sensor's, scaled by the

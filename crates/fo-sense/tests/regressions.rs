@@ -119,3 +119,54 @@ fn a_slow_rotation_landing_over_20_ms() {
         }
     }
 }
+
+/// A contact that chatters faster than the sensor samples (a part pressed at 1 mm/s, its
+/// force alternating between two contact configurations every millisecond) read at 150 Hz:
+/// the samples repeat a three-sample pattern of ±`chatter` around the mean force (the last
+/// before the landing high), which rises
+/// by 1 % over the last second; the contact then jumps from +26 mm to +1 mm. `fo sense` once
+/// read the last sample before the landing, off by the chatter. (The contact moves −y: CCW.)
+fn chattering_push(chatter: f64) -> Vec<WrenchSample> {
+    let rate = 150.0;
+    let mean = |t: f64| 0.5 * (1.0 + 0.01 * (t - 13.0));
+    let pattern = [-chatter, 0.0, chatter];
+    (0..(16.0 * rate) as usize)
+        .map(|i| {
+            let t = i as f64 / rate;
+            if t < 1.0 {
+                at(t, 0.0, 0.0, 0.0)
+            } else if t < 14.2 {
+                at(t, 0.026, mean(t) * (1.0 + pattern[i % 3]), 0.0)
+            } else {
+                at(t, 0.001, 1.0, 0.0)
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn a_force_chattering_between_samples_is_averaged_or_declared() {
+    let config = SenseConfig::for_sensor(
+        FtSensor::ideal()
+            .with_fence_sensor_x_m(0.0)
+            .with_sample_rate_hz(150.0),
+    );
+    let truth = 0.5 * (1.0 + 0.01 * 1.2);
+    // ±1.8 %: averaged over the samples before the landing, within 0.5 % of the mean.
+    let obs = observe(&chattering_push(0.018), &config).unwrap();
+    assert_eq!(obs.direction, Some(Rotation::Ccw), "{obs:?}");
+    let force = obs.force_before_step_n.expect("a force before the landing");
+    assert!((force - truth).abs() < 0.005 * truth, "{force} vs {truth}");
+    // ±6 %: no reading is that good; the observation says so.
+    let obs = observe(&chattering_push(0.06), &config).unwrap();
+    assert_eq!(obs.direction, Some(Rotation::Ccw), "{obs:?}");
+    match obs.force_before_step_n {
+        Some(f) => assert!((f - truth).abs() < 0.02 * truth, "{f} vs {truth}"),
+        None => assert!(
+            obs.anomalies
+                .iter()
+                .any(|a| matches!(a, fo_sense::Anomaly::UnsteadyForce { .. })),
+            "{obs:?}"
+        ),
+    }
+}

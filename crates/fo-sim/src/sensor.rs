@@ -28,6 +28,16 @@ struct Planar {
     mz: f64,
 }
 
+/// A wrench held over one physics step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Held {
+    /// Start of the step (s).
+    from_s: f64,
+    /// End of the step (s).
+    to_s: f64,
+    wrench: Planar,
+}
+
 /// Samples the fence wrench at a fixed rate.
 #[derive(Debug, Clone)]
 pub struct SimulatedSensor {
@@ -36,8 +46,8 @@ pub struct SimulatedSensor {
     period_s: f64,
     window_s: f64,
     rng: Rng,
-    /// The physics steps inside the filter window: (duration, wrench).
-    recent: VecDeque<(f64, Planar)>,
+    /// The physics steps that reach into the next sample's filter window.
+    recent: VecDeque<Held>,
     next_index: u64,
 }
 
@@ -97,33 +107,51 @@ impl SimulatedSensor {
         self.feed_planar(t_end_s, dt_s, planar)
     }
 
+    /// Holds `planar` over `[t_end_s − dt_s, t_end_s]` and emits the sample whose instant τ
+    /// that step reaches: the time-weighted mean of the held wrenches over exactly
+    /// `[τ − window, τ]` (a step that τ or the window's start cuts counts for its share). The
+    /// windows of consecutive samples so tile time when the window is one sample period: the
+    /// mean of the samples is the mean of the wrench, whatever it does between samples.
     fn feed_planar(&mut self, t_end_s: f64, dt_s: f64, planar: Planar) -> Option<WrenchSample> {
-        self.recent.push_back((dt_s, planar));
-        let mut span: f64 = self.recent.iter().map(|(d, _)| d).sum();
-        // ok: indexing [0] only while more than one step is held.
-        while self.recent.len() > 1 && span - self.recent[0].0 >= self.window_s - 1e-12 {
-            span -= self.recent[0].0;
-            self.recent.pop_front();
-        }
+        self.recent.push_back(Held {
+            from_s: t_end_s - dt_s,
+            to_s: t_end_s,
+            wrench: planar,
+        });
         let due_s = self.next_index as f64 * self.period_s;
-        // The step ending nearest after the due instant emits (half a step of slack, so
-        // round-off in the step times never skips or doubles a sample).
-        if t_end_s < due_s - 0.5 * dt_s {
+        // Round-off in the step times must not put a sample one step late: a step ending
+        // within a millionth of a step of the instant reaches it.
+        if t_end_s < due_s - 1e-6 * dt_s {
             return None;
         }
-        let mut sum = Planar::default();
-        for (d, p) in &self.recent {
-            sum.fx += p.fx * d;
-            sum.fy += p.fy * d;
-            sum.mz += p.mz * d;
+        let from_s = due_s - self.window_s;
+        let (mut sum, mut weight) = (Planar::default(), 0.0);
+        for h in &self.recent {
+            let share = h.to_s.min(due_s) - h.from_s.max(from_s);
+            if share > 0.0 {
+                sum.fx += h.wrench.fx * share;
+                sum.fy += h.wrench.fy * share;
+                sum.mz += h.wrench.mz * share;
+                weight += share;
+            }
         }
-        let w = span.max(f64::MIN_POSITIVE);
-        let mean = Planar {
-            fx: sum.fx / w,
-            fy: sum.fy / w,
-            mz: sum.mz / w,
+        // The first sample of a stream may find less than a window held; a step shorter than
+        // round-off, none (then the wrench of the newest step).
+        let mean = if weight > 0.0 {
+            Planar {
+                fx: sum.fx / weight,
+                fy: sum.fy / weight,
+                mz: sum.mz / weight,
+            }
+        } else {
+            planar
         };
         self.next_index += 1;
+        // Steps that end before the next sample's window are no longer needed.
+        let next_from_s = self.next_index as f64 * self.period_s - self.window_s;
+        while self.recent.front().is_some_and(|h| h.to_s <= next_from_s) {
+            self.recent.pop_front();
+        }
         Some(self.measure(due_s, mean))
     }
 
@@ -253,6 +281,31 @@ mod tests {
         assert_eq!(out.len(), 2);
         assert!((out[0].t_s - 0.004).abs() < 1e-12 && (out[1].t_s - 0.008).abs() < 1e-12);
         assert!((out[0].force_n.x - 1.0).abs() < 1e-12 && (out[1].force_n.x - 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn samples_of_a_chattering_force_average_to_its_mean() {
+        // A contact force alternating step by step (1 and 3 N, 1 ms steps) read at 150 Hz,
+        // whose period is no whole number of steps: the sample windows tile time, so the
+        // samples' mean is the force's mean, 2 N (overlapping windows of whole steps gave
+        // 2 + 1/21 N), and each sample is off by at most the cut step's share of the window.
+        let cfg = FtSensor::ideal().with_sample_rate_hz(150.0);
+        let mut s = SimulatedSensor::new(&cfg, Point2::new(0.05, 0.0), 1);
+        let out: Vec<f64> = (1..=3000)
+            .filter_map(|k| {
+                let f = if k % 2 == 1 { 3.0 } else { 1.0 };
+                s.feed(k as f64 * 0.001, 0.001, &push_at(0.0, f))
+            })
+            .map(|x| x.force_n.x)
+            .collect();
+        assert_eq!(out.len(), 450);
+        let mean = out.iter().sum::<f64>() / out.len() as f64;
+        assert!((mean - 2.0).abs() < 1e-9, "{mean}");
+        let cut_share = 1.0 / (1000.0 / 150.0);
+        assert!(
+            out.iter().all(|x| (x - 2.0).abs() <= cut_share + 1e-9),
+            "{out:?}"
+        );
     }
 
     #[test]

@@ -333,22 +333,11 @@ fn print_table(declared: &[String], wrong: &[String], speeds_mm_s: &[u32], rates
     }
 }
 
-/// Where the detector must be right (or say it cannot tell), where rule 1 holds: every
-/// direction at every rate and belt speed, and every force from 200 Hz. At 100 Hz a force
-/// sample averages over 10 ms, as long as the force window, and a few landings are still read
-/// off by more than 2 %: [`FORCES_OFF_AT_100_HZ`] at most (the rest is measured and listed).
+/// Where the detector must be right (or say it cannot tell): wherever rule 1 holds, every
+/// direction and every force, at every rate and belt speed.
 fn must_be_right(what: &str) -> bool {
-    if what.contains("rule 1 false") {
-        return false;
-    }
-    !(what.contains("force before") && what.contains(" 100 Hz "))
+    !what.contains("rule 1 false")
 }
-
-/// Readings at 100 Hz, of the 3 168 there, whose force before the step is off by more than
-/// the tolerance without an anomaly: an unstable edge's step 17 ms before the landing that the
-/// sensor's filter blends with it into one move at 15 mm/s (the force read is the one before
-/// the edge's step), clean and noisy.
-const FORCES_OFF_AT_100_HZ: usize = 2;
 
 /// The whole matrix: every shipped part and 12 random parts (5–12 vertices, radii ±35 %, centre
 /// of mass off the centroid), 16 facing angles each, belts at 2, 15 and 50 mm/s, sensors at
@@ -381,24 +370,14 @@ fn every_rate_and_belt_speed() {
     let (required, measured): (Vec<&String>, Vec<&String>) =
         wrong.iter().partition(|w| must_be_right(w));
     for f in &measured {
-        eprintln!("wrong (outside the required range): {f}");
+        eprintln!("wrong where rule 1 fails: {f}");
     }
     eprintln!(
-        "{} pushes, {total} readings: {} declared, {} wrong outside the required range, {} wrong inside it",
+        "{} pushes, {total} readings: {} declared, {} wrong where rule 1 fails, {} wrong where it holds",
         gens.len(),
         declared.len(),
         measured.len(),
         required.len()
-    );
-    assert!(
-        measured.len() <= FORCES_OFF_AT_100_HZ,
-        "{} forces off at 100 Hz (at most {FORCES_OFF_AT_100_HZ}):\n{}",
-        measured.len(),
-        measured
-            .iter()
-            .map(|s| s.as_str())
-            .collect::<Vec<_>>()
-            .join("\n")
     );
     assert!(
         required.is_empty(),
@@ -413,7 +392,9 @@ fn every_rate_and_belt_speed() {
 
 /// Belt speeds and sensor rates the matrix does not hold (1 and 30 mm/s, 150 Hz and 3 kHz), on
 /// shipped parts the detector was not tuned on, 8 facing angles each: right or declared
-/// wherever rule 1 holds, forces included but at 150 Hz (at most four off there).
+/// wherever rule 1 holds, forces included. (At 1 mm/s the simulated contact chatters between
+/// two configurations every physics step; at 150 Hz, whose period is no whole number of
+/// steps, the samples show it as a three-sample pattern.)
 #[test]
 fn other_belt_speeds_and_rates() {
     let parts: Vec<Part> = library()
@@ -437,17 +418,41 @@ fn other_belt_speeds_and_rates() {
         declared.len(),
         wrong.len()
     );
-    // Known gap: at 150 Hz on a 1 mm/s belt a few forces before the landing are read 2.5–6 %
-    // high without an anomaly; they are counted, not required.
-    let (forces_150, required): (Vec<&String>, Vec<&String>) = wrong
-        .iter()
-        .filter(|w| !w.contains("rule 1 false"))
-        .partition(|w| w.contains("force before") && w.contains(" 150 Hz "));
+    let required: Vec<&String> = wrong.iter().filter(|w| must_be_right(w)).collect();
     assert!(
-        forces_150.len() <= 4,
-        "{} forces off at 150 Hz",
-        forces_150.len()
+        required.is_empty(),
+        "{}",
+        required
+            .iter()
+            .map(|s| s.as_str())
+            .collect::<Vec<_>>()
+            .join("\n")
     );
+}
+
+/// Parts, belt speeds and rates none of the detector's constants were set on: random parts
+/// 13–20 of the generator, belts at 5 and 25 mm/s, sensors at 120 Hz, 250 Hz and 2 kHz, 8
+/// facing angles each: right or declared wherever rule 1 holds.
+#[test]
+fn parts_speeds_and_rates_never_tuned_on() {
+    let parts: Vec<Part> = random_parts(20).into_iter().skip(12).collect();
+    let gens: Vec<Generated> = parts
+        .iter()
+        .flat_map(|p| generate(p, 8, &[0.005, 0.025]))
+        .collect();
+    assert!(gens.len() * 100 >= parts.len() * 8 * 2 * 95);
+    let (total, declared, wrong) = run_matrix(&gens, &[120.0, 250.0, 2000.0]);
+    for f in declared.iter().chain(&wrong) {
+        eprintln!("{f}");
+    }
+    print_table(&declared, &wrong, &[5, 25], &[120, 250, 2000]);
+    eprintln!(
+        "{} pushes, {total} readings: {} declared, {} wrong",
+        gens.len(),
+        declared.len(),
+        wrong.len()
+    );
+    let required: Vec<&String> = wrong.iter().filter(|w| must_be_right(w)).collect();
     assert!(
         required.is_empty(),
         "{}",
