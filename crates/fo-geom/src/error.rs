@@ -236,6 +236,12 @@ pub enum GeomError {
         /// Number of states.
         n: usize,
     },
+    /// A limit surface's uniform pressure share outside [0, 1].
+    #[error("uniform pressure share {share} is not within [0, 1]")]
+    BadUniformShare {
+        /// The share asked for.
+        share: f64,
+    },
     /// The limit-surface inverse problem did not converge.
     #[error("limit-surface solve did not converge (residual angle {residual_rad:e} rad)")]
     LimitSurfaceDidNotConverge {

@@ -22,6 +22,11 @@ pub struct LimitSurfaceConfig {
     pub tolerance_rad: f64,
     /// Newton iterations allowed for the inverse solve. Default 200.
     pub max_iterations: usize,
+    /// The share of the support pressure that is uniform over the outline (the paper's
+    /// assumption 9), the rest being the linear no-tension pressure of [`crate::pressure`]
+    /// (in [0, 1]; default 0). A real part's pressure lies somewhere between: a flat part on a
+    /// flat belt spreads its weight evenly, a warped one does not.
+    pub uniform_share: f64,
 }
 
 impl Default for LimitSurfaceConfig {
@@ -29,6 +34,7 @@ impl Default for LimitSurfaceConfig {
         Self {
             tolerance_rad: 1e-9,
             max_iterations: 200,
+            uniform_share: 0.0,
         }
     }
 }
@@ -103,15 +109,25 @@ struct Sample {
     weight_n: f64,
 }
 
+/// One layer of the support pressure: a region and a friction weight linear over it.
+#[derive(Debug, Clone)]
+struct Layer {
+    /// The region in q = (r − c)/scale, counter-clockwise.
+    region_q: Vec<Vector2<f64>>,
+    /// Friction weight per q-area: μ·w(q) = density·(a + b·q) (N per unit q-area).
+    a: f64,
+    b: Vector2<f64>,
+}
+
 /// The limit surface of one part: its loaded region and the friction it carries.
 #[derive(Debug, Clone)]
 pub struct LimitSurface {
-    /// Loaded region in q = (r − c)/scale, counter-clockwise.
-    loaded_q: Vec<Vector2<f64>>,
-    /// Friction weight per q-area: μ·w(q) = density·(a + b·q) (N per unit q-area).
+    /// The pressure's layers: the linear pressure over its loaded region, and a uniform one
+    /// over the whole outline where [`LimitSurfaceConfig::uniform_share`] asks for it. The
+    /// friction integrals are linear in the pressure, so they are the layers' sums.
+    layers: Vec<Layer>,
+    /// Friction weight per q-area of a weight of 1 (N per unit q-area).
     density_n: f64,
-    a: f64,
-    b: Vector2<f64>,
     /// The far-field rule, built on first use.
     far: OnceLock<Vec<Sample>>,
     center_of_mass: Point2<f64>,
@@ -121,18 +137,38 @@ pub struct LimitSurface {
 }
 
 impl LimitSurface {
-    /// Builds the limit surface of `part` with the pressure of [`crate::pressure`].
+    /// Builds the limit surface of `part` with the pressure of [`crate::pressure`], a
+    /// [`LimitSurfaceConfig::uniform_share`] of it uniform. Fails on a share outside [0, 1].
     pub fn new(part: &Part, config: &LimitSurfaceConfig) -> Result<Self, GeomError> {
+        let share = config.uniform_share;
+        if !(0.0..=1.0).contains(&share) {
+            return Err(GeomError::BadUniformShare { share });
+        }
         let pressure = Pressure::new(part)?;
         let scale_m = part.extent_m();
         let (a, b) = pressure.linear_q();
-        // ∫ (a + b·q) dq = A/L² (the pressure's mean over the outline is m·g/A).
+        // ∫ (a + b·q) dq = A/L² over the loaded region (the pressure's mean over the outline
+        // is m·g/A), and ∫ 1 dq = A/L² over the outline: each layer carries its share of m·g.
         let area_q = part.area_m2() / (scale_m * scale_m);
+        let mut layers = Vec::with_capacity(2);
+        if share < 1.0 {
+            layers.push(Layer {
+                region_q: pressure.loaded_q().to_vec(),
+                a: a * (1.0 - share),
+                b: b * (1.0 - share),
+            });
+        }
+        if share > 0.0 {
+            let c = part.center_of_mass();
+            layers.push(Layer {
+                region_q: part.outline().iter().map(|p| (p - c) / scale_m).collect(),
+                a: share,
+                b: Vector2::zeros(),
+            });
+        }
         Ok(Self {
-            loaded_q: pressure.loaded_q().to_vec(),
+            layers,
             density_n: part.sliding_friction_n() / area_q,
-            a,
-            b,
             far: OnceLock::new(),
             center_of_mass: part.center_of_mass(),
             scale_m,
@@ -182,10 +218,20 @@ impl LimitSurface {
         with_hessian: bool,
     ) -> (Vector3<f64>, f64, Matrix3<f64>) {
         let qc = Vector2::new(-v.y / v.z, v.x / v.z);
-        // μw = density·(a + b·q) = α + β·d.
-        let alpha = self.density_n * (self.a + self.b.dot(&qc));
-        let beta = self.b * self.density_n;
-        let i = sliding::rotation_integrals(&self.loaded_q, &qc, alpha, &beta, with_hessian);
+        let mut layers = self.layers.iter().map(|l| {
+            // μw = density·(a + b·q) = α + β·d.
+            let alpha = self.density_n * (l.a + l.b.dot(&qc));
+            let beta = l.b * self.density_n;
+            sliding::rotation_integrals(&l.region_q, &qc, alpha, &beta, with_hessian)
+        });
+        let Some(mut i) = layers.next() else {
+            return (Vector3::zeros(), 0.0, Matrix3::zeros());
+        };
+        for more in layers {
+            i.direction += more.direction;
+            i.distance += more.distance;
+            i.curvature += more.curvature;
+        }
         let sign = v.z.signum();
         let m = i.direction;
         let wrench = Vector3::new(-m.y, m.x, i.distance + qc.dot(&m)) * sign;
@@ -218,19 +264,22 @@ impl LimitSurface {
     /// (p × q)·u du dv, 5-point Gauss–Legendre in u and v.
     fn far_samples(&self) -> &[Sample] {
         self.far.get_or_init(|| {
-            let n = self.loaded_q.len();
+            let n: usize = self.layers.iter().map(|l| l.region_q.len()).sum();
             let mut samples = Vec::with_capacity(25 * n);
-            for i in 0..n {
-                let (p, q) = (self.loaded_q[i], self.loaded_q[(i + 1) % n]);
-                let jacobian = p.perp(&q);
-                for (xu, wu) in GAUSS_5 {
-                    for (xv, wv) in GAUSS_5 {
-                        let point = (p * (1.0 - xv) + q * xv) * xu;
-                        let w = self.density_n * (self.a + self.b.dot(&point));
-                        samples.push(Sample {
-                            q: point,
-                            weight_n: w * jacobian * xu * wu * wv,
-                        });
+            for l in &self.layers {
+                let r = &l.region_q;
+                for i in 0..r.len() {
+                    let (p, q) = (r[i], r[(i + 1) % r.len()]);
+                    let jacobian = p.perp(&q);
+                    for (xu, wu) in GAUSS_5 {
+                        for (xv, wv) in GAUSS_5 {
+                            let point = (p * (1.0 - xv) + q * xv) * xu;
+                            let w = self.density_n * (l.a + l.b.dot(&point));
+                            samples.push(Sample {
+                                q: point,
+                                weight_n: w * jacobian * xu * wu * wv,
+                            });
+                        }
                     }
                 }
             }
@@ -341,7 +390,8 @@ impl LimitSurface {
                 .map(|&(contact, psi)| self.ideal_force(contact, psi))
                 .collect()
         };
-        let threads = if self.loaded_q.len() > PARALLEL_EDGES {
+        let edges: usize = self.layers.iter().map(|l| l.region_q.len()).sum();
+        let threads = if edges > PARALLEL_EDGES {
             std::thread::available_parallelism()
                 .map_or(1, std::num::NonZero::get)
                 .min(jobs.len())

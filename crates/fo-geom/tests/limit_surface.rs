@@ -390,3 +390,88 @@ fn clipped_pressure_loads_only_the_corner_triangle() {
         );
     }
 }
+
+fn with_share(p: &Part, uniform_share: f64) -> LimitSurface {
+    let config = LimitSurfaceConfig {
+        uniform_share,
+        ..LimitSurfaceConfig::default()
+    };
+    LimitSurface::new(p, &config).expect("limit surface")
+}
+
+/// A 40 × 20 mm rectangle whose centre of mass is 6 mm right of its centroid: under uniform
+/// pressure (share 1) it spins about its centroid with no force and the moment of a uniform
+/// rectangle, μmg·⟨|r|⟩, and translates with the moment μmg·(centroid − c) × v̂ about the
+/// centre of mass; under the linear pressure (share 0) the translation has no moment.
+#[test]
+fn uniform_pressure_share_against_closed_forms() {
+    let dx = 0.006;
+    let p = part(rectangle(0.04, 0.02), Some(Point2::new(dx, 0.0)));
+    let uniform = with_share(&p, 1.0);
+    let spin = uniform.wrench_for_rotation_center(Point2::origin(), true);
+    let moment = rectangle_moment(0.04, 0.02);
+    assert!(spin.force_n.norm() < 1e-9 * mu_m_g(), "{spin:?}");
+    assert!(
+        (spin.moment_nm - moment).abs() < 1e-9 * moment,
+        "{} vs {moment}",
+        spin.moment_nm
+    );
+    let slide = Twist {
+        velocity_m_s: Vector2::new(0.0, 1.0),
+        angular_rad_s: 0.0,
+    };
+    let w = uniform.wrench_for_twist(&slide);
+    assert!((w.force_n - Vector2::new(0.0, mu_m_g())).norm() < 1e-9 * mu_m_g());
+    assert!(
+        (w.moment_nm + mu_m_g() * dx).abs() < 1e-9 * mu_m_g() * dx,
+        "{}",
+        w.moment_nm
+    );
+    let linear = with_share(&p, 0.0).wrench_for_twist(&slide);
+    assert!(linear.moment_nm.abs() < 1e-9 * mu_m_g() * dx, "{linear:?}");
+}
+
+/// Friction is linear in the pressure: the wrench of any twist under a share s is
+/// (1 − s)·linear + s·uniform, near the part and with the centre of rotation far away.
+#[test]
+fn a_pressure_share_mixes_the_two_wrenches() {
+    let p = part(regular(7, 0.02), Some(Point2::new(0.004, -0.003)));
+    let (lin, uni, mix) = (
+        with_share(&p, 0.0),
+        with_share(&p, 1.0),
+        with_share(&p, 0.3),
+    );
+    for (vx, vy, w) in [(0.3, -0.2, 40.0), (1.0, 0.5, 0.01), (0.0, 0.0, -3.0)] {
+        let t = Twist {
+            velocity_m_s: Vector2::new(vx, vy),
+            angular_rad_s: w,
+        };
+        let (a, b, m) = (
+            lin.wrench_for_twist(&t),
+            uni.wrench_for_twist(&t),
+            mix.wrench_for_twist(&t),
+        );
+        let want_f = a.force_n * 0.7 + b.force_n * 0.3;
+        let want_m = a.moment_nm * 0.7 + b.moment_nm * 0.3;
+        assert!(
+            (m.force_n - want_f).norm() < 1e-9 * mu_m_g(),
+            "{m:?} {want_f}"
+        );
+        assert!((m.moment_nm - want_m).abs() < 1e-9 * mu_m_g() * 0.02);
+    }
+}
+
+#[test]
+fn a_pressure_share_outside_zero_to_one_is_refused() {
+    let p = part(rectangle(0.04, 0.02), None);
+    for share in [-0.1, 1.5, f64::NAN] {
+        let config = LimitSurfaceConfig {
+            uniform_share: share,
+            ..LimitSurfaceConfig::default()
+        };
+        assert!(matches!(
+            LimitSurface::new(&p, &config),
+            Err(fo_geom::GeomError::BadUniformShare { .. })
+        ));
+    }
+}

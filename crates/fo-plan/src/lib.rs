@@ -96,5 +96,5 @@ pub use planner::Planner;
 pub use robust::UncertaintyReport;
 pub use sensor::{DEFAULT_DIAMETER_DELTA_M, DEFAULT_FORCE_TOLERANCE, SensorKind, SensorModel};
 pub use set::StateSet;
-pub use uncertainty::Uncertainty;
+pub use uncertainty::{PressureRange, Uncertainty};
 pub use verify::{VerifyConfig, VerifyReport, verify};

@@ -5,9 +5,10 @@
 //! The ideal force is linear in μ (every patch's friction is μ times its normal force, so the
 //! limit surface and the fence force it balances scale with μ): the friction range scales the
 //! nominal forces exactly. The centre of mass is sampled at the square's corners, edge
-//! midpoints and centre; a state is matched across samples by its hull edge.
+//! midpoints and centre, and the pressure's uniform share at 0, ½ and 1 where it is unknown
+//! ([`crate::PressureRange`]); a state is matched across samples by its hull edge.
 
-use fo_geom::{Mechanics, Part, Rotation};
+use fo_geom::{LimitSurfaceConfig, Mechanics, Part, Rotation};
 use nalgebra::Vector2;
 
 use crate::error::PlanError;
@@ -51,37 +52,51 @@ impl Uncertainty {
         let n = model.n();
         let mut range = vec![[[f64::INFINITY, f64::NEG_INFINITY]; 2]; n];
         let mut report = UncertaintyReport::default();
+        let solve = *mechanics.limit_surface_config();
         for off in &offsets {
-            let variant = if *off == Vector2::zeros() {
-                mechanics.clone()
+            let moved = if *off == Vector2::zeros() {
+                part.clone()
             } else {
                 let mut spec = part.to_spec();
                 spec.center_of_mass_m = Some(part.center_of_mass() + off);
-                let moved = Part::new(spec).map_err(|_| PlanError::BadUncertainty {
+                Part::new(spec).map_err(|_| PlanError::BadUncertainty {
                     field: "center_of_mass_mm",
                     why: "moves the centre of mass out of the part",
-                })?;
-                Mechanics::new(&moved)
+                })?
             };
-            let forces = variant.ideal_forces()?;
-            let states = variant.push_model().states();
-            for st in states {
-                if !model.states().iter().any(|s| s.hull_edge == st.hull_edge) {
-                    report.new_states_at_mm.push([off.x * 1e3, off.y * 1e3]);
-                }
-            }
-            for (i, nominal) in model.states().iter().enumerate() {
-                let Some(k) = states.iter().position(|s| s.hull_edge == nominal.hull_edge) else {
-                    if !report.unstable_somewhere.contains(&i) {
-                        report.unstable_somewhere.push(i);
-                    }
-                    continue;
+            for &uniform_share in self.pressure.uniform_shares() {
+                let variant = if *off == Vector2::zeros() && uniform_share == 0.0 {
+                    mechanics.clone()
+                } else {
+                    let config = LimitSurfaceConfig {
+                        uniform_share,
+                        ..solve
+                    };
+                    Mechanics::with_limit_surface(&moved, &config)
                 };
-                for (di, dir) in Rotation::BOTH.into_iter().enumerate() {
-                    let f = forces[k].for_direction(dir) / nominal_mu;
-                    let r = &mut range[i][di];
-                    r[0] = r[0].min(f * mu_lo);
-                    r[1] = r[1].max(f * mu_hi);
+                let forces = variant.ideal_forces()?;
+                let states = variant.push_model().states();
+                if uniform_share == 0.0 {
+                    for st in states {
+                        if !model.states().iter().any(|s| s.hull_edge == st.hull_edge) {
+                            report.new_states_at_mm.push([off.x * 1e3, off.y * 1e3]);
+                        }
+                    }
+                }
+                for (i, nominal) in model.states().iter().enumerate() {
+                    let Some(k) = states.iter().position(|s| s.hull_edge == nominal.hull_edge)
+                    else {
+                        if !report.unstable_somewhere.contains(&i) {
+                            report.unstable_somewhere.push(i);
+                        }
+                        continue;
+                    };
+                    for (di, dir) in Rotation::BOTH.into_iter().enumerate() {
+                        let f = forces[k].for_direction(dir) / nominal_mu;
+                        let r = &mut range[i][di];
+                        r[0] = r[0].min(f * mu_lo);
+                        r[1] = r[1].max(f * mu_hi);
+                    }
                 }
             }
         }

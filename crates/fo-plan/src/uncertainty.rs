@@ -1,7 +1,8 @@
 //! What a cell does not know about a push (paper §7.2.3: the flat f_ideal·(1 ± tol) of
 //! §7.2.2 failed in §8.4 for a force just above every interval): the belt's friction
 //! coefficient within a range, the centre of mass within a square around its nominal place,
-//! the sensor's noise and a safety margin. [`crate::robust`] turns it into force intervals.
+//! the support pressure between uniform and linear, the sensor's noise and a safety margin.
+//! [`crate::robust`] turns it into force intervals.
 
 use serde::{Deserialize, Serialize};
 
@@ -18,6 +19,9 @@ pub struct Uncertainty {
     pub friction: Option<[f64; 2]>,
     /// The centre of mass lies within ± this of its nominal place along each axis (mm).
     pub center_of_mass_mm: f64,
+    /// What the support pressure may be. Default: the linear model only.
+    #[serde(skip_serializing_if = "PressureRange::is_linear")]
+    pub pressure: PressureRange,
     /// The sensor's force noise (standard deviation, N): intervals are widened by three.
     pub force_noise_n: f64,
     /// Relative safety margin on both ends. Default 0.05.
@@ -29,8 +33,38 @@ impl Default for Uncertainty {
         Self {
             friction: None,
             center_of_mass_mm: 0.0,
+            pressure: PressureRange::Linear,
             force_noise_n: 0.0,
             margin: 0.05,
+        }
+    }
+}
+
+/// What the support pressure between part and belt may be (DESIGN.md "Ideal forces").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PressureRange {
+    /// The linear no-tension pressure through the centre of mass (fo-geom's model).
+    #[default]
+    Linear,
+    /// Anywhere between pressure uniform over the outline (the paper's assumption 9) and the
+    /// linear model: a share of it uniform, the rest linear, the share unknown in [0, 1].
+    UniformToLinear,
+}
+
+impl PressureRange {
+    /// Whether this is the linear model only (the default, left out of a plan's JSON).
+    #[must_use]
+    pub fn is_linear(&self) -> bool {
+        *self == Self::Linear
+    }
+
+    /// The uniform shares the force intervals are sampled at (their ends and the middle).
+    #[must_use]
+    pub fn uniform_shares(self) -> &'static [f64] {
+        match self {
+            Self::Linear => &[0.0],
+            Self::UniformToLinear => &[0.0, 0.5, 1.0],
         }
     }
 }
@@ -112,6 +146,19 @@ mod tests {
             let err = u.validate().unwrap_err().to_string();
             assert!(err.contains(field), "{err}");
         }
+    }
+
+    #[test]
+    fn the_pressure_range_is_named_in_kebab_case_and_linear_by_default() {
+        let parse = |text: &str| serde_json::from_str::<Uncertainty>(text).map(|u| u.pressure);
+        assert_eq!(parse("{}").ok(), Some(PressureRange::Linear));
+        assert_eq!(
+            parse(r#"{"pressure": "uniform-to-linear"}"#).ok(),
+            Some(PressureRange::UniformToLinear)
+        );
+        assert!(parse(r#"{"pressure": "uniform"}"#).is_err());
+        let linear = serde_json::to_string(&Uncertainty::default()).unwrap_or_default();
+        assert!(!linear.contains("pressure"), "{linear}");
     }
 
     #[test]

@@ -138,3 +138,52 @@ fn plans_from_the_model_replay_right() {
         );
     }
 }
+
+/// With the pressure anywhere between uniform and linear, each interval holds the forces of
+/// the linear model, of uniform pressure and of every share between (here ¼ and ¾, not among
+/// the samples); on a part whose centre of mass is its centroid the two pressures are one and
+/// the intervals do not change; the hammer's off-centre mass widens some.
+#[test]
+fn a_pressure_range_holds_the_forces_of_every_share() {
+    use fo_geom::LimitSurfaceConfig;
+    use fo_plan::PressureRange;
+    let linear = Uncertainty {
+        margin: 0.0,
+        ..Uncertainty::default()
+    };
+    let between = Uncertainty {
+        pressure: PressureRange::UniformToLinear,
+        ..linear
+    };
+    for name in ["hammer", "l-bracket", "block-40x20"] {
+        let part = by_name(name);
+        let mechanics = Mechanics::new(&part);
+        let (narrow, _) = linear.intervals(&mechanics, "t").unwrap();
+        let (wide, _) = between.intervals(&mechanics, "t").unwrap();
+        assert_eq!(wide.uncertainty.map(|u| u.pressure), Some(between.pressure));
+        let mut widened = false;
+        for (a, b) in narrow.intervals.iter().zip(&wide.intervals) {
+            assert_eq!((a.state, a.direction), (b.state, b.direction));
+            assert!(b.lo_n <= a.lo_n && a.hi_n <= b.hi_n, "{name}: {a:?} {b:?}");
+            widened |= b.hi_n - b.lo_n > (a.hi_n - a.lo_n) + 1e-6 * a.hi_n;
+        }
+        for share in [0.25, 0.75, 1.0] {
+            let config = LimitSurfaceConfig {
+                uniform_share: share,
+                ..LimitSurfaceConfig::default()
+            };
+            let forces = Mechanics::with_limit_surface(&part, &config);
+            let forces = forces.ideal_forces().unwrap();
+            for b in &wide.intervals {
+                let f = forces[b.state].for_direction(b.direction);
+                // The force is not linear in the share: allow 1 % beyond the sampled range.
+                assert!(
+                    b.lo_n <= f * 1.01 && f <= b.hi_n * 1.01,
+                    "{name} share {share}: {f} outside {b:?}"
+                );
+            }
+        }
+        let centred = part.center_of_mass() == part.centroid();
+        assert_eq!(widened, !centred, "{name}");
+    }
+}

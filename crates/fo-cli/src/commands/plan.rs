@@ -39,7 +39,8 @@ pub struct Args {
     #[arg(long, value_name = "FILE.toml", conflicts_with = "uncertainty")]
     pub readings: Option<PathBuf>,
     /// With `--sensor force`: plan with force intervals from this model of what the cell does
-    /// not know (TOML: `friction = [lo, hi]`, `center_of_mass_mm`, `force_noise_n`, `margin`).
+    /// not know (TOML: `friction = [lo, hi]`, `center_of_mass_mm`,
+    /// `pressure = "linear" | "uniform-to-linear"`, `force_noise_n`, `margin`).
     #[arg(long, value_name = "FILE.toml")]
     pub uncertainty: Option<PathBuf>,
     /// Print the plan as JSON (timing goes to stderr).
