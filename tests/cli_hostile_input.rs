@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 mod common;
 
-use common::{fo, stderr, stdout, workspace};
+use common::{TempDir, fo, stderr, stdout, workspace};
 
 /// A scratch directory for this test process.
 fn scratch(name: &str) -> PathBuf {
@@ -140,6 +140,42 @@ fn a_closed_output_ends_every_command_quietly() {
         // A closed pipe is no error: status 0 (as ripgrep), nothing on stderr.
         assert_eq!(code, Some(0), "{args:?}: {err}");
         assert!(err.is_empty(), "{args:?}: {err}");
+    }
+}
+
+/// A closed standard error (`fo … 2>&1 | head -1`) loses the warnings and the error line, not
+/// the exit status: an error is still status 1, a run with warnings still 0 (a panic on the
+/// failed write gave 101).
+#[test]
+fn a_closed_standard_error_keeps_the_exit_status() {
+    let dir = TempDir::new("closed-stderr");
+    let uncertainty = dir.path("u.toml");
+    std::fs::write(&uncertainty, "center_of_mass_mm = 2.5\n").expect("write");
+    for (args, want) in [
+        (vec!["plan", "no-such-part.toml", "--sensor", "force"], 1),
+        (
+            vec![
+                "plan",
+                "parts/l-bracket.toml",
+                "--sensor",
+                "force",
+                "--uncertainty",
+                &uncertainty,
+            ],
+            0,
+        ),
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_fo"))
+            .args(&args)
+            .current_dir(workspace())
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("fo runs");
+        drop(child.stderr.take());
+        let status = child.wait().expect("fo ends");
+        assert_eq!(status.code(), Some(want), "{args:?}");
     }
 }
 

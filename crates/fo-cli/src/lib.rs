@@ -31,7 +31,7 @@ pub fn main() -> ExitCode {
                 .filter(|l| !l.is_empty() && !l.starts_with("For more information"))
                 .collect();
             let message = message.join(" ");
-            eprintln!(
+            crate::errln!(
                 "fo: {}",
                 message
                     .strip_prefix("error: ")
@@ -46,7 +46,7 @@ pub fn main() -> ExitCode {
         // quietly, as a closed standard output does.
         Err(err) if closed_pipe(&err) => ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("fo: error: {}", one_line(&err));
+            crate::errln!("fo: error: {}", one_line(&err));
             ExitCode::FAILURE
         }
     }

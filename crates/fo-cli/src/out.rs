@@ -74,3 +74,19 @@ macro_rules! out {
         $crate::out::write(format_args!($($arg)*))
     };
 }
+
+/// Writes formatted text to standard error, ignoring a failure: a closed or full standard
+/// error (`fo … 2>&1 | head -1`) has nowhere left to report to, and must not end the command.
+pub fn write_err(args: fmt::Arguments<'_>) {
+    // ok: the error is dropped on purpose (see above).
+    let _ = std::io::stderr().lock().write_fmt(args);
+}
+
+/// `eprintln!` through [`write_err`](fn@crate::out::write_err): warnings and errors that never
+/// panic on a closed standard error.
+#[macro_export]
+macro_rules! errln {
+    ($($arg:tt)*) => {
+        $crate::out::write_err(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}

@@ -8,7 +8,10 @@
 //! midpoints and centre, and the pressure's uniform share at 0, ½ and 1 where it is unknown
 //! ([`crate::PressureRange`]); a state is matched across samples by its hull edge.
 
-use fo_geom::{LimitSurfaceConfig, Mechanics, Part, Rotation};
+use std::f64::consts::TAU;
+
+use fo_geom::angle::wrap_2pi;
+use fo_geom::{LimitSurfaceConfig, Mechanics, Part, PushModel, Rotation};
 use nalgebra::Vector2;
 
 use crate::error::PlanError;
@@ -24,6 +27,13 @@ pub struct UncertaintyReport {
     /// Centres of mass of the set that make a stable state the nominal part lacks (mm,
     /// offsets): such a state may appear, and the plan does not know it.
     pub new_states_at_mm: Vec<[f64; 2]>,
+    /// The farthest any end of a state's sensor action range (paper §4.3) moves over the
+    /// centres of mass of the set (rad; 0 without a centre-of-mass range), ranges matched by
+    /// the hull edges of their states and their direction. An action at least this far from
+    /// every end of its overlap range (a plan with this minimum margin,
+    /// [`crate::Planner::with_min_margin_rad`]) stays in the range for every centre of mass of
+    /// the set: it holds in the intersection of their ranges.
+    pub range_shift_rad: f64,
 }
 
 impl Uncertainty {
@@ -76,6 +86,11 @@ impl Uncertainty {
                 };
                 let forces = variant.ideal_forces()?;
                 let states = variant.push_model().states();
+                if uniform_share == 0.0 && *off != Vector2::zeros() {
+                    report.range_shift_rad = report
+                        .range_shift_rad
+                        .max(range_shift_rad(model, variant.push_model())?);
+                }
                 if uniform_share == 0.0 {
                     for st in states {
                         if !model.states().iter().any(|s| s.hull_edge == st.hull_edge) {
@@ -129,4 +144,45 @@ impl Uncertainty {
             report,
         ))
     }
+}
+
+/// The farthest an end of a sensor action range of `nominal` moves in `moved` (the same part
+/// with its centre of mass elsewhere; rad): states matched by hull edge, and ranges by the
+/// matched state they reach and their direction. Ranges with no match (a state that is stable
+/// in one and not the other) are left out: [`UncertaintyReport`] names those states.
+fn range_shift_rad(nominal: &PushModel, moved: &PushModel) -> Result<f64, PlanError> {
+    let to_nominal: Vec<Option<usize>> = moved
+        .states()
+        .iter()
+        .map(|m| {
+            nominal
+                .states()
+                .iter()
+                .position(|s| s.hull_edge == m.hull_edge)
+        })
+        .collect();
+    let apart = |a: f64, b: f64| {
+        let d = wrap_2pi(a - b);
+        d.min(TAU - d)
+    };
+    let mut shift: f64 = 0.0;
+    for (k, matched) in to_nominal.iter().enumerate() {
+        let Some(i) = *matched else { continue };
+        let ours = nominal.action_ranges(i)?;
+        for r in moved.action_ranges(k)? {
+            let Some(to) = to_nominal.get(r.to_state).copied().flatten() else {
+                continue;
+            };
+            let Some(n) = ours
+                .iter()
+                .find(|n| n.to_state == to && n.direction == r.direction)
+            else {
+                continue;
+            };
+            shift = shift
+                .max(apart(n.start_rad, r.start_rad))
+                .max(apart(n.start_rad + n.width_rad, r.start_rad + r.width_rad));
+        }
+    }
+    Ok(shift)
 }

@@ -187,3 +187,152 @@ fn a_pressure_range_holds_the_forces_of_every_share() {
         assert_eq!(widened, !centred, "{name}");
     }
 }
+
+/// The part of `part` with its centre of mass moved by `off_mm`.
+fn moved(part: &Part, off_mm: [f64; 2]) -> Part {
+    let mut spec = part.to_spec();
+    spec.center_of_mass_m = Some(part.center_of_mass() + Vector2::new(off_mm[0], off_mm[1]) * 1e-3);
+    Part::new(spec).unwrap()
+}
+
+/// Where state `from` of `model` goes under action θ: the hull edge it lands on and the
+/// direction.
+fn outcome(model: &fo_geom::PushModel, from: usize, theta_rad: f64) -> (usize, fo_geom::Rotation) {
+    let r = model
+        .action_ranges(from)
+        .unwrap()
+        .into_iter()
+        .find(|r| r.contains(theta_rad))
+        .unwrap();
+    (model.states()[r.to_state].hull_edge, r.direction)
+}
+
+/// Planned with the margin the centre-of-mass set asks for (as `fo plan --uncertainty` does),
+/// every action of the plan (after the first push, of the part as it arrives) takes every
+/// state of its node to the same hull edge and direction for every centre of mass of the set
+/// (its corners, edge midpoints, and points inside it).
+#[test]
+fn actions_hold_for_every_centre_of_mass_of_the_set() {
+    let u = Uncertainty {
+        center_of_mass_mm: 2.5,
+        ..Uncertainty::default()
+    };
+    let mut planned = 0;
+    for name in [
+        "hammer",
+        "l-bracket",
+        "t-bar",
+        "trapezoid",
+        "u-channel",
+        "bracket-offset",
+    ] {
+        let part = by_name(name);
+        let mechanics = Mechanics::new(&part);
+        let (iv, report) = u.intervals(&mechanics, "t").unwrap();
+        assert!(report.range_shift_rad > 0.0, "{name}");
+        let planner = Planner::new(&mechanics, SensorModel::force(0.4).unwrap())
+            .unwrap()
+            .with_force_intervals(iv)
+            .unwrap()
+            .with_min_margin_rad(report.range_shift_rad)
+            .unwrap();
+        // A set that moves range ends far (a state nearly unstable somewhere in it) may leave
+        // no plan with that margin.
+        let plan = match planner.plan(Algorithm::Optimal) {
+            Ok(plan) => plan,
+            Err(fo_plan::PlanError::NoPlanWithinMargin { .. }) => continue,
+            Err(e) => panic!("{name}: {e}"),
+        };
+        planned += 1;
+        let nominal = mechanics.push_model();
+        let mut pushes = Vec::new();
+        let mut stack = vec![&plan.root];
+        while let Some(node) = stack.pop() {
+            if let fo_plan::Node::Push(p) = node {
+                pushes.push(p);
+                stack.extend(p.branches.iter().map(|b| &b.node));
+            }
+        }
+        for off in [
+            [2.5, 2.5],
+            [-2.5, 2.5],
+            [2.5, 0.0],
+            [0.0, -2.5],
+            [1.0, -1.7],
+            [-2.0, 0.8],
+        ] {
+            let variant = Mechanics::new(&moved(&part, off));
+            let model = variant.push_model();
+            // The first push is of the part as it arrives, from any orientation: no action.
+            for p in pushes.iter().filter(|p| p.action.margin_deg < 180.0) {
+                let theta = p.action.rotate_ccw_deg.to_radians();
+                for &s in &p.states {
+                    let edge = nominal.states()[s].hull_edge;
+                    let Some(k) = model.states().iter().position(|v| v.hull_edge == edge) else {
+                        continue;
+                    };
+                    assert_eq!(
+                        outcome(nominal, s, theta),
+                        outcome(model, k, theta),
+                        "{name}: state {s}, action {:.2}°, centre of mass moved {off:?} mm",
+                        theta.to_degrees()
+                    );
+                }
+            }
+        }
+    }
+    assert!(planned >= 3, "{planned} parts planned");
+}
+
+/// Each state's sensor action ranges, shrunk at both ends by the set's range shift, lie inside
+/// the ranges of the same target and direction for every centre of mass of the set.
+#[test]
+fn the_range_shift_bounds_how_far_range_ends_move() {
+    let u = Uncertainty {
+        center_of_mass_mm: 2.0,
+        ..Uncertainty::default()
+    };
+    for name in [
+        "hammer",
+        "l-bracket",
+        "t-bar",
+        "triangle-obtuse",
+        "pentagon-plate",
+    ] {
+        let part = by_name(name);
+        let mechanics = Mechanics::new(&part);
+        let shift = u.intervals(&mechanics, "t").unwrap().1.range_shift_rad;
+        let nominal = mechanics.push_model();
+        for off in [[2.0, -2.0], [0.0, 2.0], [1.3, 0.6], [-0.5, -1.9]] {
+            let variant = Mechanics::new(&moved(&part, off));
+            let model = variant.push_model();
+            for (i, s) in nominal.states().iter().enumerate() {
+                let Some(k) = model
+                    .states()
+                    .iter()
+                    .position(|v| v.hull_edge == s.hull_edge)
+                else {
+                    continue;
+                };
+                for r in nominal.action_ranges(i).unwrap() {
+                    if r.width_rad <= 2.0 * shift {
+                        continue;
+                    }
+                    // Points across the shrunk range.
+                    for f in [0.0, 0.25, 0.5, 0.75, 1.0] {
+                        let theta =
+                            r.start_rad + shift + 1e-9 + f * (r.width_rad - 2.0 * shift - 2e-9);
+                        let want = (nominal.states()[r.to_state].hull_edge, r.direction);
+                        assert_eq!(
+                            outcome(model, k, theta),
+                            want,
+                            "{name}: state {i}, θ {:.3}°, shift {:.3}°, moved {off:?} mm",
+                            theta.to_degrees(),
+                            shift.to_degrees()
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

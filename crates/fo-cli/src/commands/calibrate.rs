@@ -117,7 +117,7 @@ fn pushes_of(
             observations.push(p.observation);
         }
         if let Some(w) = rec.truncation_warning() {
-            eprintln!("{w}");
+            crate::errln!("{w}");
         }
         // A log of fo's cell holds one event per simulated push, in order.
         let states: Vec<Option<usize>> = if events.len() == observations.len() {
@@ -127,7 +127,7 @@ fn pushes_of(
                 .collect()
         } else {
             if !events.is_empty() {
-                eprintln!(
+                crate::errln!(
                     "fo: warning: {name}: {} push events for {} pushes: the events are not used",
                     events.len(),
                     observations.len()
@@ -209,7 +209,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     }
     let unknown = pushes.iter().filter(|p| p.state.is_none()).count();
     if !args.states_from_jumps && unknown > 0 {
-        eprintln!(
+        crate::errln!(
             "fo: warning: {unknown} push(es) have no push event to say their final state: left out (--states-from-jumps takes it from the landing jump)"
         );
         pushes.retain(|p| p.state.is_some());

@@ -184,7 +184,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     if passed {
         Ok(ExitCode::SUCCESS)
     } else {
-        eprintln!(
+        crate::errln!(
             "fo: check failed: agreement {agreement:.3} is below the required {:.3}",
             args.require
         );

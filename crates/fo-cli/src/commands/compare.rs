@@ -171,7 +171,7 @@ fn row(
     let forces_ok = match mechanics.ideal_forces() {
         Ok(_) => true,
         Err(e) => {
-            eprintln!(
+            crate::errln!(
                 "fo: warning: {}: no ideal forces ({e}); force column left empty",
                 where_()
             );

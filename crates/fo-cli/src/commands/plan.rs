@@ -153,7 +153,9 @@ pub fn with_readings(
 }
 
 /// `planner` reading forces within the intervals of the uncertainty model in the file at
-/// `path` for the part of `mechanics`; what the model does to the states goes to stderr.
+/// `path` for the part of `mechanics`, taking only actions that hold for every centre of mass
+/// of its set (a minimum margin of the set's range shift); what the model does to the states
+/// goes to stderr.
 pub fn with_uncertainty(
     planner: Planner,
     path: &std::path::Path,
@@ -169,19 +171,32 @@ pub fn with_uncertainty(
         .intervals(mechanics, &path.display().to_string())
         .with_context(name)?;
     if !report.unstable_somewhere.is_empty() {
-        eprintln!(
+        crate::errln!(
             "fo: warning: {}: states {:?} are not stable for every centre of mass in the set",
             name(),
             report.unstable_somewhere
         );
     }
     if !report.new_states_at_mm.is_empty() {
-        eprintln!(
+        crate::errln!(
             "fo: warning: {}: a centre of mass in the set makes a stable state the plan does not know",
             name()
         );
     }
-    planner.with_force_intervals(intervals).with_context(name)
+    // Actions that hold for every centre of mass of the set: at least as far from the ends of
+    // their ranges as the set moves those ends.
+    let margin_rad = planner.min_margin_rad().max(report.range_shift_rad);
+    if margin_rad > planner.min_margin_rad() {
+        crate::errln!(
+            "fo: {}: the centre-of-mass range moves action range ends by up to {:.2}°: every action keeps that margin",
+            name(),
+            report.range_shift_rad.to_degrees()
+        );
+    }
+    planner
+        .with_force_intervals(intervals)
+        .and_then(|p| p.with_min_margin_rad(margin_rad))
+        .with_context(name)
 }
 
 /// The sensor model named by `--sensor` with `--tolerance` / `--delta-mm`, validated.
@@ -288,7 +303,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     );
     if args.json {
         crate::outln!("{json}");
-        eprintln!("{summary}");
+        crate::errln!("{summary}");
     } else {
         crate::out!("{}", fo_plan::render::tree_text(&plan));
         crate::outln!("{summary}");

@@ -315,7 +315,7 @@ fn show_log(args: &Args) -> Result<()> {
         }
     }
     if let Some(warning) = rec.truncation_warning() {
-        eprintln!("{warning}");
+        crate::errln!("{warning}");
     }
     bail!(
         "--push {want}: {} has {found} push{}",

@@ -306,7 +306,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         }
     };
     let status = if report.stopped {
-        eprintln!(
+        crate::errln!(
             "fo: interrupted after {} of {} trials",
             report.runs.len(),
             args.trials

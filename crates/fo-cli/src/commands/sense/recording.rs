@@ -250,7 +250,7 @@ pub(super) fn run(args: &Args, path: &Path) -> Result<ExitCode> {
         pushes.push(p);
     }
     if let Some(warning) = rec.truncation_warning() {
-        eprintln!("{warning}");
+        crate::errln!("{warning}");
     }
     if args.json {
         let json: Vec<PushJson<'_>> = pushes
