@@ -143,6 +143,31 @@ fn a_closed_output_ends_every_command_quietly() {
     }
 }
 
+/// An output named `-` (standard output in many tools) is refused in one line naming the
+/// flag, not written as a file named `-`.
+#[test]
+fn an_output_named_dash_is_refused() {
+    let dir = TempDir::new("dash-output");
+    let hammer = common::part("hammer");
+    for args in [
+        vec!["plan", &hammer, "--sensor", "force", "-o", "-"],
+        vec!["plan", &hammer, "--sensor", "force", "--dot", "-"],
+        vec!["push", &hammer, "--facing-deg", "10", "--trace", "-"],
+        vec!["push", &hammer, "--facing-deg", "10", "--mcap", "-"],
+        vec![
+            "sim", &hammer, "--sensor", "force", "--trials", "1", "--mcap", "-",
+        ],
+        vec!["show", &hammer, "-o", "-"],
+    ] {
+        let out = common::fo_in(&dir.join(""), &args);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(" -: this names a file"), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(!dir.join("-").exists(), "{args:?} wrote a file named -");
+    }
+}
+
 /// A closed standard error (`fo … 2>&1 | head -1`) loses the warnings and the error line, not
 /// the exit status: an error is still status 1, a run with warnings still 0 (a panic on the
 /// failed write gave 101).

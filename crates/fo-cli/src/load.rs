@@ -92,10 +92,16 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
     false
 }
 
-/// Refuses outputs that are one file with an input or with each other: `outputs` are the
-/// flags as written with their paths, `inputs` likewise.
+/// Refuses outputs that are one file with an input or with each other, and an output named
+/// `-`: `outputs` are the flags as written with their paths, `inputs` likewise.
 pub fn distinct_outputs(inputs: &[(&str, &Path)], outputs: &[(&str, &Path)]) -> Result<()> {
     for (k, (flag, out)) in outputs.iter().enumerate() {
+        // `-` reads as standard output in most tools; here it would be a file named `-`.
+        if out.as_os_str() == "-" {
+            bail!(
+                "{flag} -: this names a file, not standard output (the report goes there); give a file name"
+            );
+        }
         for (what, input) in inputs {
             if same_file(input, out) {
                 bail!(

@@ -328,6 +328,9 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         hold_s: args.hold_s.unwrap_or(SegmentConfig::default().hold_s),
         ..SegmentConfig::for_sense(SenseConfig::for_sensor(sensor.clone()))
     };
+    if let Some(path) = args.record.as_deref() {
+        crate::load::distinct_outputs(&[], &[("--record", path)])?;
+    }
     let mut recorder = args
         .record
         .as_deref()
