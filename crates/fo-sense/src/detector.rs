@@ -903,12 +903,13 @@ impl StepDetector {
             count += 1;
         }
         let scatter_n = (s2 / (6.0 * count as f64)).sqrt();
+        let last_samples = ForceRead {
+            force_n: carried,
+            stray_n,
+            error_n: 0.0,
+        };
         if scatter_n <= CHATTER_FRACTION * carried.abs() + self.force_sigma_n() {
-            return ForceRead {
-                force_n: carried,
-                stray_n,
-                error_n: 0.0,
-            };
+            return last_samples;
         }
         let span = self.chatter_fit.max(b + 1 - first);
         let from = (b + 1)
@@ -933,23 +934,19 @@ impl StepDetector {
         // Scatter that does not alternate (a contact dropout, bumps now and then) is no
         // chatter the line would average out: the last samples stand, as for a steady force.
         if rho > -CHATTER_CORRELATION {
-            return ForceRead {
-                force_n: carried,
-                stray_n,
-                error_n: 0.0,
-            };
+            return last_samples;
         }
         // The line's standard error at its end, from the samples' own spread about it (two
         // degrees of freedom taken by the line), for residuals correlated from sample to
         // sample as their lag-1 autocorrelation ρ says: the variance of a mean of such
         // samples is (1 + ρ)/(1 − ρ) times that of independent ones (a chatter that alternates
-        // from sample to sample, ρ near −1, averages out; a wander, ρ > 0, does not). ρ is
-        // held within [−0.8, 0.95] so that no reading is trusted for its pattern alone.
+        // from sample to sample, ρ near −1, averages out). ρ is held above −0.8 so that no
+        // reading is trusted for its pattern alone.
         let error_n = if off_line > CHATTER_BEND * scatter_n + self.force_sigma_n() {
             f64::INFINITY
         } else {
             let spread_n = off_line * (samples / (samples - 2.0).max(1.0)).sqrt();
-            let rho = rho.clamp(-0.8, 0.95);
+            let rho = rho.max(-0.8);
             spread_n
                 * (1.0 / samples + end * end / wide.sxx).sqrt()
                 * ((1.0 + rho) / (1.0 - rho)).sqrt()
