@@ -143,6 +143,47 @@ fn a_closed_output_ends_every_command_quietly() {
     }
 }
 
+/// Sensor figures beyond any sensor are refused naming the flag: a resolution of 1e308 N
+/// (δy printed as inf), a calibration of 1e-300 counts per newton-metre.
+#[test]
+fn sensor_figures_beyond_any_sensor_are_refused() {
+    let hammer = common::part("hammer");
+    let out = fo(&[
+        "sensor-check",
+        &hammer,
+        "--resolution-n",
+        "1e308",
+        "--fence-x-mm",
+        "-50",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("--resolution-n 1e308: at most"),
+        "{}",
+        stderr(&out)
+    );
+    for args in [
+        vec!["netft-sim", "no-such.csv", "--counts-per-torque", "1e-300"],
+        vec![
+            "sense",
+            "--netft",
+            "127.0.0.1",
+            "--fence-x-mm",
+            "-50",
+            "--counts-per-force",
+            "0.5",
+        ],
+    ] {
+        let out = fo(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(
+            stderr(&out).contains("from 1 to 1e9 counts"),
+            "{}",
+            stderr(&out)
+        );
+    }
+}
+
 /// An output named `-` (standard output in many tools) is refused in one line naming the
 /// flag, not written as a file named `-`.
 #[test]

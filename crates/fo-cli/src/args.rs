@@ -105,6 +105,20 @@ pub fn open_fraction(value: &str) -> Result<f64, String> {
     }
 }
 
+/// A Net F/T calibration factor: counts per newton or newton-metre, in
+/// [`fo_netft::MIN_COUNTS_PER_UNIT`, `fo_netft::MAX_COUNTS_PER_UNIT`].
+pub fn counts_per_unit(value: &str) -> Result<f64, String> {
+    use fo_netft::{MAX_COUNTS_PER_UNIT, MIN_COUNTS_PER_UNIT};
+    let x = number(value)?;
+    if (MIN_COUNTS_PER_UNIT..=MAX_COUNTS_PER_UNIT).contains(&x) {
+        Ok(x)
+    } else {
+        Err(format!(
+            "must be from {MIN_COUNTS_PER_UNIT} to {MAX_COUNTS_PER_UNIT:e} counts"
+        ))
+    }
+}
+
 /// A sample rate in [`fo_sense::sensor::MIN_RATE_HZ`, `fo_sense::sensor::MAX_RATE_HZ`] Hz.
 pub fn rate_hz(value: &str) -> Result<f64, String> {
     use fo_sense::sensor::{MAX_RATE_HZ, MIN_RATE_HZ};

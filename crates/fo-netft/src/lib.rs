@@ -74,5 +74,7 @@ pub use client::{ClientConfig, NETFT_RATE_HZ, NetFtClient, resolve};
 pub use device::{DeviceStats, Faults, StandIn, StandInConfig, StandInThread};
 pub use error::NetFtError;
 pub use live::{LivePush, LiveSensor, Polled};
-pub use rdt::{Calibration, Command, RdtError, Record, Request};
+pub use rdt::{
+    Calibration, Command, MAX_COUNTS_PER_UNIT, MIN_COUNTS_PER_UNIT, RdtError, Record, Request,
+};
 pub use sequence::{PacketCounts, SequenceTracker, Verdict};

@@ -231,11 +231,29 @@ impl Default for Calibration {
 /// The channel names of the six counts, in record order.
 pub const CHANNELS: [&str; 6] = ["fx_n", "fy_n", "fz_n", "tx_nm", "ty_nm", "tz_nm"];
 
+/// Fewest counts per newton (or newton-metre) a calibration may have: below one count per
+/// unit an `i32` count could not hold a wrench a sensor can bear.
+pub const MIN_COUNTS_PER_UNIT: f64 = 1.0;
+/// Most counts per newton (or newton-metre) a calibration may have: above, the `i32` counts
+/// would overflow at a fraction of a newton.
+pub const MAX_COUNTS_PER_UNIT: f64 = 1e9;
+
 impl Calibration {
-    /// Checks both fields (finite, > 0).
+    /// Checks both fields: within [[`MIN_COUNTS_PER_UNIT`], [`MAX_COUNTS_PER_UNIT`]].
     pub fn validate(&self) -> Result<(), crate::NetFtError> {
-        crate::error::positive("counts_per_force", self.counts_per_force)?;
-        crate::error::positive("counts_per_torque", self.counts_per_torque)
+        for (field, value) in [
+            ("counts_per_force", self.counts_per_force),
+            ("counts_per_torque", self.counts_per_torque),
+        ] {
+            if !(MIN_COUNTS_PER_UNIT..=MAX_COUNTS_PER_UNIT).contains(&value) {
+                return Err(crate::NetFtError::InvalidConfig {
+                    field,
+                    value,
+                    expected: "a number of counts from 1 to 1e9",
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The wrench of a record's counts at time `t_s`: F = counts / counts_per_force (N),

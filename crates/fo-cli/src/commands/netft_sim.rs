@@ -39,10 +39,10 @@ pub struct Args {
     #[arg(long, value_name = "S", allow_negative_numbers = true, value_parser = args::positive)]
     pub duration: Option<f64>,
     /// Counts per newton of the records (default 1000000, as the Net F/T ships).
-    #[arg(long, value_name = "COUNTS", allow_negative_numbers = true, value_parser = args::positive)]
+    #[arg(long, value_name = "COUNTS", allow_negative_numbers = true, value_parser = args::counts_per_unit)]
     pub counts_per_force: Option<f64>,
     /// Counts per newton-metre of the records (default 1000000).
-    #[arg(long, value_name = "COUNTS", allow_negative_numbers = true, value_parser = args::positive)]
+    #[arg(long, value_name = "COUNTS", allow_negative_numbers = true, value_parser = args::counts_per_unit)]
     pub counts_per_torque: Option<f64>,
     /// Fault: fraction of records not sent (lost), in [0, 1].
     #[arg(long, value_name = "F", default_value_t = 0.0, allow_negative_numbers = true, value_parser = args::fraction)]
@@ -111,14 +111,6 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     }
     if let Some(g) = args.repeat_gap_s {
         non_negative("repeat-gap-s", g)?;
-    }
-    for (name, v) in [
-        ("counts-per-force", args.counts_per_force),
-        ("counts-per-torque", args.counts_per_torque),
-    ] {
-        if let Some(v) = v {
-            positive(name, v)?;
-        }
     }
     for (name, v) in [
         ("drop", args.drop),

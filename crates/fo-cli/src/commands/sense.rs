@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
 use fo_geom::number::short;
-use fo_sense::{FtSensor, NoiseModel, Observation, PushObserver, SenseConfig, trace};
+use fo_sense::{Anomaly, FtSensor, NoiseModel, Observation, PushObserver, SenseConfig, trace};
 use serde::Serialize;
 
 use crate::args;
@@ -55,10 +55,10 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     /// With --netft: the device's counts per newton (its calibration; default 1000000).
-    #[arg(long, value_name = "COUNTS", conflicts_with = "trace", allow_negative_numbers = true, value_parser = args::positive)]
+    #[arg(long, value_name = "COUNTS", conflicts_with = "trace", allow_negative_numbers = true, value_parser = args::counts_per_unit)]
     pub counts_per_force: Option<f64>,
     /// With --netft: the device's counts per newton-metre (default 1000000).
-    #[arg(long, value_name = "COUNTS", conflicts_with = "trace", allow_negative_numbers = true, value_parser = args::positive)]
+    #[arg(long, value_name = "COUNTS", conflicts_with = "trace", allow_negative_numbers = true, value_parser = args::counts_per_unit)]
     pub counts_per_torque: Option<f64>,
     /// With --netft: set the device's software bias to its reading before streaming (tare the
     /// fence while nothing touches it).
@@ -163,6 +163,7 @@ pub(crate) fn print_observation(obs: &Observation, in_progress: bool) {
     let direction = match obs.direction {
         Some(d) => d.as_str().to_owned(),
         None if obs.steps.is_empty() && in_progress => "none yet (no step so far)".to_owned(),
+        None if obs.anomalies.contains(&Anomaly::NoContact) => "none (no contact)".to_owned(),
         None if obs.steps.is_empty() => "none (no step: the part met the fence flat)".to_owned(),
         None => "none (inconsistent steps)".to_owned(),
     };

@@ -97,6 +97,19 @@ fn report(args: &Args) -> Result<Report> {
         .torque_resolution_nm
         .unwrap_or(args.resolution_n * DEFAULT_TORQUE_ARM_M);
     positive("torque-resolution-nm", torque)?;
+    // No sensor resolves coarser (the bounds of a sensor description, FtSensor::validate).
+    use fo_sense::sensor::{MAX_FORCE_N, MAX_TORQUE_NM};
+    if args.resolution_n > MAX_FORCE_N {
+        bail!(
+            "--resolution-n {:e}: at most {MAX_FORCE_N:e} N",
+            args.resolution_n
+        );
+    }
+    if torque > MAX_TORQUE_NM {
+        bail!(
+            "--torque-resolution-nm {torque}: at most {MAX_TORQUE_NM:e} N·m (--resolution-n × {DEFAULT_TORQUE_ARM_M} m where not given)"
+        );
+    }
     let part = load::part(&args.part)?;
     let mechanics = Mechanics::new(&part);
     let model = mechanics.push_model();

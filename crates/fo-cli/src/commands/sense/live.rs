@@ -297,8 +297,6 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     let Some(arg) = args.netft.as_deref() else {
         bail!("give a trace file or --netft HOST[:PORT]");
     };
-    positive_flag("counts-per-force", args.counts_per_force)?;
-    positive_flag("counts-per-torque", args.counts_per_torque)?;
     positive_flag("duration", args.duration)?;
     positive_flag("timeout-s", args.timeout_s)?;
     positive_flag("hold-s", args.hold_s)?;
