@@ -230,6 +230,8 @@ pub fn run_plan<C: Cell>(
 #[derive(Debug, Clone)]
 pub struct ModelCell<'a> {
     planner: &'a Planner,
+    /// Which of the planner's parts is on the belt.
+    part: usize,
     /// The part's true facing angle now (rad).
     facing_rad: f64,
     /// The state after each push.
@@ -241,8 +243,17 @@ impl<'a> ModelCell<'a> {
     /// plan.
     #[must_use]
     pub fn new(planner: &'a Planner, facing_rad: f64) -> Self {
+        Self::of_part(planner, 0, facing_rad)
+    }
+
+    /// Part `part` of a planner of several parts (index into [`Planner::parts`]; past the
+    /// last, the last part) at facing angle `facing_rad` (rad, in that part's frame), part
+    /// and orientation unknown to the plan. The states it reports are the planner's ids.
+    #[must_use]
+    pub fn of_part(planner: &'a Planner, part: usize, facing_rad: f64) -> Self {
         Self {
             planner,
+            part: part.min(planner.parts().len().saturating_sub(1)),
             facing_rad,
             history: Vec::new(),
         }
@@ -265,14 +276,17 @@ impl Cell for ModelCell<'_> {
     type Failure = GeomError;
 
     fn push(&mut self, command: &PushCommand) -> Result<Reading, GeomError> {
-        let model = self.planner.push_model();
+        let planned = &self.planner.parts()[self.part];
+        let model = &planned.push_model;
         // DESIGN.md: an action θ turns the part CCW, so the push starts at φ − θ.
         let out = model.push(wrap_2pi(
             self.facing_rad - command.rotate_ccw_deg.to_radians(),
         ))?;
         self.facing_rad = model.state(out.state)?.psi_rad;
-        self.history.push(out.state);
-        Ok(self.planner.predicted_reading(out.state, out.direction))
+        // The planner's id: the part's states follow the previous parts'.
+        let state = planned.states.first + out.state;
+        self.history.push(state);
+        Ok(self.planner.predicted_reading(state, out.direction))
     }
 }
 
@@ -301,7 +315,10 @@ impl Planner {
             SensorModel::Diameter { .. } => Reading {
                 direction,
                 force_n: None,
-                width_mm: self.push_model().state_width(state).ok().map(|w| w * 1e3),
+                width_mm: self.part_of(state).and_then(|(k, local)| {
+                    let model = &self.parts()[k].push_model;
+                    model.state_width(local).ok().map(|w| w * 1e3)
+                }),
             },
         }
     }

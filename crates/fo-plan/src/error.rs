@@ -114,6 +114,47 @@ pub enum PlanError {
         /// part blind when every overlap range is an action).
         max_pushes: usize,
     },
+    /// Several parts have more than 64 stable states in all (a plan's state sets are 64-bit
+    /// sets).
+    #[error(
+        "{total} stable states over all parts ({list}), more than 64",
+        total = states.iter().sum::<usize>(),
+        list = states.iter().map(ToString::to_string).collect::<Vec<_>>().join(" + ")
+    )]
+    TooManyStates {
+        /// Each part's number of stable states, in the order given.
+        states: Vec<usize>,
+    },
+    /// A plan for several parts must tell them apart, and this sensor model reads nothing.
+    #[error("sensor {0} reads nothing, so it cannot tell several parts apart")]
+    PartsNeedReadings(SensorKind),
+    /// Two parts no plan tells apart with the sensor model (and minimum margin): whatever the
+    /// pushes, some state of one and some state of the other always read alike.
+    #[error("parts \"{first}\" and \"{second}\" cannot be told apart with the {sensor} sensor")]
+    PartsInseparable {
+        /// One part's name.
+        first: String,
+        /// The other's.
+        second: String,
+        /// The sensor model.
+        sensor: SensorKind,
+    },
+    /// Two parts given to one planner have the same name (plans name the part that arrived).
+    #[error("parts {first} and {second} (counting from 1) are both named \"{name}\"")]
+    DuplicatePartName {
+        /// The name.
+        name: String,
+        /// The first part with it (index from 1).
+        first: usize,
+        /// The second (index from 1).
+        second: usize,
+    },
+    /// Something planned for one part alone was asked of a planner of several parts.
+    #[error("{what} apply to one part, not to a plan for several parts")]
+    NotForSeveralParts {
+        /// What was asked (`"force intervals"`).
+        what: &'static str,
+    },
     /// The time limit of a planner's budget is negative or not finite.
     #[error("time limit {time_limit_s} s must be finite and ≥ 0")]
     BadTimeLimit {

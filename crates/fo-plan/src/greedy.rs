@@ -133,10 +133,12 @@ fn greedy(
             }
             worst.map(|w| w + 1)
         }
-        None if !model.sensor().senses_direction() => {
+        None if !model.sensor().senses_direction() && model.parts().len() == 1 => {
             // No single push shrinks the set (states only merge without direction readings):
             // follow the shortest sensorless sequence from it; every branch lies inside the
-            // sensorless image, so the rest of the sequence orients it too.
+            // sensorless image, so the rest of the sequence orients it too. (A blind sequence
+            // never tells parts apart, and the arcs it is searched on are one part's: for
+            // several parts the search below plans the set.)
             let cap = usize::from(no_plan_cap(model));
             sensorless_plan(model, arcs, set, cap)
                 .and_then(|seq| follow(model, set, &seq, decisions, depths))

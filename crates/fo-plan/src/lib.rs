@@ -87,12 +87,14 @@ pub use cell::{
 pub use error::PlanError;
 pub use executor::{BranchCondition, ExecError, Executor, PushCommand, Reading, Step};
 pub use intervals::{ForceInterval, ForceIntervals};
-pub use model::{GoalKind, MIN_OVERLAP_WIDTH_RAD, Model, Outcome, RepresentativeAction};
-pub use plan::{
-    Action, Branch, DoneNode, FIRST_PUSH_MARGIN_DEG, Node, PLAN_FORMAT, PartRef, Plan, PushNode,
-    SensorSpec, StateEntry,
+pub use model::{
+    GoalKind, MIN_OVERLAP_WIDTH_RAD, Model, Outcome, PartStates, RepresentativeAction,
 };
-pub use planner::Planner;
+pub use plan::{
+    Action, Branch, DoneNode, FIRST_PUSH_MARGIN_DEG, Node, PLAN_FORMAT, PartRef, Plan, PlanPart,
+    PushNode, SensorSpec, StateEntry,
+};
+pub use planner::{PlannedPart, Planner, parts_hash};
 pub use robust::UncertaintyReport;
 pub use sensor::{DEFAULT_DIAMETER_DELTA_M, DEFAULT_FORCE_TOLERANCE, SensorKind, SensorModel};
 pub use set::StateSet;

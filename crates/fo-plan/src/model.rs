@@ -3,6 +3,12 @@
 //! with their cliques, the goal classes under symmetry — and what the strategies read from them:
 //! representative actions (paper §4.4–4.5) with the smallest margin a plan may take, and the
 //! outcomes of an action. It knows nothing of search, budgets or plan trees.
+//!
+//! A model may hold several parts ([`Model::for_parts`], after Akella and Mason's plans for a
+//! diameter sensor): their states numbered part by part, each part's own push transitions (a
+//! push never changes which part is on the belt), readings over the union, and goal classes
+//! that are one part's state or symmetry class. A plan over such a model tells which part
+//! arrived as well as orienting it.
 
 use std::f64::consts::TAU;
 
@@ -108,16 +114,47 @@ pub(crate) struct Endpoint {
     pub to: u8,
 }
 
-/// The planning model of one part and sensor model, built once ([`Model::new`]) and only read
-/// by the strategies (sensorless, greedy, optimal). Its states, transitions and readings are
-/// tables it owns, indexed by state id (at most 64 states).
+/// Where one part's states lie among a model's states, and what its goal is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PartStates {
+    /// The model's id of the part's state 0 (the part's states are `first..first + n`).
+    pub first: usize,
+    /// The part's number of stable states.
+    pub n: usize,
+    /// The number of periods of the part's push function (its rotational symmetry).
+    pub period_count: usize,
+    /// What the part's plans reach: one state, or one symmetry class.
+    pub goal: GoalKind,
+    /// Whether no push can land two distinct states of the part on one state with the same
+    /// direction (see `no_merge`).
+    no_merge: bool,
+}
+
+impl PartStates {
+    /// The model's state ids of this part.
+    #[must_use]
+    pub fn ids(&self) -> std::ops::Range<usize> {
+        self.first..self.first + self.n
+    }
+
+    /// The model's states of this part.
+    #[must_use]
+    pub fn set(&self) -> StateSet {
+        StateSet::from_ids(self.ids())
+    }
+}
+
+/// The planning model of one part (or several, [`Model::for_parts`]) and a sensor model, built
+/// once ([`Model::new`]) and only read by the strategies (sensorless, greedy, optimal). Its
+/// states, transitions and readings are tables it owns, indexed by state id (at most 64
+/// states over all parts).
 #[derive(Debug, Clone)]
 pub struct Model {
     sensor: SensorModel,
     ideal_forces: Option<Vec<IdealForces>>,
     n: usize,
-    /// The number of periods of the push function (its rotational symmetry).
-    period_count: usize,
+    /// Per part, its states (one entry for a single part).
+    parts: Vec<PartStates>,
     /// Per state, its sensor action ranges sorted by start.
     transitions: Vec<Vec<Transition>>,
     /// All range starts of all states sorted by angle.
@@ -127,10 +164,12 @@ pub struct Model {
     /// Per state, the goal class it belongs to.
     class_of: Vec<StateSet>,
     goal: GoalKind,
-    /// Goal classes are the residues of state ids modulo this (n for single states).
-    class_step: usize,
+    /// Per state, the index of its goal class (classes numbered part by part; for one part,
+    /// the residue of the state id modulo the class step).
+    class_index: Vec<u8>,
     /// Whether no push can ever land two distinct states on the same state with the same
-    /// direction (every two stable angles are at least the widest half-basin apart).
+    /// direction (every two stable angles of each part are at least its widest half-basin
+    /// apart; states of different parts never land together).
     no_merge: bool,
     /// The smallest margin an action may have (rad, ≥ 0; 0 by default).
     min_margin_rad: f64,
@@ -143,28 +182,66 @@ impl Model {
     /// for `force` the ideal forces, computed there on first use), taking every overlap range
     /// as an action.
     pub fn new(mechanics: &Mechanics, sensor: SensorModel) -> Result<Self, PlanError> {
+        Self::for_parts(&[mechanics], sensor)
+    }
+
+    /// Builds the planning model of several parts for `sensor` (one part: as [`Model::new`]):
+    /// the union of their stable states, numbered part by part (part k's state j is state
+    /// `first_k + j`), each with its own part's sensor action ranges (a push never changes
+    /// which part lies on the belt), readings over the union — the force intervals of each
+    /// part's ideal forces (§4.2), the widths of each part's states (§5.1) — and goal classes
+    /// that are one part's state or symmetry class. Fails with [`PlanError::TooManyStates`]
+    /// past 64 states in all, with [`PlanError::PartsNeedReadings`] for several parts and
+    /// `none` (a blind plan never learns which part it orients).
+    pub fn for_parts(parts: &[&Mechanics], sensor: SensorModel) -> Result<Self, PlanError> {
         let sensor = sensor.validate()?;
-        let model = mechanics.push_model();
-        let n = model.n();
-        if n == 0 || n > 64 {
+        let counts: Vec<usize> = parts.iter().map(|m| m.push_model().n()).collect();
+        let n: usize = counts.iter().sum();
+        if parts.len() > 1 && n > 64 {
+            return Err(PlanError::TooManyStates { states: counts });
+        }
+        if n == 0 || n > 64 || counts.contains(&0) {
             return Err(PlanError::BadStates {
                 states: StateSet::EMPTY,
                 n,
             });
         }
+        if parts.len() > 1 && sensor == SensorModel::None {
+            return Err(PlanError::PartsNeedReadings(sensor.kind()));
+        }
         let mut transitions = Vec::with_capacity(n);
-        for i in 0..n {
-            let mut r: Vec<Transition> = model
-                .action_ranges(i)?
-                .iter()
-                .map(|a| Transition {
-                    start_rad: a.start_rad,
-                    to: a.to_state as u8,
-                    dir: u8::from(a.direction == Rotation::Ccw),
-                })
-                .collect();
-            r.sort_by(|a, b| a.start_rad.total_cmp(&b.start_rad));
-            transitions.push(r);
+        let mut spans = Vec::with_capacity(parts.len());
+        let mut widths: Vec<f64> = Vec::with_capacity(n);
+        let mut forces: Vec<IdealForces> = Vec::new();
+        for mechanics in parts {
+            let model = mechanics.push_model();
+            let first = transitions.len();
+            for i in 0..model.n() {
+                let mut r: Vec<Transition> = model
+                    .action_ranges(i)?
+                    .iter()
+                    .map(|a| Transition {
+                        start_rad: a.start_rad,
+                        to: (first + a.to_state) as u8,
+                        dir: u8::from(a.direction == Rotation::Ccw),
+                    })
+                    .collect();
+                r.sort_by(|a, b| a.start_rad.total_cmp(&b.start_rad));
+                transitions.push(r);
+            }
+            if let SensorModel::Force { .. } = sensor {
+                forces.extend_from_slice(mechanics.ideal_forces()?);
+            }
+            if let SensorModel::Diameter { .. } = sensor {
+                widths.extend(model.states().iter().map(|s| model.width(s.psi_rad)));
+            }
+            spans.push(PartStates {
+                first,
+                n: model.n(),
+                period_count: model.period_count(),
+                goal: GoalKind::State,
+                no_merge: no_merge(model),
+            });
         }
         let mut starts: Vec<RangeStart> = transitions
             .iter()
@@ -179,39 +256,31 @@ impl Model {
             .collect();
         starts.sort_by(|a, b| a.angle_rad.total_cmp(&b.angle_rad));
         let ideal_forces = match sensor {
-            SensorModel::Force { .. } => Some(mechanics.ideal_forces()?.to_vec()),
+            SensorModel::Force { .. } => Some(forces),
             _ => None,
         };
         let channels = match sensor {
             SensorModel::Force { tolerance } => {
                 force_channels(ideal_forces.as_deref().unwrap_or(&[]), tolerance, None)
             }
-            SensorModel::Diameter { delta_m } => {
-                let widths: Vec<f64> = model
-                    .states()
-                    .iter()
-                    .map(|s| model.width(s.psi_rad))
-                    .collect();
-                vec![Channel::new(
-                    widths.iter().map(|w| [w - delta_m, w + delta_m]).collect(),
-                )]
-            }
+            SensorModel::Diameter { delta_m } => vec![Channel::new(
+                widths.iter().map(|w| [w - delta_m, w + delta_m]).collect(),
+            )],
             _ => Vec::new(),
         };
-        let period_count = model.period_count();
-        let (class_of, goal, class_step) = goal_classes(n, period_count, &channels);
-        let no_merge = no_merge(model);
+        let classes = goal_classes(&mut spans, &channels);
+        let no_merge = spans.iter().all(|p| p.no_merge);
         Ok(Self {
             sensor,
             ideal_forces,
             n,
-            period_count,
+            parts: spans,
             transitions,
             starts,
             channels,
-            class_of,
-            goal,
-            class_step,
+            class_of: classes.class_of,
+            goal: classes.goal,
+            class_index: classes.index,
             no_merge,
             min_margin_rad: 0.0,
         })
@@ -225,13 +294,18 @@ impl Model {
         let SensorModel::Force { tolerance } = self.sensor else {
             return Err(PlanError::IntervalsWithoutForce(self.sensor.kind()));
         };
+        if self.parts.len() > 1 {
+            return Err(PlanError::NotForSeveralParts {
+                what: "force intervals",
+            });
+        }
         intervals.validate(self.n)?;
         let forces = self.ideal_forces.as_deref().unwrap_or(&[]);
         self.channels = force_channels(forces, tolerance, Some(intervals));
-        let (class_of, goal, class_step) = goal_classes(self.n, self.period_count, &self.channels);
-        self.class_of = class_of;
-        self.goal = goal;
-        self.class_step = class_step;
+        let classes = goal_classes(&mut self.parts, &self.channels);
+        self.class_of = classes.class_of;
+        self.goal = classes.goal;
+        self.class_index = classes.index;
         Ok(self)
     }
 
@@ -275,6 +349,18 @@ impl Model {
         self.sensor
     }
 
+    /// Per part, where its states lie (one entry for a single part).
+    #[must_use]
+    pub fn parts(&self) -> &[PartStates] {
+        &self.parts
+    }
+
+    /// The part (index into [`Model::parts`]) that state `id` belongs to.
+    #[must_use]
+    pub fn part_of(&self, id: usize) -> Option<usize> {
+        self.parts.iter().position(|p| p.ids().contains(&id))
+    }
+
     /// The ideal forces per state (N), when known.
     #[must_use]
     pub fn ideal_forces(&self) -> Option<&[IdealForces]> {
@@ -311,7 +397,8 @@ impl Model {
 
     /// A lower bound on the pushes `set` needs (0 for a goal). With direction readings only and
     /// no merges possible (see `no_merge`), a push splits the goal classes present into at most
-    /// two branches without losing any, so at least ⌈log₂(classes)⌉ pushes remain.
+    /// two branches without losing any, so at least ⌈log₂(classes)⌉ pushes remain (classes of
+    /// different parts never merge: a push keeps the part).
     #[inline]
     pub(crate) fn lower_bound(&self, set: StateSet) -> u16 {
         if self.is_goal(set) {
@@ -320,7 +407,7 @@ impl Model {
         if self.no_merge && self.sensor == SensorModel::Direction {
             let mut residues = 0u64;
             for id in set.iter() {
-                residues |= 1u64 << (id % self.class_step);
+                residues |= 1u64 << self.class_index[id];
             }
             let classes = residues.count_ones();
             return (u32::BITS - (classes - 1).leading_zeros()).max(1) as u16;
@@ -393,6 +480,52 @@ impl Model {
         let k = r.partition_point(|e| e.start_rad <= t);
         let e = if k == 0 { r.last()? } else { &r[k - 1] };
         Some(e.target())
+    }
+
+    /// For a model of several parts, two parts (indices into [`Model::parts`]) that no plan
+    /// tells apart with this model's readings and actions, if any. A pair of states of
+    /// different parts is told apart when some action sends the two where their readings
+    /// cannot share a branch, or to a pair that is told apart (a least fixed point over the
+    /// pairs, each action one overlap range of the pair's sensor action ranges, §4.5). Every
+    /// set of states has a plan when every such pair is told apart and each part alone has
+    /// one: following a pair's plan either separates or merges the pair's goal classes, so
+    /// the number of goal classes in every branch falls.
+    pub(crate) fn inseparable_parts(&self) -> Option<(usize, usize)> {
+        if self.parts.len() < 2 {
+            return None;
+        }
+        let n = self.n;
+        let part: Vec<usize> = (0..n).map(|i| self.part_of(i).unwrap_or(0)).collect();
+        // told[a]: the states b of other parts that the pair (a, b) is told apart from.
+        let mut told = vec![0u64; n];
+        loop {
+            let mut changed = false;
+            for a in 0..n {
+                for b in a + 1..n {
+                    if part[a] == part[b] || told[a] & (1u64 << b) != 0 {
+                        continue;
+                    }
+                    let mut apart = false;
+                    self.for_each_pair_range(a, b, |_, ta, tb| {
+                        apart = apart
+                            || !self.may_share_branch(ta, tb)
+                            || told[ta.0] & (1u64 << tb.0) != 0;
+                    });
+                    if apart {
+                        told[a] |= 1u64 << b;
+                        told[b] |= 1u64 << a;
+                        changed = true;
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        (0..n)
+            .flat_map(|a| (a + 1..n).map(move |b| (a, b)))
+            .find(|&(a, b)| part[a] != part[b] && told[a] & (1u64 << b) == 0)
+            .map(|(a, b)| (part[a], part[b]))
     }
 
     /// Every endpoint of every state's sensor action ranges in increasing angle.
@@ -738,39 +871,67 @@ fn force_channels(
         .collect()
 }
 
-/// Goal classes (paper §4.1, Lemmas 6.2 and 6.4; DESIGN.md "What a plan means"). A symmetry
-/// shift s (a multiple of n/p, p = `period_count`) maps every state j to j + s and commutes
-/// with the push function, so states j and j + s always reach equivalent states with the same
-/// direction; the readings can separate them only if for some state and channel the reading
-/// intervals of j and j + s are disjoint. The shifts that never separate generate a subgroup of
-/// the rotations; its orbits are the goal classes. With no readings (`none`) or directions only,
-/// that is every shift, so the classes are those of `fo_geom::symmetry::equivalent`.
-fn goal_classes(
-    n: usize,
-    period_count: usize,
-    channels: &[Channel],
-) -> (Vec<StateSet>, GoalKind, usize) {
-    let p = period_count.max(1);
-    let unit = n / p;
-    let mut step = n; // generator of the subgroup of inseparable shifts
-    for k in 1..p {
-        let s = k * unit;
-        let inseparable = channels
-            .iter()
-            .all(|ch| (0..n).all(|j| ch.overlap(j, (j + s) % n)));
-        if inseparable {
-            step = gcd(step, s);
+/// The goal classes of a model's states: per state its class, the class's index, and the
+/// model-wide goal kind (one state when every part's goal is one state).
+struct GoalClasses {
+    class_of: Vec<StateSet>,
+    index: Vec<u8>,
+    goal: GoalKind,
+}
+
+/// Goal classes (paper §4.1, Lemmas 6.2 and 6.4; DESIGN.md "What a plan means"), part by part
+/// (states of different parts are never one goal: the plan must tell the parts apart), setting
+/// each part's goal kind in `parts`. A symmetry shift s of a part (a multiple of n/p, p its
+/// period count) maps every state j to j + s and commutes with the push function, so states
+/// j and j + s always reach equivalent states with the same direction; the readings can
+/// separate them only if for some state and channel the reading intervals of j and j + s are
+/// disjoint. The shifts that never separate generate a subgroup of the rotations; its orbits
+/// are the goal classes. With no readings (`none`) or directions only, that is every shift, so
+/// the classes are those of `fo_geom::symmetry::equivalent`.
+fn goal_classes(parts: &mut [PartStates], channels: &[Channel]) -> GoalClasses {
+    let total: usize = parts.iter().map(|p| p.n).sum();
+    let mut class_of = Vec::with_capacity(total);
+    let mut index = Vec::with_capacity(total);
+    let mut base = 0usize;
+    for part in parts.iter_mut() {
+        let (n, o) = (part.n, part.first);
+        let p = part.period_count.max(1);
+        let unit = n / p;
+        let mut step = n; // generator of the subgroup of inseparable shifts
+        for k in 1..p {
+            let s = k * unit;
+            let inseparable = channels
+                .iter()
+                .all(|ch| (0..n).all(|j| ch.overlap(o + j, o + (j + s) % n)));
+            if inseparable {
+                step = gcd(step, s);
+            }
         }
+        for i in 0..n {
+            class_of.push(StateSet::from_ids(
+                (0..n)
+                    .filter(|&j| (j + n - i).is_multiple_of(step))
+                    .map(|j| o + j),
+            ));
+            index.push((base + i % step) as u8);
+        }
+        base += step;
+        part.goal = if step == n {
+            GoalKind::State
+        } else {
+            GoalKind::SymmetryClass
+        };
     }
-    let class_of: Vec<StateSet> = (0..n)
-        .map(|i| StateSet::from_ids((0..n).filter(|&j| (j + n - i).is_multiple_of(step))))
-        .collect();
-    let goal = if step == n {
+    let goal = if parts.iter().all(|p| p.goal == GoalKind::State) {
         GoalKind::State
     } else {
         GoalKind::SymmetryClass
     };
-    (class_of, goal, step)
+    GoalClasses {
+        class_of,
+        index,
+        goal,
+    }
 }
 
 /// Whether no action can ever take two distinct states to the same state with the same

@@ -1,5 +1,21 @@
 //! The plan format `fo-plan/1` (DESIGN.md "What a plan means"): a stable, versioned JSON tree
 //! of push-align operations and reading conditions.
+//!
+//! A plan for several parts ([`crate::Planner::for_parts`]) is the same format with three
+//! additions, all absent from a single part's plan (whose file is unchanged):
+//!
+//! - `parts`: the parts in planning order, each with `name`, `hash` (`Part::content_hash`),
+//!   `first_state` and `n` (its states are the plan's `first_state..first_state + n`) and
+//!   `goal` (`"state"` or `"symmetry-class"`, that part's goal). `part` then names them all:
+//!   `name` their names joined by `" + "`, `hash` [`parts_hash`](crate::planner::parts_hash)
+//!   of their names and hashes.
+//! - each entry of `states`: `part`, the index of its part in `parts` (ψ is in that part's
+//!   frame).
+//! - each done node: `part`, the index of the part it ends with; its states are that part's.
+//!
+//! [`Plan::check`] holds the three to each other (contiguous ranges covering every state,
+//! distinct names, the combined `part`), and plan replay ([`crate::verify`]) and re-planning
+//! refuse a planner of other parts (the combined hash differs).
 
 use std::fmt;
 
@@ -69,9 +85,14 @@ pub struct Plan {
     /// may err at every push and still give the planned outcomes; at least `min_margin_deg`.
     /// [`FIRST_PUSH_MARGIN_DEG`] when the only push is the first one from unknown orientation.
     pub smallest_margin_deg: f64,
-    /// What the done nodes reach (`"state"` or `"symmetry-class"` in the file).
+    /// What the done nodes reach (`"state"` or `"symmetry-class"` in the file); for several
+    /// parts, `symmetry-class` when some part's goal is one (see [`PlanPart::goal`]).
     pub goal: GoalKind,
-    /// The part's stable states.
+    /// For a plan of several parts, the parts in planning order; empty (and absent from the
+    /// file) for one part.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub parts: Vec<PlanPart>,
+    /// The part's stable states (for several parts, every part's, numbered part by part).
     pub states: Vec<StateEntry>,
     /// The first node: for a plan from unknown orientation, the first push with
     /// `rotate_ccw_deg: 0`.
@@ -98,6 +119,8 @@ struct PlanFile {
     #[serde(default)]
     smallest_margin_deg: Option<f64>,
     goal: GoalKind,
+    #[serde(default)]
+    parts: Vec<PlanPart>,
     states: Vec<StateEntry>,
     root: Node,
 }
@@ -122,6 +145,7 @@ impl From<PlanFile> for Plan {
             length_if_first_push_rotates: f.length_if_first_push_rotates,
             min_margin_deg: f.min_margin_deg,
             goal: f.goal,
+            parts: f.parts,
             states: f.states,
             root: f.root,
         }
@@ -154,6 +178,22 @@ pub struct SensorSpec {
     /// `force`; [`crate::Planner::with_force_intervals`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub force_intervals: Option<ForceIntervals>,
+}
+
+/// One part of a plan for several parts.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanPart {
+    /// Part name.
+    pub name: String,
+    /// `Part::content_hash()`: 16 hex digits.
+    pub hash: String,
+    /// The plan's id of the part's state 0.
+    pub first_state: usize,
+    /// The part's number of stable states.
+    pub n: usize,
+    /// What the plan's done nodes of this part reach.
+    pub goal: GoalKind,
 }
 
 impl SensorSpec {
@@ -226,6 +266,9 @@ pub struct StateEntry {
     pub id: usize,
     /// Stable facing angle ψ (degrees, [0, 360)).
     pub psi_deg: f64,
+    /// For a plan of several parts, the index of the state's part in [`Plan::parts`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub part: Option<usize>,
 }
 
 /// A node of the plan tree.
@@ -258,6 +301,9 @@ pub struct DoneNode {
     pub states: Vec<usize>,
     /// Always `true`.
     pub done: bool,
+    /// For a plan of several parts, the index of the part that arrived in [`Plan::parts`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub part: Option<usize>,
 }
 
 /// The rotation of a push-align operation.
@@ -360,7 +406,9 @@ impl Plan {
                 "states must list ids 0..n−1 in order, n ≤ 64".into(),
             ));
         }
+        self.check_parts()?;
         check_node(&self.root, n, 0)?;
+        self.check_done_parts(&self.root)?;
         let depth = self.root.depth();
         if depth != self.length {
             return Err(PlanError::LengthMismatch {
@@ -400,6 +448,118 @@ impl Plan {
     #[must_use]
     pub fn psi_deg(&self, id: usize) -> Option<f64> {
         self.states.get(id).map(|s| s.psi_deg)
+    }
+
+    /// Whether the plan is for several parts.
+    #[must_use]
+    pub fn is_multi_part(&self) -> bool {
+        !self.parts.is_empty()
+    }
+
+    /// For a plan of several parts, the part of state `id` (`None` for one part's plan).
+    #[must_use]
+    pub fn part_of_state(&self, id: usize) -> Option<&PlanPart> {
+        self.parts.get(self.states.get(id)?.part?)
+    }
+
+    /// The name of the part of state `id`: its part's for several parts, else the plan's.
+    #[must_use]
+    pub fn part_name_of_state(&self, id: usize) -> &str {
+        self.part_of_state(id)
+            .map_or(self.part.name.as_str(), |p| p.name.as_str())
+    }
+
+    /// `parts`, the states' and `part` against each other: no part fields in a single part's
+    /// plan; for several parts, at least two of distinct names, contiguous state ranges from
+    /// 0 covering every state, each state naming its part, and `part` naming them all.
+    fn check_parts(&self) -> Result<(), PlanError> {
+        let bad = |why: String| Err(PlanError::BadPlan(why));
+        if self.parts.is_empty() {
+            if self.states.iter().any(|s| s.part.is_some()) {
+                return bad("a state names a part, but the plan lists no parts".into());
+            }
+            return Ok(());
+        }
+        if self.parts.len() < 2 {
+            return bad("parts lists one part: a single part's plan has no parts".into());
+        }
+        let mut next = 0;
+        for (k, p) in self.parts.iter().enumerate() {
+            if self.parts[..k].iter().any(|q| q.name == p.name) {
+                return bad(format!("parts name \"{}\" twice", p.name));
+            }
+            if p.first_state != next || p.n == 0 {
+                return bad(format!(
+                    "part \"{}\" has states {}..{}, but its states must follow the previous part's from {next}",
+                    p.name,
+                    p.first_state,
+                    p.first_state + p.n
+                ));
+            }
+            next += p.n;
+            if let Some(s) = self.states[p.first_state.min(self.states.len())..]
+                .iter()
+                .take(p.n)
+                .find(|s| s.part != Some(k))
+            {
+                return bad(format!(
+                    "state {} lies in part \"{}\"'s range but names part {:?}",
+                    s.id, p.name, s.part
+                ));
+            }
+        }
+        if next != self.states.len() {
+            return bad(format!(
+                "the parts have {next} states in all, the plan lists {}",
+                self.states.len()
+            ));
+        }
+        let name = self
+            .parts
+            .iter()
+            .map(|p| p.name.as_str())
+            .collect::<Vec<_>>()
+            .join(" + ");
+        let hash = crate::planner::parts_hash(
+            self.parts
+                .iter()
+                .map(|p| (p.name.as_str(), p.hash.as_str())),
+        );
+        if self.part.name != name || self.part.hash != hash {
+            return bad(format!(
+                "part {:?} ({}) does not name its parts: expected {name:?} ({hash})",
+                self.part.name, self.part.hash
+            ));
+        }
+        Ok(())
+    }
+
+    /// Every done node of a plan for several parts names the part whose states it holds.
+    fn check_done_parts(&self, node: &Node) -> Result<(), PlanError> {
+        match node {
+            Node::Push(p) => p
+                .branches
+                .iter()
+                .try_for_each(|b| self.check_done_parts(&b.node)),
+            Node::Done(d) => {
+                let fits = match d.part {
+                    None => self.parts.is_empty(),
+                    Some(k) => self.parts.get(k).is_some_and(|p| {
+                        d.states
+                            .iter()
+                            .all(|s| (p.first_state..p.first_state + p.n).contains(s))
+                    }),
+                };
+                if fits {
+                    Ok(())
+                } else {
+                    Err(PlanError::BadPlan(format!(
+                        "done node {:?} names part {:?}, which does not hold its states",
+                        d.states, d.part
+                    )))
+                }
+            }
+        }
     }
 }
 

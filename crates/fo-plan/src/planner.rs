@@ -1,6 +1,7 @@
-//! The planner facade: a part's identity and mechanics, its planning [`Model`], the search
-//! budget, and the entry points that pick a strategy (sensorless, greedy, optimal) and turn its
-//! decisions into a plan tree in the `fo-plan/1` format.
+//! The planner facade: a part's identity and mechanics (or several parts', for one plan that
+//! tells them apart and orients each), its planning [`Model`], the search budget, and the
+//! entry points that pick a strategy (sensorless, greedy, optimal) and turn its decisions into
+//! a plan tree in the `fo-plan/1` format.
 
 use fo_geom::{IdealForces, Mechanics, PushModel, Rotation};
 
@@ -9,23 +10,40 @@ use crate::budget::{Budget, Meter};
 use crate::decisions::{Decided, Decisions};
 use crate::error::PlanError;
 use crate::intervals::ForceIntervals;
-use crate::model::{GoalKind, Model, Outcome, RepresentativeAction};
+use crate::model::{GoalKind, Model, Outcome, PartStates, RepresentativeAction};
 use crate::plan::{
-    Action, Branch, DoneNode, FIRST_PUSH_MARGIN_DEG, Node, PLAN_FORMAT, PartRef, Plan, PushNode,
-    SensorSpec, StateEntry,
+    Action, Branch, DoneNode, FIRST_PUSH_MARGIN_DEG, Node, PLAN_FORMAT, PartRef, Plan, PlanPart,
+    PushNode, SensorSpec, StateEntry,
 };
 use crate::sensor::SensorModel;
 use crate::sensorless::ArcCache;
 use crate::set::StateSet;
 use crate::{greedy, optimal};
 
+/// One part of a planner: its identity and push model, and where its states lie among the
+/// planner's.
+#[derive(Debug, Clone)]
+pub struct PlannedPart {
+    /// Part name.
+    pub name: String,
+    /// `Part::content_hash()`.
+    pub hash: String,
+    /// The part's push model (its own state ids, from 0).
+    pub push_model: PushModel,
+    /// Where its states lie among the planner's.
+    pub states: PartStates,
+}
+
 /// A part's planner: its planning model, built once per part and sensor model, with what the
-/// plans record of the part and how long the optimal strategy may search.
+/// plans record of the part and how long the optimal strategy may search. A planner of several
+/// parts ([`Planner::for_parts`]) plans over the union of their states.
 #[derive(Debug, Clone)]
 pub struct Planner {
+    /// The part's name; for several parts, their names joined by " + ".
     part_name: String,
+    /// The part's content hash; for several parts, [`parts_hash`] of them.
     part_hash: String,
-    push_model: PushModel,
+    parts: Vec<PlannedPart>,
     model: Model,
     /// How long the optimal planners may search (see [`Budget`]).
     budget: Budget,
@@ -39,11 +57,53 @@ impl Planner {
     /// Builds the planning model of a part for `sensor` from its mechanics (push model, and
     /// for `force` the ideal forces, computed there on first use).
     pub fn new(mechanics: &Mechanics, sensor: SensorModel) -> Result<Self, PlanError> {
-        let model = Model::new(mechanics, sensor)?;
+        Self::for_parts(&[mechanics], sensor)
+    }
+
+    /// The planner of several parts for `sensor` (one part: as [`Planner::new`]): its plans
+    /// start with any of the parts on the belt and end, in every leaf, knowing which part
+    /// arrived and its state (or symmetry class). Fails as [`Model::for_parts`], and with
+    /// [`PlanError::DuplicatePartName`] when two parts have one name. Whether the sensor
+    /// tells the parts apart at all is found when planning ([`PlanError::PartsInseparable`]).
+    pub fn for_parts(parts: &[&Mechanics], sensor: SensorModel) -> Result<Self, PlanError> {
+        for (j, b) in parts.iter().enumerate() {
+            if let Some(i) = parts[..j]
+                .iter()
+                .position(|a| a.part().name() == b.part().name())
+            {
+                return Err(PlanError::DuplicatePartName {
+                    name: b.part().name().to_owned(),
+                    first: i + 1,
+                    second: j + 1,
+                });
+            }
+        }
+        let model = Model::for_parts(parts, sensor)?;
+        let planned: Vec<PlannedPart> = parts
+            .iter()
+            .zip(model.parts())
+            .map(|(m, states)| PlannedPart {
+                name: m.part().name().to_owned(),
+                hash: m.part().content_hash(),
+                push_model: m.push_model().clone(),
+                states: *states,
+            })
+            .collect();
+        let (part_name, part_hash) = match planned.as_slice() {
+            [one] => (one.name.clone(), one.hash.clone()),
+            several => (
+                several
+                    .iter()
+                    .map(|p| p.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(" + "),
+                parts_hash(several.iter().map(|p| (p.name.as_str(), p.hash.as_str()))),
+            ),
+        };
         Ok(Self {
-            part_name: mechanics.part().name().to_owned(),
-            part_hash: mechanics.part().content_hash(),
-            push_model: mechanics.push_model().clone(),
+            part_name,
+            part_hash,
+            parts: planned,
             model,
             budget: Budget::default(),
             force_intervals: None,
@@ -51,11 +111,31 @@ impl Planner {
         })
     }
 
+    /// The parts planned for, in the order given (one for [`Planner::new`]).
+    #[must_use]
+    pub fn parts(&self) -> &[PlannedPart] {
+        &self.parts
+    }
+
+    /// Whether this planner plans for several parts.
+    #[must_use]
+    pub fn is_multi_part(&self) -> bool {
+        self.parts.len() > 1
+    }
+
+    /// The part that state `id` belongs to and the state's id in that part's push model.
+    #[must_use]
+    pub fn part_of(&self, id: usize) -> Option<(usize, usize)> {
+        let k = self.model.part_of(id)?;
+        Some((k, id - self.parts[k].states.first))
+    }
+
     /// This planner reading forces within `intervals` where they give a state and direction,
     /// and within the model's f_ideal·(1 ± tolerance) elsewhere (paper §7.2.3: the bounds
     /// "could be determined empirically"). Only for the force sensor model; the intervals are
     /// checked against the part ([`ForceIntervals::validate`]). The plans record them.
     pub fn with_force_intervals(mut self, intervals: ForceIntervals) -> Result<Self, PlanError> {
+        // Fails for several parts (PlanError::NotForSeveralParts).
         self.model = self.model.with_force_intervals(&intervals)?;
         self.arcs = ArcCache::default();
         self.force_intervals = Some(intervals);
@@ -123,10 +203,10 @@ impl Planner {
         self.model.sensor()
     }
 
-    /// The push model.
+    /// The push model (for several parts, the first part's: see [`Planner::parts`]).
     #[must_use]
     pub fn push_model(&self) -> &PushModel {
-        &self.push_model
+        &self.parts[0].push_model
     }
 
     /// The ideal forces per state (N), when known.
@@ -135,13 +215,13 @@ impl Planner {
         self.model.ideal_forces()
     }
 
-    /// Name of the part.
+    /// Name of the part (for several parts, their names joined by " + ").
     #[must_use]
     pub fn part_name(&self) -> &str {
         &self.part_name
     }
 
-    /// Content hash of the part (`Part::content_hash`).
+    /// Content hash of the part (`Part::content_hash`; for several parts, [`parts_hash`]).
     #[must_use]
     pub fn part_hash(&self) -> &str {
         &self.part_hash
@@ -298,13 +378,31 @@ impl Planner {
             min_margin_deg: crate::plan::nanodegrees(self.min_margin_rad().to_degrees()),
             smallest_margin_deg,
             goal: self.goal_kind(),
+            parts: if self.is_multi_part() {
+                self.parts
+                    .iter()
+                    .map(|p| PlanPart {
+                        name: p.name.clone(),
+                        hash: p.hash.clone(),
+                        first_state: p.states.first,
+                        n: p.states.n,
+                        goal: p.states.goal,
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            },
             states: self
-                .push_model()
-                .states()
+                .parts
                 .iter()
-                .map(|s| StateEntry {
-                    id: s.id,
-                    psi_deg: s.psi_rad.to_degrees(),
+                .enumerate()
+                .flat_map(|(k, p)| {
+                    let multi = self.is_multi_part();
+                    p.push_model.states().iter().map(move |s| StateEntry {
+                        id: p.states.first + s.id,
+                        psi_deg: s.psi_rad.to_degrees(),
+                        part: multi.then_some(k),
+                    })
                 })
                 .collect(),
             root,
@@ -318,6 +416,15 @@ impl Planner {
     fn decide(&self, roots: &[StateSet], algorithm: Algorithm) -> Result<Decided, PlanError> {
         // The budget's clock starts with the planner call.
         let meter = Meter::start(&self.budget);
+        // Several parts: every pair of states of different parts must be told apart, or no
+        // plan exists (and the search would only find that out at its depth cap).
+        if let Some((a, b)) = self.model.inseparable_parts() {
+            return Err(PlanError::PartsInseparable {
+                first: self.parts[a].name.clone(),
+                second: self.parts[b].name.clone(),
+                sensor: self.sensor().kind(),
+            });
+        }
         let decided = match algorithm {
             Algorithm::Optimal => optimal::decide(&self.model, &self.arcs, roots, meter),
             Algorithm::Greedy => greedy::decide(&self.model, &self.arcs, roots),
@@ -353,6 +460,11 @@ impl Planner {
             return Ok(Node::Done(DoneNode {
                 states: set.to_vec(),
                 done: true,
+                part: if self.is_multi_part() {
+                    set.first().and_then(|f| self.model.part_of(f))
+                } else {
+                    None
+                },
             }));
         }
         let internal = || PlanError::NoPlan {
@@ -378,4 +490,25 @@ impl Planner {
             branches,
         }))
     }
+}
+
+/// The content hash of several parts together (16 hex digits): FNV-1a (64 bit, as
+/// `Part::content_hash`) over each part's name and content hash in order, so that a plan for
+/// several parts names them all in its `part.hash`.
+#[must_use]
+pub fn parts_hash<'a>(parts: impl IntoIterator<Item = (&'a str, &'a str)>) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut feed = |bytes: &[u8]| {
+        for b in bytes {
+            h ^= u64::from(*b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    for (name, hash) in parts {
+        feed(name.as_bytes());
+        feed(&[0]);
+        feed(hash.as_bytes());
+        feed(&[0]);
+    }
+    format!("{h:016x}")
 }

@@ -1,6 +1,7 @@
 //! Plan verification: replay a plan in the push model (fo-geom `push`) from many initial
 //! orientations, feeding the readings the model predicts, and check every run reaches the goal
-//! within the plan's length.
+//! within the plan's length. A plan for several parts is replayed from every orientation of
+//! every part, and a run succeeds only where it ends at the part on the belt and its state.
 
 use std::f64::consts::TAU;
 
@@ -49,9 +50,10 @@ impl VerifyReport {
     }
 }
 
-/// Replays `plan` with the push model of `planner` (which must be for the same part). A plan
-/// whose root holds every state and rotates by 0 starts from unknown orientation (evenly spaced
-/// facing angles and every ψ exactly); any other plan starts from each of its root's states.
+/// Replays `plan` with the push model of `planner` (which must be for the same part, or the
+/// same parts in the same order). A plan whose root holds every state and rotates by 0 starts
+/// from unknown orientation (evenly spaced facing angles and every ψ exactly, of each part);
+/// any other plan starts from each of its root's states.
 pub fn verify(
     plan: &Plan,
     planner: &Planner,
@@ -73,11 +75,16 @@ pub fn verify(
             planner.goal_kind().as_str()
         )));
     }
-    let model = planner.push_model();
-    // The plan's states must be the part's, ψ for ψ (they were written from its push model).
-    let states_agree = plan.states.len() == model.states().len()
-        && plan.states.iter().zip(model.states()).all(|(p, m)| {
-            fo_geom::angle::circular_distance(p.psi_deg.to_radians(), m.psi_rad) < PSI_SLACK_RAD
+    // The plan's states must be the parts', ψ for ψ (they were written from their push
+    // models).
+    let psis: Vec<f64> = planner
+        .parts()
+        .iter()
+        .flat_map(|p| p.push_model.states().iter().map(|s| s.psi_rad))
+        .collect();
+    let states_agree = plan.states.len() == psis.len()
+        && plan.states.iter().zip(&psis).all(|(p, &m)| {
+            fo_geom::angle::circular_distance(p.psi_deg.to_radians(), m) < PSI_SLACK_RAD
         });
     if !states_agree {
         return Err(PlanError::BadPlan(
@@ -86,24 +93,45 @@ pub fn verify(
     }
     let unknown = plan.root.states().len() == planner.n()
         && matches!(&plan.root, crate::plan::Node::Push(p) if p.action.rotate_ccw_deg == 0.0);
-    let starts: Vec<(f64, Option<usize>)> = if unknown {
+    // (part, facing angle in its frame, or the state it lies on).
+    let starts: Vec<(usize, f64, Option<usize>)> = if unknown {
         let k = config.samples.max(1);
-        let mut v: Vec<(f64, Option<usize>)> = (0..k)
-            .map(|s| (TAU * (s as f64 + 0.37) / k as f64, None))
-            .collect();
-        v.extend(model.states().iter().map(|s| (s.psi_rad, None)));
-        v
+        planner
+            .parts()
+            .iter()
+            .enumerate()
+            .flat_map(|(part, p)| {
+                (0..k)
+                    .map(move |s| (part, TAU * (s as f64 + 0.37) / k as f64, None))
+                    .chain(
+                        p.push_model
+                            .states()
+                            .iter()
+                            .map(move |s| (part, s.psi_rad, None)),
+                    )
+            })
+            .collect()
     } else {
         plan.root
             .states()
             .iter()
-            .map(|&id| (f64::NAN, Some(id)))
+            .map(|&id| {
+                (
+                    planner.part_of(id).map_or(0, |(k, _)| k),
+                    f64::NAN,
+                    Some(id),
+                )
+            })
             .collect()
     };
     let start = Executor::new(plan.clone())?;
     let mut report = VerifyReport::default();
-    for (phi0, lying_on) in starts {
-        if lying_on.is_none() && near_boundary(planner, phi0) {
+    for (part, phi0, lying_on) in starts {
+        let Some(planned) = planner.parts().get(part) else {
+            continue;
+        };
+        let (model, first) = (&planned.push_model, planned.states.first);
+        if lying_on.is_none() && near_boundary(model, phi0) {
             continue;
         }
         report.runs += 1;
@@ -133,10 +161,8 @@ pub fn verify(
                     if pushes >= plan.length {
                         break Err(format!("not done after {pushes} pushes"));
                     }
-                    let phi = match state {
-                        Some(s) => {
-                            wrap_2pi(model.states()[s].psi_rad - rotate_ccw_deg.to_radians())
-                        }
+                    let phi = match state.and_then(|s| model.states().get(s - first)) {
+                        Some(s) => wrap_2pi(s.psi_rad - rotate_ccw_deg.to_radians()),
                         None => phi0,
                     };
                     let out = match model.push(phi) {
@@ -144,8 +170,8 @@ pub fn verify(
                         Err(e) => break Err(format!("push {}: {e}", pushes + 1)),
                     };
                     pushes += 1;
-                    state = Some(out.state);
-                    let reading = planner.predicted_reading(out.state, out.direction);
+                    state = Some(first + out.state);
+                    let reading = planner.predicted_reading(first + out.state, out.direction);
                     match exec.observe(&reading) {
                         Ok(next) => step = next,
                         Err(e) => break Err(format!("push {pushes}: {e}")),
@@ -157,6 +183,9 @@ pub fn verify(
         if let Err(why) = outcome {
             let start = match lying_on {
                 Some(s) => format!("from state {s}"),
+                None if planner.is_multi_part() => {
+                    format!("{} from facing {:.4}°", planned.name, phi0.to_degrees())
+                }
                 None => format!("from facing {:.4}°", phi0.to_degrees()),
             };
             report.failures.push(format!("{start}: {why}"));
@@ -169,8 +198,8 @@ pub fn verify(
 /// it differs only by the degree conversion's round-off.
 const PSI_SLACK_RAD: f64 = 1e-9;
 
-fn near_boundary(planner: &Planner, phi: f64) -> bool {
-    planner.push_model().states().iter().any(|s| {
+fn near_boundary(model: &fo_geom::PushModel, phi: f64) -> bool {
+    model.states().iter().any(|s| {
         [s.basin.lo_rad, s.basin.hi_rad]
             .iter()
             .any(|&b| fo_geom::angle::circular_distance(phi, b) < BOUNDARY_CLEARANCE_RAD)

@@ -1,0 +1,245 @@
+//! One plan for several parts (after Akella and Mason's plans for a diameter sensor): plans over
+//! the union of shipped parts' states, replayed in each part's push model from every
+//! orientation and every state, must end at the part on the belt and its state (or symmetry
+//! class); the bad inputs get their typed errors.
+
+use fo_geom::{Mechanics, Part};
+use fo_plan::{
+    Algorithm, GoalKind, ModelCell, Node, Plan, PlanError, Planner, RunConfig, RunOutcome,
+    SensorKind, SensorModel, VerifyConfig, run_plan, verify,
+};
+
+fn shipped(name: &str) -> Part {
+    let path = fo_testkit::part_files()
+        .into_iter()
+        .find(|p| p.file_stem().is_some_and(|s| s == name))
+        .unwrap_or_else(|| panic!("parts/{name} is shipped"));
+    Part::from_path(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn planner_of(names: &[&str], kind: SensorKind) -> Result<Planner, PlanError> {
+    let mechanics: Vec<Mechanics> = names.iter().map(|n| Mechanics::new(&shipped(n))).collect();
+    let refs: Vec<&Mechanics> = mechanics.iter().collect();
+    Planner::for_parts(&refs, SensorModel::with_defaults(kind))
+}
+
+/// Every done node of `node` holds states of one part only and names that part.
+fn leaves_name_their_part(plan: &Plan, node: &Node) {
+    match node {
+        Node::Push(p) => p
+            .branches
+            .iter()
+            .for_each(|b| leaves_name_their_part(plan, &b.node)),
+        Node::Done(d) => {
+            let k = d.part.expect("a multi-part leaf names its part");
+            for &s in &d.states {
+                assert_eq!(plan.states[s].part, Some(k), "leaf {:?}", d.states);
+            }
+        }
+    }
+}
+
+/// Plans `names` for `kind`, checks the plan in every part's push model (verify: 720 facing
+/// angles and every ψ of every part), then runs it in the model cell from every state's ψ and
+/// from facings in between, part by part: each run must end at a leaf of its own part holding
+/// the state the part lies on.
+fn plan_and_replay(names: &[&str], kind: SensorKind) -> Plan {
+    let planner = planner_of(names, kind).expect("planner");
+    let plan = planner.plan(Algorithm::Optimal).expect("plan");
+    assert_eq!(plan.parts.len(), names.len());
+    leaves_name_their_part(&plan, &plan.root);
+    let report = verify(&plan, &planner, &VerifyConfig::default()).expect("verify");
+    assert!(report.ok(), "{names:?} {kind}: {:?}", report.failures);
+    let back = Plan::from_json(&plan.to_json().expect("json")).expect("round trip");
+    assert_eq!(back, plan);
+    for (k, part) in planner.parts().iter().enumerate() {
+        let model = &part.push_model;
+        let facings = model
+            .states()
+            .iter()
+            .map(|s| s.psi_rad)
+            .chain((0..36).map(|j| (f64::from(j) + 0.5).to_radians() * 10.0));
+        for facing in facings {
+            let mut cell = ModelCell::of_part(&planner, k, facing);
+            let mut exec = fo_plan::Executor::new(plan.clone()).expect("executor");
+            let run = run_plan(&mut exec, &mut cell, None, &RunConfig::default());
+            let RunOutcome::Done { states, .. } = run.outcome else {
+                panic!("{} from {facing}: {:?}", part.name, run.outcome);
+            };
+            let truth = cell.state().expect("pushed");
+            assert!(
+                states.contains(&truth),
+                "{}: {states:?} ∌ {truth}",
+                part.name
+            );
+            assert_eq!(plan.part_name_of_state(states[0]), part.name);
+            assert!(part.states.ids().contains(&truth));
+            assert!(run.pushes.len() <= plan.length);
+        }
+    }
+    plan
+}
+
+/// The single-part optimal length of `name` for `kind`.
+fn single_length(name: &str, kind: SensorKind) -> usize {
+    let planner = planner_of(&[name], kind).expect("planner");
+    let plan = planner.plan(Algorithm::Optimal).expect("plan");
+    assert!(plan.optimal);
+    plan.length
+}
+
+#[test]
+fn three_parts_are_told_apart_and_oriented_by_every_sensor_that_can() {
+    let names = ["hammer", "l-bracket", "t-bar"];
+    for kind in [SensorKind::Force, SensorKind::Diameter] {
+        let plan = plan_and_replay(&names, kind);
+        // Restricted to one part's states, the plan orients that part: never shorter than
+        // the part's optimal plan.
+        for name in names {
+            assert!(plan.length >= single_length(name, kind), "{kind} {name}");
+        }
+        assert_eq!(plan.states.len(), 4 + 3 + 4);
+    }
+    // Direction readings alone may or may not tell these parts apart; if a plan exists it must
+    // replay, and if not the planner must say which parts it cannot separate.
+    match planner_of(&names, SensorKind::Direction)
+        .expect("planner")
+        .plan(Algorithm::Optimal)
+    {
+        Ok(_) => {
+            plan_and_replay(&names, SensorKind::Direction);
+        }
+        Err(PlanError::PartsInseparable { sensor, .. }) => {
+            assert_eq!(sensor, SensorKind::Direction);
+        }
+        Err(e) => panic!("direction: {e}"),
+    }
+}
+
+#[test]
+fn similar_parts_are_told_apart() {
+    // Two rectangles (both p = 2: each part's goal is a symmetry class) and two triangles.
+    for names in [
+        ["block-40x20", "block-60x15"],
+        ["triangle-obtuse", "triangle-right-30x40"],
+    ] {
+        for kind in [SensorKind::Force, SensorKind::Diameter] {
+            let plan = plan_and_replay(&names, kind);
+            if names[0] == "block-40x20" {
+                assert!(plan.parts.iter().all(|p| p.goal == GoalKind::SymmetryClass));
+                assert_eq!(plan.goal, GoalKind::SymmetryClass);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_greedy_planner_tells_parts_apart_too() {
+    let planner = planner_of(&["hammer", "l-bracket", "t-bar"], SensorKind::Force).expect("p");
+    let plan = planner.plan(Algorithm::Greedy).expect("plan");
+    let optimal = planner.plan(Algorithm::Optimal).expect("plan");
+    assert!(plan.length >= optimal.length);
+    let report = verify(&plan, &planner, &VerifyConfig::default()).expect("verify");
+    assert!(report.ok(), "{:?}", report.failures);
+}
+
+#[test]
+fn bad_inputs_have_typed_errors() {
+    // 32 + 23 + 6 + 8 = 69 states.
+    let many = [
+        "rough-disc-40",
+        "rough-disc-30",
+        "hex-nut-m10",
+        "octagon-spacer",
+    ];
+    match planner_of(&many, SensorKind::Force) {
+        Err(PlanError::TooManyStates { states }) => assert_eq!(states, vec![32, 23, 6, 8]),
+        other => panic!("{other:?}"),
+    }
+    match planner_of(&["hammer", "t-bar", "hammer"], SensorKind::Force) {
+        Err(PlanError::DuplicatePartName {
+            name,
+            first,
+            second,
+        }) => assert_eq!((name.as_str(), first, second), ("hammer", 1, 3)),
+        other => panic!("{other:?}"),
+    }
+    assert!(matches!(
+        planner_of(&["hammer", "t-bar"], SensorKind::None),
+        Err(PlanError::PartsNeedReadings(SensorKind::None))
+    ));
+    // The same outline, mass and friction under two names: no reading tells them apart.
+    let hammer = shipped("hammer");
+    let mut spec = hammer.to_spec();
+    spec.name = "hammer-copy".into();
+    let copy = Part::new(spec).expect("part");
+    let (a, b) = (Mechanics::new(&hammer), Mechanics::new(&copy));
+    for kind in [
+        SensorKind::Direction,
+        SensorKind::Force,
+        SensorKind::Diameter,
+    ] {
+        let planner = Planner::for_parts(&[&a, &b], SensorModel::with_defaults(kind)).expect("p");
+        match planner.plan(Algorithm::Optimal) {
+            Err(PlanError::PartsInseparable { first, second, .. }) => {
+                assert_eq!((first.as_str(), second.as_str()), ("hammer", "hammer-copy"));
+            }
+            other => panic!("{kind}: {other:?}"),
+        }
+    }
+    // Force intervals are one part's.
+    let planner = planner_of(&["hammer", "t-bar"], SensorKind::Force).expect("planner");
+    assert!(matches!(
+        planner.with_force_intervals(fo_plan::ForceIntervals::default()),
+        Err(PlanError::NotForSeveralParts { .. })
+    ));
+}
+
+#[test]
+fn a_plan_is_refused_with_other_parts() {
+    let planner = planner_of(&["hammer", "l-bracket"], SensorKind::Force).expect("planner");
+    let plan = planner.plan(Algorithm::Optimal).expect("plan");
+    assert_eq!(plan.part.name, "hammer + l-bracket");
+    for other in [
+        planner_of(&["l-bracket", "hammer"], SensorKind::Force),
+        planner_of(&["hammer", "t-bar"], SensorKind::Force),
+        planner_of(&["hammer"], SensorKind::Force),
+    ] {
+        let other = other.expect("planner");
+        assert!(matches!(
+            verify(&plan, &other, &VerifyConfig::default()),
+            Err(PlanError::WrongPart { .. })
+        ));
+    }
+    // A file whose parts do not fit its states or its `part` is refused when loaded.
+    let json = plan.to_json().expect("json");
+    let value: serde_json::Value = serde_json::from_str(&json).expect("json");
+    let tamper = |f: &dyn Fn(&mut serde_json::Value)| {
+        let mut v = value.clone();
+        f(&mut v);
+        Plan::from_json(&v.to_string())
+    };
+    assert!(tamper(&|_| {}).is_ok());
+    assert!(matches!(
+        tamper(&|v| v["parts"][1]["name"] = "hammer".into()),
+        Err(PlanError::BadPlan(_))
+    ));
+    assert!(matches!(
+        tamper(&|v| v["parts"][0]["hash"] = "0000000000000000".into()),
+        Err(PlanError::BadPlan(_))
+    ));
+    assert!(matches!(
+        tamper(&|v| v["states"][0]["part"] = 1.into()),
+        Err(PlanError::BadPlan(_))
+    ));
+    assert!(matches!(
+        tamper(&|v| v["parts"][1]["first_state"] = 3.into()),
+        Err(PlanError::BadPlan(_))
+    ));
+    let single = planner_of(&["hammer"], SensorKind::Force)
+        .expect("planner")
+        .plan(Algorithm::Optimal)
+        .expect("plan");
+    assert!(single.parts.is_empty() && single.states.iter().all(|s| s.part.is_none()));
+    assert!(!single.to_json().expect("json").contains("\"part\": 0"));
+}
