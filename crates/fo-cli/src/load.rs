@@ -115,3 +115,47 @@ pub fn distinct_outputs(inputs: &[(&str, &Path)], outputs: &[(&str, &Path)]) -> 
     }
     Ok(())
 }
+
+/// Loads the part files of a plan for several parts (one file: just [`part`]), refusing with
+/// one line naming the files: a file given twice, two files whose parts have one name, and more
+/// than 64 stable states over all parts (each file's count given).
+pub fn parts(paths: &[PathBuf]) -> Result<Vec<Part>> {
+    for (j, b) in paths.iter().enumerate() {
+        if let Some(a) = paths[..j].iter().find(|a| same_file(a, b)) {
+            if a == b {
+                bail!("{}: given twice", b.display());
+            }
+            bail!("{} and {}: one file given twice", a.display(), b.display());
+        }
+    }
+    let parts = paths.iter().map(|p| part(p)).collect::<Result<Vec<_>>>()?;
+    for (j, b) in parts.iter().enumerate() {
+        if let Some(i) = parts[..j].iter().position(|a| a.name() == b.name()) {
+            bail!(
+                "{} and {}: both parts are named \"{}\"; a plan for several parts names the part that arrived, so give them different names",
+                paths[i].display(),
+                paths[j].display(),
+                b.name()
+            );
+        }
+    }
+    Ok(parts)
+}
+
+/// Refuses several parts with more than 64 stable states in all (`counts` each part's, in the
+/// order of `paths`), naming each file's count.
+pub fn at_most_64_states(paths: &[PathBuf], counts: &[usize]) -> Result<()> {
+    let total: usize = counts.iter().sum();
+    if paths.len() > 1 && total > 64 {
+        let each: Vec<String> = paths
+            .iter()
+            .zip(counts)
+            .map(|(p, n)| format!("{} {n}", p.display()))
+            .collect();
+        bail!(
+            "{total} stable states over all parts, more than 64 ({})",
+            each.join(", ")
+        );
+    }
+    Ok(())
+}

@@ -48,29 +48,56 @@ pub fn tree_text(plan: &Plan) -> String {
         plan.length_if_first_push_rotates,
         plan.goal
     );
-    let states: Vec<String> = plan
-        .states
-        .iter()
-        .map(|s| format!("{}: {:.2}°", s.id, s.psi_deg))
-        .collect();
-    let _ = writeln!(out, "states (ψ): {}", states.join(", "));
+    let state = |s: &crate::plan::StateEntry| format!("{}: {:.2}°", s.id, s.psi_deg);
+    if plan.is_multi_part() {
+        // Several parts: each part's states (ψ in its own frame), ids counted over all parts.
+        let parts: Vec<String> = plan
+            .parts
+            .iter()
+            .map(|p| {
+                let states: Vec<String> = plan
+                    .states
+                    .iter()
+                    .skip(p.first_state)
+                    .take(p.n)
+                    .map(state)
+                    .collect();
+                format!("{} {}", p.name, states.join(", "))
+            })
+            .collect();
+        let _ = writeln!(out, "states (ψ): {}", parts.join("; "));
+    } else {
+        let states: Vec<String> = plan.states.iter().map(state).collect();
+        let _ = writeln!(out, "states (ψ): {}", states.join(", "));
+    }
     let dir = senses_direction(plan);
     write_node(&mut out, plan, &plan.root, "", dir);
     out
+}
+
+/// The part a done node ends with, as its label names it: `"hammer, "` for a plan of several
+/// parts, nothing for one part's.
+fn leaf_part(plan: &Plan, states: &[usize]) -> String {
+    match states.first().and_then(|&s| plan.part_of_state(s)) {
+        Some(p) => format!("{}, ", p.name),
+        None => String::new(),
+    }
 }
 
 fn node_label(plan: &Plan, node: &Node) -> String {
     match node {
         Node::Done(d) => match d.states.as_slice() {
             [one] => format!(
-                "{} done: state {one} (ψ = {:.2}°)",
+                "{} done: {}state {one} (ψ = {:.2}°)",
                 ids(&d.states),
+                leaf_part(plan, &d.states),
                 plan.psi_deg(*one).unwrap_or(f64::NAN)
             ),
             [] => "{} done".to_owned(),
             more @ [first, ..] => format!(
-                "{} done: symmetry class of state {first} (ψ = {:.2}°)",
+                "{} done: {}symmetry class of state {first} (ψ = {:.2}°)",
                 ids(more),
+                leaf_part(plan, more),
                 plan.psi_deg(*first).unwrap_or(f64::NAN)
             ),
         },
@@ -160,7 +187,8 @@ fn dot_node(out: &mut String, plan: &Plan, node: &Node, next: &mut usize, dir: b
         Node::Done(d) => {
             let _ = writeln!(
                 out,
-                "  n{id} [shape=ellipse, label=\"{}\\ndone, ψ = {:.2}°\"];",
+                "  n{id} [shape=ellipse, label=\"{}{}\\ndone, ψ = {:.2}°\"];",
+                dot_escape(&leaf_part(plan, &d.states)),
                 ids(&d.states),
                 d.states
                     .first()

@@ -1,5 +1,6 @@
-//! `fo plan`: compute an orienting plan for a part and a sensor model; print its tree (or the
-//! JSON plan), its length and the planning time; optionally write the plan and a DOT graph.
+//! `fo plan`: compute an orienting plan for a part (or one plan for several parts, which tells
+//! them apart as it orients them) and a sensor model; print its tree (or the JSON plan), its
+//! length and the planning time; optionally write the plan and a DOT graph.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -16,8 +17,11 @@ use fo_geom::number::short;
 /// Flags of `fo plan`.
 #[derive(Debug, clap::Args, PartialEq)]
 pub struct Args {
-    /// Part file (.toml, or .json).
-    pub part: PathBuf,
+    /// Part file (.toml, or .json). Several: one plan that tells which of them arrived and
+    /// orients it (at most 64 stable states in all; not with --sensor none, --readings or
+    /// --uncertainty).
+    #[arg(required = true, value_name = "PART")]
+    pub parts: Vec<PathBuf>,
     /// Sensor model.
     #[arg(long, value_enum)]
     pub sensor: SensorArg,
@@ -132,6 +136,61 @@ pub fn planner(
     Planner::new(mechanics, sensor)?.with_min_margin_rad(min_margin_deg.to_radians())
 }
 
+/// The planner of several parts for `sensor` (see [`fo_plan::Planner::for_parts`]) taking only
+/// actions of margin at least `min_margin_deg`.
+pub fn multi_planner(
+    mechanics: &[Mechanics],
+    sensor: SensorModel,
+    min_margin_deg: f64,
+) -> std::result::Result<Planner, fo_plan::PlanError> {
+    let refs: Vec<&Mechanics> = mechanics.iter().collect();
+    Planner::for_parts(&refs, sensor)?.with_min_margin_rad(min_margin_deg.to_radians())
+}
+
+/// The files of several parts as the user gave them, for an error's context: `a.toml, b.toml`.
+pub fn files(paths: &[PathBuf]) -> String {
+    paths
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Refuses, for several parts, a sensor model that reads nothing and the single-part options
+/// given (`(flag, given)`): one line naming the flag.
+pub fn refuse_for_several_parts(
+    paths: &[PathBuf],
+    sensor: SensorModel,
+    single_part_options: &[(&str, bool)],
+) -> Result<()> {
+    if paths.len() < 2 {
+        return Ok(());
+    }
+    if sensor == SensorModel::None {
+        bail!(
+            "--sensor none reads nothing, so it cannot tell several parts apart ({}); use direction, force or diameter",
+            files(paths)
+        );
+    }
+    if let Some((flag, _)) = single_part_options.iter().find(|(_, given)| *given) {
+        bail!(
+            "{flag} applies to one part, not to a plan for several parts ({})",
+            files(paths)
+        );
+    }
+    Ok(())
+}
+
+/// Loads the parts of `paths` (see [`load::parts`]) and their mechanics, refusing more than
+/// 64 stable states over several parts.
+pub fn load_parts(paths: &[PathBuf]) -> Result<(Vec<fo_geom::Part>, Vec<Mechanics>)> {
+    let parts = load::parts(paths)?;
+    let mechanics: Vec<Mechanics> = parts.iter().map(Mechanics::new).collect();
+    let counts: Vec<usize> = mechanics.iter().map(|m| m.push_model().n()).collect();
+    load::at_most_64_states(paths, &counts)?;
+    Ok((parts, mechanics))
+}
+
 /// `planner` reading forces within the intervals of the readings file at `path` (made for
 /// `part`).
 pub fn with_readings(
@@ -242,27 +301,40 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         .into_iter()
         .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
         .collect();
-    let mut inputs = vec![("part", args.part.as_path())];
+    let mut inputs: Vec<(&str, &std::path::Path)> =
+        args.parts.iter().map(|p| ("part", p.as_path())).collect();
     inputs.extend(args.readings.as_deref().map(|p| ("--readings", p)));
     inputs.extend(args.uncertainty.as_deref().map(|p| ("--uncertainty", p)));
     load::distinct_outputs(&inputs, &outputs)?;
+    refuse_for_several_parts(
+        &args.parts,
+        sensor,
+        &[
+            ("--readings", args.readings.is_some()),
+            ("--uncertainty", args.uncertainty.is_some()),
+        ],
+    )?;
     let algorithm = Algorithm::from(args.planner);
-    let part = load::part(&args.part)?;
+    let label = files(&args.parts);
     let built = Instant::now();
-    let mut planner = planner(&Mechanics::new(&part), sensor, args.min_margin_deg)
+    let (parts, mechanics) = load_parts(&args.parts)?;
+    let planned = match mechanics.as_slice() {
+        [one] => planner(one, sensor, args.min_margin_deg),
+        several => multi_planner(several, sensor, args.min_margin_deg),
+    };
+    let mut planner = planned
         .and_then(|p| p.with_budget(args.budget.budget()))
-        .with_context(|| format!("{}", args.part.display()))?;
+        .with_context(|| label.clone())?;
+    let part = &parts[0];
     if let Some(path) = &args.readings {
-        planner = with_readings(planner, path, &part)?;
+        planner = with_readings(planner, path, part)?;
     }
     if let Some(path) = &args.uncertainty {
-        planner = with_uncertainty(planner, path, &Mechanics::new(&part))?;
+        planner = with_uncertainty(planner, path, &Mechanics::new(part))?;
     }
     let model_ms = built.elapsed().as_secs_f64() * 1e3;
     let started = Instant::now();
-    let plan = planner
-        .plan(algorithm)
-        .with_context(|| format!("{}", args.part.display()))?;
+    let plan = planner.plan(algorithm).with_context(|| label.clone())?;
     let plan_ms = started.elapsed().as_secs_f64() * 1e3;
     let json = plan.to_json()?;
     if let Some(path) = &args.output {
