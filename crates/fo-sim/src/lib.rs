@@ -73,6 +73,6 @@ pub use fo_sense::{self, WrenchSample};
 pub use log::{CellLog, LoggedPush};
 pub use push::{PushReport, Pusher, TimedPose};
 pub use trials::{
-    FailureCause, TrialConfig, TrialHooks, TrialOutcome, TrialPush, TrialRun, TrialsReport,
-    run_trials, run_trials_with,
+    FailureCause, PartTally, TrialConfig, TrialHooks, TrialOutcome, TrialPush, TrialRun,
+    TrialsReport, run_multi_trials_with, run_trials, run_trials_with,
 };

@@ -2,7 +2,9 @@
 //! uniformly random orientation and a plan is executed push by push in the simulated cell
 //! until a done node; the trial succeeds when the part's true final state is in that node's
 //! goal. Every failure is classified. Trials run in parallel; each draws from its own seed, so
-//! results do not depend on the number of threads.
+//! results do not depend on the number of threads. A plan for several parts
+//! ([`run_multi_trials_with`]) draws the part of each trial at random too, and succeeds only
+//! where the plan ends at that part and its state.
 
 use std::collections::BTreeMap;
 use std::f64::consts::TAU;
@@ -174,11 +176,13 @@ pub struct TrialPush {
 pub struct TrialRun {
     /// Trial index, from 0.
     pub trial: usize,
+    /// Which part arrived (index into the planner's parts; 0 for a single part).
+    pub part: usize,
     /// The facing angle the part arrived at (degrees, [0, 360)).
     pub initial_facing_deg: f64,
     /// How it ended.
     pub outcome: TrialOutcome,
-    /// The state the part really lies on at the end.
+    /// The state the part really lies on at the end (for several parts, the planner's id).
     pub true_final_state: Option<usize>,
     /// The goal states of the done node reached (`None` when none was).
     pub plan_final_states: Option<Vec<usize>>,
@@ -196,6 +200,17 @@ pub struct TrialsReport {
     /// Whether the run was stopped ([`TrialHooks::stop`]) before every trial had run: `runs`
     /// then holds the trials that finished.
     pub stopped: bool,
+}
+
+/// One part's trials of a plan for several parts ([`TrialsReport::per_part`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PartTally {
+    /// Trials in which this part arrived.
+    pub trials: usize,
+    /// Of them, those oriented (right part, right state) with every reading as planned.
+    pub successes: usize,
+    /// Of them, those oriented right after a re-plan.
+    pub recovered: usize,
 }
 
 /// What a caller does while the trials run.
@@ -239,6 +254,21 @@ impl TrialsReport {
     #[must_use]
     pub fn successes(&self) -> usize {
         self.count(|o| *o == TrialOutcome::Success)
+    }
+
+    /// Per part (index into the planner's parts, `parts` of them): trials, successes and
+    /// recoveries.
+    #[must_use]
+    pub fn per_part(&self, parts: usize) -> Vec<PartTally> {
+        let mut out = vec![PartTally::default(); parts];
+        for r in &self.runs {
+            if let Some(t) = out.get_mut(r.part) {
+                t.trials += 1;
+                t.successes += usize::from(r.outcome == TrialOutcome::Success);
+                t.recovered += usize::from(r.outcome == TrialOutcome::Recovered);
+            }
+        }
+        out
     }
 
     /// Trials oriented right after a re-plan.
@@ -319,6 +349,51 @@ pub fn run_trials_with(
     planner: &Planner,
     cell: &CellConfig,
     config: &TrialConfig,
+    hooks: TrialHooks<'_>,
+) -> Result<TrialsReport, SimError> {
+    run_batches(&[mechanics], plan, planner, cell, config, hooks)
+}
+
+/// Trials of a plan for several parts ([`Planner::for_parts`]): each trial draws which part
+/// arrives (uniformly, from its own seed) and its orientation, and succeeds only where the
+/// plan ends at that part's true state. `parts` are the parts as the cell carries them, in the
+/// planner's order. A log ([`TrialHooks::log`]) is one part's and is refused here.
+pub fn run_multi_trials_with(
+    parts: &[&Mechanics],
+    plan: &Plan,
+    planner: &Planner,
+    cell: &CellConfig,
+    config: &TrialConfig,
+    hooks: TrialHooks<'_>,
+) -> Result<TrialsReport, SimError> {
+    let same = parts.len() == planner.parts().len()
+        && parts
+            .iter()
+            .zip(planner.parts())
+            .all(|(m, p)| m.part().content_hash() == p.hash);
+    if !same {
+        return Err(SimError::InvalidConfig {
+            field: "parts",
+            value: parts.len() as f64,
+            why: "must be the planner's parts, in its order",
+        });
+    }
+    if hooks.log.is_some() && parts.len() > 1 {
+        return Err(SimError::InvalidConfig {
+            field: "log",
+            value: parts.len() as f64,
+            why: "a cell log holds one part's trials",
+        });
+    }
+    run_batches(parts, plan, planner, cell, config, hooks)
+}
+
+fn run_batches(
+    parts: &[&Mechanics],
+    plan: &Plan,
+    planner: &Planner,
+    cell: &CellConfig,
+    config: &TrialConfig,
     mut hooks: TrialHooks<'_>,
 ) -> Result<TrialsReport, SimError> {
     if config.trials == 0 || config.trials > MAX_TRIALS {
@@ -330,7 +405,9 @@ pub fn run_trials_with(
     }
     cell.validate()?;
     // The ideal forces once, before the trials' cells each take a copy of the mechanics.
-    mechanics.ideal_forces()?;
+    for mechanics in parts {
+        mechanics.ideal_forces()?;
+    }
     let executor = Executor::new(plan.clone()).map_err(SimError::Plan)?;
     let algorithm = plan.planner;
     let started = Instant::now();
@@ -352,7 +429,7 @@ pub fn run_trials_with(
                     return Ok(None);
                 }
                 let run = trial(
-                    mechanics,
+                    parts,
                     &executor,
                     planner,
                     algorithm,
@@ -383,7 +460,7 @@ pub fn run_trials_with(
 /// One trial; with `record`, its pushes as the log writes them too.
 #[allow(clippy::too_many_arguments)]
 fn trial(
-    mechanics: &Mechanics,
+    parts: &[&Mechanics],
     executor: &Executor,
     planner: &Planner,
     algorithm: Algorithm,
@@ -392,10 +469,29 @@ fn trial(
     k: usize,
     record: bool,
 ) -> Result<(TrialRun, Option<Vec<LoggedPush>>), SimError> {
-    // The part's content hash enters the seed: trials of different parts with one seed draw
-    // independent imperfections.
-    let part_bits = u64::from_str_radix(&mechanics.part().content_hash(), 16).unwrap_or(0);
+    // The part's content hash (for several parts, their combined hash) enters the seed: trials
+    // of different parts with one seed draw independent imperfections.
+    let hash = match parts {
+        [one] => one.part().content_hash(),
+        several => {
+            let ids: Vec<(&str, String)> = several
+                .iter()
+                .map(|m| (m.part().name(), m.part().content_hash()))
+                .collect();
+            fo_plan::parts_hash(ids.iter().map(|(n, h)| (*n, h.as_str())))
+        }
+    };
+    let part_bits = u64::from_str_radix(&hash, 16).unwrap_or(0);
     let mut rng = Rng::new(trial_seed(config.seed ^ part_bits, k));
+    // Several parts: which one arrives is drawn first (a single part's trials draw as before).
+    let part = if parts.len() > 1 {
+        ((rng.uniform() * parts.len() as f64) as usize).min(parts.len() - 1)
+    } else {
+        0
+    };
+    let mechanics = parts[part];
+    // The planner's id of the part's state 0.
+    let first = planner.parts().get(part).map_or(0, |p| p.states.first);
     let facing = TAU * rng.uniform();
     let reads = executor.plan().sensor.kind;
     let mut cell = SimulatedCell::new(mechanics, cell_config, reads, facing, rng.next_u64())?;
@@ -412,7 +508,7 @@ fn trial(
             algorithm,
         },
     );
-    let true_final_state = cell.true_state();
+    let true_final_state = cell.true_state().map(|s| first + s);
     let mut plan_final_states = None;
     let outcome = match run.outcome {
         RunOutcome::Done { states, recovered } => {
@@ -445,7 +541,7 @@ fn trial(
         .map(|(record, truth)| TrialPush {
             rotate_ccw_deg: record.command.rotate_ccw_deg,
             applied_ccw_deg: truth.applied_ccw_deg,
-            true_state: truth.true_state,
+            true_state: truth.true_state.map(|s| first + s),
             direction_true: truth.direction_true,
             reading: record.reading,
             branch: record.branch,
@@ -469,6 +565,7 @@ fn trial(
     });
     let run = TrialRun {
         trial: k,
+        part,
         initial_facing_deg: facing.to_degrees(),
         outcome,
         true_final_state,

@@ -1,5 +1,7 @@
 //! `fo sim`: run whole plans in the simulated cell (paper §8 trials): plan (or load a plan),
 //! run N trials from random orientations, report successes, recoveries and failures by cause.
+//! With several parts, one plan for all of them, the part drawn at random per trial, and the
+//! successes (right part and state) per part.
 
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
@@ -11,22 +13,24 @@ use fo_geom::{Mechanics, Rotation};
 use fo_plan::{Algorithm, Plan, Planner, Reading};
 use fo_sim::{
     CellConfig, CellLog, CellPreset, TrialConfig, TrialHooks, TrialOutcome, TrialsReport,
-    run_trials_with,
+    run_multi_trials_with, run_trials_with,
 };
 use serde::Serialize;
 
 use crate::cli::SensorArg;
 use crate::commands::plan::{
-    BudgetFlags, SensorFlags, degrees, min_margin_deg, planner, sensor_model, with_readings,
-    with_uncertainty,
+    BudgetFlags, SensorFlags, degrees, files, min_margin_deg, multi_planner, planner,
+    refuse_for_several_parts, sensor_model, with_readings, with_uncertainty,
 };
 use crate::{args, interrupt, load};
 
 /// Flags of `fo sim`.
 #[derive(Debug, clap::Args, PartialEq)]
 pub struct Args {
-    /// Part file (.toml, or .json).
-    pub part: PathBuf,
+    /// Part file (.toml, or .json). Several: one plan for all of them (as `fo plan A B …`),
+    /// each trial's part drawn at random; not with --readings, --uncertainty or --mcap.
+    #[arg(required = true, value_name = "PART")]
+    pub parts: Vec<PathBuf>,
     /// Sensor model to plan for (not with --plan).
     #[arg(long, value_enum, required_unless_present = "plan")]
     pub sensor: Option<SensorArg>,
@@ -96,6 +100,9 @@ fn cell_of(value: &str) -> Result<(String, CellConfig)> {
 struct Report<'a> {
     format: &'static str,
     part: &'a str,
+    /// For a plan of several parts: per part, its trials and successes.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    parts: Vec<PartJson<'a>>,
     sensor: fo_plan::SensorKind,
     plan_length: usize,
     /// The plan's minimum margin (degrees) and its smallest one.
@@ -119,6 +126,14 @@ struct Report<'a> {
 }
 
 #[derive(Serialize)]
+struct PartJson<'a> {
+    name: &'a str,
+    trials: usize,
+    successes: usize,
+    recovered: usize,
+}
+
+#[derive(Serialize)]
 struct CellJson<'a> {
     name: &'a str,
     #[serde(flatten)]
@@ -134,6 +149,9 @@ struct PushStats {
 #[derive(Serialize)]
 struct RunJson {
     trial: usize,
+    /// For a plan of several parts, the index of the part that arrived.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    part: Option<usize>,
     initial_facing_deg: f64,
     outcome: &'static str,
     /// For `sensing_anomaly`: what fo-sense reported.
@@ -201,15 +219,49 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         );
     }
     let (cell_name, cell) = cell_of(&args.cell)?;
-    let part = load::part(&args.part)?;
-    // Plans are made for the part as the cell carries it (with its added mass).
-    let loaded = cell
-        .loaded_part(&part)
-        .with_context(|| args.part.display().to_string())?;
-    let mechanics = Mechanics::new(&loaded);
+    let several = args.parts.len() > 1;
+    if several && args.plan.is_none() {
+        let sensor = sensor_model(
+            args.sensor.unwrap_or(SensorArg::Direction),
+            args.sensor_flags,
+        )?;
+        refuse_for_several_parts(&args.parts, sensor, &[])?;
+    }
+    refuse_for_several_parts(
+        &args.parts,
+        fo_plan::SensorModel::Direction,
+        &[
+            ("--readings", args.readings.is_some()),
+            ("--uncertainty", args.uncertainty.is_some()),
+            ("--mcap", args.mcap.is_some()),
+        ],
+    )?;
+    let parts = load::parts(&args.parts)?;
+    let label = files(&args.parts);
+    // Plans are made for the parts as the cell carries them (with its added mass).
+    let loaded = parts
+        .iter()
+        .zip(&args.parts)
+        .map(|(part, path)| {
+            cell.loaded_part(part)
+                .with_context(|| path.display().to_string())
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let all_mechanics: Vec<Mechanics> = loaded.iter().map(Mechanics::new).collect();
+    let counts: Vec<usize> = all_mechanics.iter().map(|m| m.push_model().n()).collect();
+    load::at_most_64_states(&args.parts, &counts)?;
+    let part = &parts[0];
+    let mechanics = &all_mechanics[0];
     let (plan, planner) = match &args.plan {
+        Some(path) if several => {
+            let (plan, planner) = load_multi_plan(path, &parts, &all_mechanics)?;
+            let planner = planner
+                .with_budget(args.budget.budget())
+                .with_context(|| format!("--plan {}", path.display()))?;
+            (plan, planner)
+        }
         Some(path) => {
-            let (plan, planner) = load_plan(path, &part, &mechanics, &cell)?;
+            let (plan, planner) = load_plan(path, part, mechanics, &cell)?;
             let planner = planner
                 .with_budget(args.budget.budget())
                 .with_context(|| format!("--plan {}", path.display()))?;
@@ -220,19 +272,24 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                 args.sensor.unwrap_or(SensorArg::Direction),
                 args.sensor_flags,
             )?;
-            let mut planner = planner(&mechanics, sensor, args.min_margin_deg)
+            let planned = if several {
+                multi_planner(&all_mechanics, sensor, args.min_margin_deg)
+            } else {
+                planner(mechanics, sensor, args.min_margin_deg)
+            };
+            let mut planner = planned
                 .and_then(|p| p.with_budget(args.budget.budget()))
-                .with_context(|| args.part.display().to_string())?;
+                .with_context(|| label.clone())?;
             if let Some(path) = &args.readings {
-                planner = with_readings(planner, path, &part)?;
+                planner = with_readings(planner, path, part)?;
             }
             if let Some(path) = &args.uncertainty {
                 // The forces of the part as the cell carries it.
-                planner = with_uncertainty(planner, path, &mechanics)?;
+                planner = with_uncertainty(planner, path, mechanics)?;
             }
             let plan = planner
                 .plan(Algorithm::Optimal)
-                .with_context(|| args.part.display().to_string())?;
+                .with_context(|| label.clone())?;
             (plan, planner)
         }
     };
@@ -258,7 +315,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         }
     };
     if let Some(path) = &args.mcap {
-        let mut inputs = vec![("part", args.part.as_path())];
+        let mut inputs = vec![("part", part_path(args))];
         inputs.extend(args.plan.as_deref().map(|p| ("--plan", p)));
         inputs.extend(args.readings.as_deref().map(|p| ("--readings", p)));
         inputs.extend(args.uncertainty.as_deref().map(|p| ("--uncertainty", p)));
@@ -270,7 +327,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     }
     let mut log = match &args.mcap {
         Some(path) => Some(
-            CellLog::for_cell(path, &mechanics, &cell)
+            CellLog::for_cell(path, mechanics, &cell)
                 .with_context(|| format!("--mcap {}", path.display()))?,
         ),
         None => None,
@@ -283,7 +340,12 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         log: log.as_mut(),
         log_trials: args.mcap_trials.unwrap_or(usize::MAX),
     };
-    let trials = run_trials_with(&mechanics, &plan, &planner, &cell, &config, hooks);
+    let trials = if several {
+        let refs: Vec<&Mechanics> = all_mechanics.iter().collect();
+        run_multi_trials_with(&refs, &plan, &planner, &cell, &config, hooks)
+    } else {
+        run_trials_with(mechanics, &plan, &planner, &cell, &config, hooks)
+    };
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
@@ -295,7 +357,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         (Ok(report), Ok(())) => report,
         (Err(e), _) | (Ok(_), Err(e)) => {
             let Some(path) = &args.mcap else {
-                return Err(e).with_context(|| format!("trials of {}", part.name()));
+                return Err(e).with_context(|| format!("trials of {}", plan.part.name));
             };
             load::discard_partial(path);
             return Err(match e {
@@ -316,10 +378,30 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         ExitCode::SUCCESS
     };
     let (mean, max) = report.pushes();
+    let tallies = if several {
+        report.per_part(plan.parts.len())
+    } else {
+        Vec::new()
+    };
     if args.json {
         let json = Report {
             format: "fo-sim-report/1",
-            part: part.name(),
+            part: if several {
+                plan.part.name.as_str()
+            } else {
+                part.name()
+            },
+            parts: plan
+                .parts
+                .iter()
+                .zip(&tallies)
+                .map(|(p, t)| PartJson {
+                    name: &p.name,
+                    trials: t.trials,
+                    successes: t.successes,
+                    recovered: t.recovered,
+                })
+                .collect(),
             sensor: plan.sensor.kind,
             plan_length: plan.length,
             min_margin_deg: plan.min_margin_deg,
@@ -343,6 +425,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                 .iter()
                 .map(|r| RunJson {
                     trial: r.trial,
+                    part: several.then_some(r.part),
                     initial_facing_deg: r.initial_facing_deg,
                     outcome: r.outcome.as_str(),
                     anomalies: match &r.outcome {
@@ -385,7 +468,11 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     }
     crate::outln!(
         "{}: {} trials of the {} plan ({} pushes worst case, smallest margin ±{}) in the {} cell, seed {}",
-        part.name(),
+        if several {
+            plan.part.name.as_str()
+        } else {
+            part.name()
+        },
         report.runs.len(),
         plan.sensor.kind,
         plan.length,
@@ -395,6 +482,17 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     );
     crate::outln!("  successes   {}", report.successes());
     crate::outln!("  recovered   {}", report.recovered());
+    // Several parts: success is the right part and its state (or symmetry class).
+    for (p, t) in plan.parts.iter().zip(&tallies) {
+        crate::outln!(
+            "    {}: {} of {} trials oriented ({} right away, {} after a re-plan)",
+            p.name,
+            t.successes + t.recovered,
+            t.trials,
+            t.successes,
+            t.recovered
+        );
+    }
     let fails = failures(&report);
     if fails.is_empty() {
         crate::outln!("  failures    none");
@@ -413,6 +511,13 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                 let list: Vec<String> = expected.iter().map(ToString::to_string).collect();
                 format!(": read {reading}, expected {}", list.join(" or "))
             }
+            TrialOutcome::WrongFinalState if several => format!(
+                ": {} ended on state {}, the plan says {:?}",
+                plan.parts.get(r.part).map_or("?", |p| p.name.as_str()),
+                r.true_final_state
+                    .map_or_else(|| "?".to_owned(), |s| s.to_string()),
+                r.plan_final_states.clone().unwrap_or_default()
+            ),
             TrialOutcome::WrongFinalState => format!(
                 ": ended on state {}, the plan says {:?}",
                 r.true_final_state
@@ -442,6 +547,61 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         report.wall_time_s
     );
     Ok(status)
+}
+
+/// The part file of a single part's trials.
+fn part_path(args: &Args) -> &Path {
+    args.parts.first().map_or(Path::new(""), PathBuf::as_path)
+}
+
+/// Loads `--plan` for several parts and checks it was made for them, in this order: as the
+/// cell carries them (`mechanics`), or, for a plan that reads no force, the bare parts. Returns
+/// the plan with the loaded parts' planner for its sensor (to re-plan).
+fn load_multi_plan(
+    path: &Path,
+    parts: &[fo_geom::Part],
+    mechanics: &[Mechanics],
+) -> Result<(Plan, Planner)> {
+    let name = || format!("--plan {}", path.display());
+    let text = load::text(path, &name())?;
+    let plan = Plan::from_json(&text).with_context(name)?;
+    let sensor = plan.sensor.model().with_context(name)?;
+    let planner = multi_planner(mechanics, sensor, plan.min_margin_deg).with_context(name)?;
+    let bare;
+    let replayed_by = if plan.part.hash == planner.part_hash() {
+        &planner
+    } else {
+        let bare_mechanics: Vec<Mechanics> = parts.iter().map(Mechanics::new).collect();
+        bare = multi_planner(&bare_mechanics, sensor, plan.min_margin_deg).with_context(name)?;
+        if sensor.kind() == fo_plan::SensorKind::Force || plan.part.hash != bare.part_hash() {
+            bail!(
+                "{}: the plan was made for \"{}\" ({}), not for \"{}\" ({}){}",
+                name(),
+                plan.part.name,
+                plan.part.hash,
+                planner.part_name(),
+                planner.part_hash(),
+                if sensor.kind() == fo_plan::SensorKind::Force {
+                    " (a force plan is made for the parts as the cell carries them, in the order given)"
+                } else {
+                    " (parts in the order given)"
+                }
+            );
+        }
+        &bare
+    };
+    let report = fo_plan::verify(&plan, replayed_by, &fo_plan::VerifyConfig::default())
+        .with_context(name)?;
+    if let Some(first) = report.failures.first() {
+        bail!(
+            "{}: the plan does not orient {} in the push model ({} of {} replays fail; first: {first})",
+            name(),
+            plan.part.name,
+            report.failures.len(),
+            report.runs
+        );
+    }
+    Ok((plan, planner))
 }
 
 /// Loads `--plan` and checks it was made for this part: the part as the cell carries it
