@@ -94,7 +94,7 @@ pub use plan::{
     Action, Branch, DoneNode, FIRST_PUSH_MARGIN_DEG, Node, PLAN_FORMAT, PartRef, Plan, PlanPart,
     PushNode, SensorSpec, StateEntry,
 };
-pub use planner::{PlannedPart, Planner, parts_hash};
+pub use planner::{IdentificationLength, PlannedPart, Planner, parts_hash};
 pub use robust::UncertaintyReport;
 pub use sensor::{DEFAULT_DIAMETER_DELTA_M, DEFAULT_FORCE_TOLERANCE, SensorKind, SensorModel};
 pub use set::StateSet;

@@ -323,6 +323,24 @@ impl Model {
         Ok(self)
     }
 
+    /// This model with one goal class per part: its plans only tell which part arrived, in
+    /// whatever state (the identification a plan for several parts needs at least).
+    #[must_use]
+    pub fn identifying_parts_only(&self) -> Self {
+        let mut m = self.clone();
+        m.class_of = (0..self.n)
+            .map(|i| {
+                self.part_of(i)
+                    .map_or(StateSet::EMPTY, |k| self.parts[k].set())
+            })
+            .collect();
+        m.class_index = (0..self.n)
+            .map(|i| self.part_of(i).unwrap_or(0) as u8)
+            .collect();
+        m.goal = GoalKind::SymmetryClass;
+        m
+    }
+
     /// The smallest margin an action may have (rad; 0 by default).
     #[must_use]
     pub fn min_margin_rad(&self) -> f64 {

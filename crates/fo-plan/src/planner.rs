@@ -285,6 +285,16 @@ impl Planner {
     }
 }
 
+/// The length of a plan that only tells parts apart ([`Planner::identification`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct IdentificationLength {
+    /// Worst-case pushes from unknown part and orientation until the readings name the part
+    /// (the first push and its no-step branch included, as a plan's length).
+    pub length: usize,
+    /// A proven lower bound on it (equal to `length` when proven optimal).
+    pub lower_bound: usize,
+}
+
 /// The lengths of a plan being wrapped (pushes).
 struct Lengths {
     length: usize,
@@ -333,6 +343,27 @@ impl Planner {
             lower_bound,
         };
         Ok(self.wrap(algorithm, root, lengths))
+    }
+
+    /// For a planner of several parts: the shortest plan that only tells which part arrived
+    /// (every leaf one part, in any of its states), from unknown part and orientation, by
+    /// `algorithm` within the budget. What a plan for several parts must at least do; it
+    /// prices identification against orienting each part alone. For one part: 0 pushes.
+    pub fn identification(&self, algorithm: Algorithm) -> Result<IdentificationLength, PlanError> {
+        if !self.is_multi_part() {
+            return Ok(IdentificationLength {
+                length: 0,
+                lower_bound: 0,
+            });
+        }
+        let mut only = self.clone();
+        only.model = self.model.identifying_parts_only();
+        only.arcs = ArcCache::default();
+        let plan = only.plan(algorithm)?;
+        Ok(IdentificationLength {
+            length: plan.length,
+            lower_bound: plan.lower_bound,
+        })
     }
 
     /// Plans from a known subset of states (the part lies on one of them after a push), e.g.

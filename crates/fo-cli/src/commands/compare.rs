@@ -1,6 +1,9 @@
 //! `fo compare`: a Markdown table of plan lengths per sensor model for several parts, as the
 //! paper's comparison table (§6.6), with greedy lengths and planning times; with a minimum
-//! margin, the length each plan costs at it beside its length without.
+//! margin, the length each plan costs at it beside its length without. With `--together`, the
+//! parts also planned as one mixed feed: the length of one plan that tells them apart and
+//! orients each, against the sum of their own plans plus identification (the shortest plan
+//! that only tells the parts apart).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -36,6 +39,39 @@ pub struct Args {
     /// Markdown.
     #[arg(long)]
     pub json: bool,
+    /// Also plan the parts together (at most 64 stable states in all): per sensor model that
+    /// can tell parts apart, the optimal length of one plan for all of them, the length of
+    /// identification alone (the shortest plan that only tells which part arrived), the sum
+    /// of the parts' own optimal plans, and that sum plus identification.
+    #[arg(long)]
+    pub together: bool,
+}
+
+/// One sensor model's line of the parts planned together.
+#[derive(Debug, Serialize)]
+struct TogetherRow {
+    sensor: SensorKind,
+    /// The optimal length of one plan for all the parts (`null`: no plan tells them apart).
+    together: Option<usize>,
+    /// Whether `together` is proven optimal.
+    together_optimal: Option<bool>,
+    /// The length of the shortest plan that only tells which part arrived (`null`: none).
+    identification: Option<usize>,
+    /// Each part's own optimal length, in the order given.
+    single: Vec<usize>,
+    /// Their sum.
+    single_sum: usize,
+    /// `single_sum + identification`.
+    single_sum_plus_identification: Option<usize>,
+}
+
+/// The parts planned together.
+#[derive(Debug, Serialize)]
+struct Together {
+    parts: Vec<String>,
+    /// Stable states over all parts.
+    states: usize,
+    rows: Vec<TogetherRow>,
 }
 
 /// The plan length, and the length when the first push rotates if that differs; for an
@@ -104,6 +140,9 @@ struct Report<'a> {
     sensors: Vec<SensorKind>,
     min_margin_deg: Option<f64>,
     rows: &'a [Row],
+    /// With `--together`: the parts planned as one mixed feed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    together: Option<&'a Together>,
 }
 
 /// A cell of a Markdown table: `|` escaped (names may hold one), line ends as spaces.
@@ -127,12 +166,18 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     for (path, part) in &parts {
         rows.push(row(args, &models, path, part)?);
     }
+    let together = if args.together {
+        Some(together(args, &models)?)
+    } else {
+        None
+    };
     if args.json {
         let report = Report {
             format: "fo-compare/1",
             sensors: models.iter().map(|m| m.kind()).collect(),
             min_margin_deg: args.min_margin_deg,
             rows: &rows,
+            together: together.as_ref(),
         };
         crate::outln!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(ExitCode::SUCCESS);
@@ -155,7 +200,102 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             r.greedy_ms,
         );
     }
+    if let Some(t) = &together {
+        let opt = |v: Option<usize>| v.map_or_else(|| "no plan".to_owned(), |v| v.to_string());
+        crate::outln!();
+        crate::outln!(
+            "Together: {} ({} states), one plan that tells the parts apart and orients each; identify = the shortest plan that only tells which part arrived",
+            markdown(&t.parts.join(" + ")),
+            t.states
+        );
+        crate::outln!();
+        crate::outln!(
+            "| sensor | together | identify | single (each) | single sum | single sum + identify |"
+        );
+        crate::outln!("|---|---:|---:|---:|---:|---:|");
+        for r in &t.rows {
+            let single: Vec<String> = r.single.iter().map(ToString::to_string).collect();
+            crate::outln!(
+                "| {} | {}{} | {} | {} | {} | {} |",
+                r.sensor,
+                opt(r.together),
+                if r.together_optimal == Some(false) {
+                    " (not proven)"
+                } else {
+                    ""
+                },
+                opt(r.identification),
+                single.join(" + "),
+                r.single_sum,
+                opt(r.single_sum_plus_identification)
+            );
+        }
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The parts planned together, per sensor model that can tell parts apart (all but `none`):
+/// the optimal plan for all of them, identification alone, and each part's own optimal plan
+/// (at the minimum margin where one is asked).
+fn together(args: &Args, models: &[fo_plan::SensorModel]) -> Result<Together> {
+    use crate::commands::plan::{files, load_parts, multi_planner};
+    let label = files(&args.parts);
+    if args.parts.len() < 2 {
+        anyhow::bail!("--together needs at least two parts ({label})");
+    }
+    let (parts, mechanics) = load_parts(&args.parts)?;
+    let margin = args.min_margin_deg.unwrap_or(0.0);
+    let mut rows = Vec::new();
+    for &sensor in models.iter().filter(|m| m.kind() != SensorKind::None) {
+        let single = mechanics
+            .iter()
+            .zip(&args.parts)
+            .map(|(m, path)| {
+                planner(m, sensor, margin)
+                    .and_then(|p| p.with_budget(args.budget.budget()))
+                    .and_then(|p| p.plan(Algorithm::Optimal))
+                    .map(|plan| plan.length)
+                    .with_context(|| path.display().to_string())
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let planner = multi_planner(&mechanics, sensor, margin)
+            .and_then(|p| p.with_budget(args.budget.budget()))
+            .with_context(|| label.clone())?;
+        // Parts the sensor cannot tell apart (or a margin that leaves no plan) make a "no plan"
+        // cell, not a failed table.
+        let no_plan = |e: &fo_plan::PlanError| {
+            matches!(
+                e,
+                fo_plan::PlanError::PartsInseparable { .. }
+                    | fo_plan::PlanError::NoPlanWithinMargin { .. }
+            )
+        };
+        let (together, together_optimal) = match planner.plan(Algorithm::Optimal) {
+            Ok(plan) => (Some(plan.length), Some(plan.optimal)),
+            Err(e) if no_plan(&e) => (None, None),
+            Err(e) => return Err(e).with_context(|| label.clone()),
+        };
+        let identification = match planner.identification(Algorithm::Optimal) {
+            Ok(id) => Some(id.length),
+            Err(e) if no_plan(&e) => None,
+            Err(e) => return Err(e).with_context(|| label.clone()),
+        };
+        let single_sum = single.iter().sum();
+        rows.push(TogetherRow {
+            sensor: sensor.kind(),
+            together,
+            together_optimal,
+            identification,
+            single_sum_plus_identification: identification.map(|i| i + single_sum),
+            single,
+            single_sum,
+        });
+    }
+    Ok(Together {
+        parts: parts.iter().map(|p| p.name().to_owned()).collect(),
+        states: mechanics.iter().map(|m| m.push_model().n()).sum(),
+        rows,
+    })
 }
 
 /// The row of one part: every sensor model, both planners.
