@@ -464,3 +464,226 @@ fn compare_shows_the_length_cost_of_a_margin() {
         "{above}"
     );
 }
+
+/// The shipped part `parts/{name}.toml`, as an argument.
+fn shipped(name: &str) -> String {
+    parts().join(format!("{name}.toml")).display().to_string()
+}
+
+#[test]
+fn one_plan_for_several_parts() {
+    let names = ["hammer", "l-bracket", "t-bar"];
+    let files: Vec<String> = names.iter().map(|n| shipped(n)).collect();
+    let mut args: Vec<&str> = vec!["plan"];
+    args.extend(files.iter().map(String::as_str));
+    args.extend(["--sensor", "force"]);
+    let out = fo(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.starts_with("plan for hammer + l-bracket + t-bar (optimal planner, sensor force"),
+        "{text}"
+    );
+    // Every leaf names its part: each part's states (hammer 0–3, l-bracket 4–6, t-bar 7–10).
+    let leaves: Vec<&str> = text.lines().filter(|l| l.contains(" done: ")).collect();
+    assert!(!leaves.is_empty());
+    for leaf in &leaves {
+        let state: usize = leaf
+            .split("state ")
+            .nth(1)
+            .and_then(|s| s.split_whitespace().next())
+            .and_then(|s| s.parse().ok())
+            .unwrap_or_else(|| panic!("{leaf}"));
+        let part = match state {
+            0..=3 => "hammer",
+            4..=6 => "l-bracket",
+            7..=10 => "t-bar",
+            _ => panic!("{leaf}"),
+        };
+        assert!(
+            leaf.contains(&format!("done: {part}, state {state} ")),
+            "{leaf}"
+        );
+    }
+    // The JSON plan lists the parts and loads back.
+    let dir = common::TempDir::new("several-parts");
+    let out_file = dir.path("plan.json");
+    args.extend(["-o", &out_file]);
+    let out = fo(&args);
+    assert!(out.status.success());
+    let plan = fo_plan::Plan::from_json(&std::fs::read_to_string(&out_file).expect("written"))
+        .expect("a plan file");
+    let listed: Vec<&str> = plan.parts.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(listed, names);
+    assert_eq!(
+        plan.parts
+            .iter()
+            .map(|p| (p.first_state, p.n))
+            .collect::<Vec<_>>(),
+        vec![(0, 4), (4, 3), (7, 4)]
+    );
+    // One part alone: no part fields in the file.
+    let single = plan_json(&shipped("hammer"), &["--sensor", "force"]);
+    assert!(single.parts.is_empty());
+}
+
+#[test]
+fn bad_several_part_inputs_get_one_line() {
+    let dir = common::TempDir::new("bad-several");
+    let copy = dir.join("hammer-copy.toml");
+    std::fs::copy(shipped("hammer"), &copy).expect("copy");
+    let copy = copy.display().to_string();
+    let renamed = dir.join("hammer-b.toml");
+    let text = std::fs::read_to_string(shipped("hammer")).expect("part");
+    std::fs::write(
+        &renamed,
+        text.replace("name = \"hammer\"", "name = \"hammer-b\""),
+    )
+    .expect("write");
+    let renamed = renamed.display().to_string();
+    let (h, t) = (shipped("hammer"), shipped("t-bar"));
+    let many = [
+        "rough-disc-40",
+        "rough-disc-30",
+        "hex-nut-m10",
+        "octagon-spacer",
+    ]
+    .map(shipped);
+    let readings = dir.path("readings.toml");
+    let cases: Vec<(Vec<&str>, i32, Vec<&str>)> = vec![
+        (
+            vec![&many[0], &many[1], &many[2], &many[3], "--sensor", "force"],
+            1,
+            vec![
+                "69 stable states",
+                "more than 64",
+                "rough-disc-40.toml 32",
+                "rough-disc-30.toml 23",
+                "hex-nut-m10.toml 6",
+                "octagon-spacer.toml 8",
+            ],
+        ),
+        (
+            vec![&h, &copy, "--sensor", "force"],
+            1,
+            vec![
+                "hammer.toml and",
+                "hammer-copy.toml",
+                "both parts are named \"hammer\"",
+            ],
+        ),
+        (
+            vec![&h, &t, &h, "--sensor", "force"],
+            1,
+            vec!["hammer.toml: given twice"],
+        ),
+        (
+            vec![&h, &t, "--sensor", "none"],
+            1,
+            vec!["--sensor none", "cannot tell several parts apart"],
+        ),
+        (
+            vec![&h, &renamed, "--sensor", "force"],
+            1,
+            vec!["\"hammer\" and \"hammer-b\" cannot be told apart"],
+        ),
+        (
+            vec![&h, &t, "--sensor", "force", "--readings", &readings],
+            1,
+            vec!["--readings applies to one part"],
+        ),
+        (
+            vec![&h, &t, "--sensor", "force", "--uncertainty", &readings],
+            1,
+            vec!["--uncertainty applies to one part"],
+        ),
+    ];
+    for (rest, code, needles) in cases {
+        let mut args = vec!["plan"];
+        args.extend(rest);
+        let out = fo(&args);
+        assert_eq!(out.status.code(), Some(code), "{args:?}");
+        let line = stderr_line(&out);
+        for needle in needles {
+            assert!(
+                line.starts_with("fo: error: ") && line.contains(needle),
+                "{args:?}: {line}"
+            );
+        }
+    }
+}
+
+#[test]
+fn compare_together_prices_identification() {
+    let files: Vec<String> = ["hammer", "l-bracket", "t-bar"]
+        .iter()
+        .map(|n| shipped(n))
+        .collect();
+    let mut args: Vec<&str> = vec!["compare"];
+    args.extend(files.iter().map(String::as_str));
+    args.extend(["--together", "--json"]);
+    let out = fo(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let t = &v["together"];
+    assert_eq!(t["states"], 11);
+    let rows = t["rows"].as_array().expect("rows");
+    let sensors: Vec<&str> = rows.iter().filter_map(|r| r["sensor"].as_str()).collect();
+    assert_eq!(sensors, ["direction", "force", "diameter"]);
+    for (r, sensor) in rows.iter().zip(["direction", "force", "diameter"]) {
+        let together = r["together"].as_u64().expect("a plan");
+        let id = r["identification"].as_u64().expect("identification");
+        let single: Vec<u64> = r["single"]
+            .as_array()
+            .expect("single")
+            .iter()
+            .filter_map(serde_json::Value::as_u64)
+            .collect();
+        // The single lengths are the per-part rows' optimal cells.
+        let column = v["sensors"]
+            .as_array()
+            .expect("sensors")
+            .iter()
+            .position(|s| s == sensor)
+            .expect("sensor");
+        for (row, &l) in v["rows"].as_array().expect("rows").iter().zip(&single) {
+            assert_eq!(
+                row["optimal"][column].as_str(),
+                Some(l.to_string().as_str()),
+                "{sensor}"
+            );
+        }
+        // A plan for all tells the parts apart, and orients each one: at least identification
+        // and at least every part's own plan.
+        assert!(together >= id, "{sensor}");
+        assert!(single.iter().all(|&l| together >= l), "{sensor}");
+        assert_eq!(r["single_sum"].as_u64(), Some(single.iter().sum()));
+        assert_eq!(
+            r["single_sum_plus_identification"].as_u64(),
+            Some(single.iter().sum::<u64>() + id)
+        );
+        // The plan for all is the one `fo plan` makes.
+        let mut plan_args: Vec<&str> = files.iter().map(String::as_str).collect();
+        plan_args.extend(["--sensor", sensor]);
+        assert_eq!(
+            plan_json(plan_args[0], &plan_args[1..]).length as u64,
+            together
+        );
+    }
+    // The Markdown output has the table too, and --together wants two parts.
+    args.pop();
+    let out = fo(&args);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("| sensor | together | identify |"), "{text}");
+    let out = fo(&["compare", &files[0], "--together"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr_line(&out).contains("--together needs at least two parts"));
+}

@@ -312,3 +312,87 @@ fn plans_with_a_minimum_margin_and_saved_plans_keep_theirs() {
         "{err}"
     );
 }
+
+#[test]
+fn several_parts_are_told_apart_in_the_ideal_cell() {
+    let (h, l, t) = (
+        part("hammer.toml"),
+        part("l-bracket.toml"),
+        part("t-bar.toml"),
+    );
+    let args = [
+        "sim", &h, &l, &t, "--sensor", "diameter", "--cell", "ideal", "--trials", "100", "--seed",
+        "5", "--json",
+    ];
+    let r = report(&args);
+    assert_eq!(r["part"], "hammer + l-bracket + t-bar");
+    let ok = r["successes"].as_u64().expect("n") + r["recovered"].as_u64().expect("n");
+    assert!(ok >= 99, "{ok} of 100");
+    // Every part arrives; per-part counts add up; a success ends in the part's own states.
+    let parts = r["parts"].as_array().expect("parts");
+    let names: Vec<&str> = parts.iter().filter_map(|p| p["name"].as_str()).collect();
+    assert_eq!(names, ["hammer", "l-bracket", "t-bar"]);
+    let trials: u64 = parts.iter().map(|p| p["trials"].as_u64().expect("n")).sum();
+    assert_eq!(trials, 100);
+    assert!(parts.iter().all(|p| p["trials"].as_u64() > Some(10)));
+    let ranges = [0..4, 4..7, 7..11];
+    for run in r["runs"].as_array().expect("runs") {
+        let k = run["part"].as_u64().expect("part") as usize;
+        if run["outcome"] == "success" {
+            let s = run["true_final_state"].as_u64().expect("state") as usize;
+            assert!(ranges[k].contains(&s), "{run}");
+            let plan: Vec<u64> = run["plan_final_states"]
+                .as_array()
+                .expect("states")
+                .iter()
+                .filter_map(serde_json::Value::as_u64)
+                .collect();
+            assert!(plan.contains(&(s as u64)), "{run}");
+        }
+    }
+    // Reproducible with the seed (a few trials: the part drawn and the orientation).
+    let mut few = args.to_vec();
+    few[9] = "8";
+    let once = report(&few);
+    assert_eq!(report(&few)["runs"], once["runs"]);
+    assert_eq!(once["runs"].as_array().map(Vec::len), Some(8));
+}
+
+#[test]
+fn a_saved_several_part_plan_runs_with_its_parts_only() {
+    let dir = common::TempDir::new("several-plan");
+    let plan = dir.path("plan.json");
+    let (h, l, t) = (
+        part("hammer.toml"),
+        part("l-bracket.toml"),
+        part("t-bar.toml"),
+    );
+    let out = fo(&["plan", &h, &l, "--sensor", "direction", "-o", &plan]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let r = report(&["sim", &h, &l, "--plan", &plan, "--trials", "4", "--json"]);
+    assert_eq!(r["successes"], 4);
+    for others in [vec![&l, &h], vec![&h, &t], vec![&h]] {
+        let mut args = vec!["sim"];
+        args.extend(others.iter().map(|s| s.as_str()));
+        args.extend(["--plan", &plan, "--trials", "2"]);
+        let out = fo(&args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        let err = stderr(&out);
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains("hammer + l-bracket"), "{err}");
+    }
+    for (extra, needle) in [
+        (vec!["--sensor", "none"], "--sensor none"),
+        (
+            vec!["--sensor", "force", "--mcap", "x.mcap"],
+            "--mcap applies to one part",
+        ),
+    ] {
+        let mut args = vec!["sim", &h, &l];
+        args.extend(extra);
+        let out = fo(&args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        let err = stderr(&out);
+        assert!(err.lines().count() == 1 && err.contains(needle), "{err}");
+    }
+}
