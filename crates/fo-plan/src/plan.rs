@@ -14,7 +14,7 @@
 //! - each done node: `part`, the index of the part it ends with; its states are that part's.
 //!
 //! [`Plan::check`] holds the three to each other (contiguous ranges covering every state,
-//! distinct names, the combined `part`), and plan replay ([`crate::verify`]) and re-planning
+//! distinct names, the combined `part`), and plan replay ([`crate::verify()`]) and re-planning
 //! refuse a planner of other parts (the combined hash differs).
 
 use std::fmt;

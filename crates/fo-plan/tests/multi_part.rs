@@ -3,11 +3,14 @@
 //! orientation and every state, must end at the part on the belt and its state (or symmetry
 //! class); the bad inputs get their typed errors.
 
+mod common;
+
 use fo_geom::{Mechanics, Part};
 use fo_plan::{
     Algorithm, GoalKind, ModelCell, Node, Plan, PlanError, Planner, RunConfig, RunOutcome,
     SensorKind, SensorModel, VerifyConfig, run_plan, verify,
 };
+use proptest::prelude::*;
 
 fn shipped(name: &str) -> Part {
     let path = fo_testkit::part_files()
@@ -242,4 +245,60 @@ fn a_plan_is_refused_with_other_parts() {
         .expect("plan");
     assert!(single.parts.is_empty() && single.states.iter().all(|s| s.part.is_none()));
     assert!(!single.to_json().expect("json").contains("\"part\": 0"));
+}
+
+/// Two random parts (convex and star-shaped outlines), force or diameter readings: either the
+/// planner says which parts it cannot tell apart, or — where every pair of states of different
+/// parts is told apart — it finds a plan (pairwise separation suffices, see
+/// `Model::inseparable_parts`), which replays in both parts' push models, is no shorter than
+/// identification alone nor than either part's own plan, and no longer than the greedy plan.
+fn two_parts(a: &[[f64; 2]], b: &[[f64; 2]], diameter: bool) -> Result<(), TestCaseError> {
+    let fail = |e: PlanError| TestCaseError::fail(e.to_string());
+    let (Ok(pa), Ok(pb)) = (common::part_mm("a", a, None), common::part_mm("b", b, None)) else {
+        return Ok(()); // degenerate outlines are fo-geom's to refuse
+    };
+    let (ma, mb) = (Mechanics::new(&pa), Mechanics::new(&pb));
+    let sensor = if diameter {
+        SensorModel::with_defaults(SensorKind::Diameter)
+    } else {
+        SensorModel::with_defaults(SensorKind::Force)
+    };
+    if ma.ideal_forces().is_err() || mb.ideal_forces().is_err() {
+        return Ok(());
+    }
+    let planner = match Planner::for_parts(&[&ma, &mb], sensor) {
+        Ok(p) => p,
+        Err(PlanError::TooManyStates { .. }) => return Ok(()),
+        Err(e) => return Err(fail(e)),
+    };
+    let plan = match planner.plan(Algorithm::Optimal) {
+        Ok(plan) => plan,
+        Err(PlanError::PartsInseparable { .. }) => return Ok(()),
+        Err(e) => return Err(fail(e)),
+    };
+    let report = verify(&plan, &planner, &VerifyConfig { samples: 180 }).map_err(fail)?;
+    prop_assert!(report.ok(), "{:?}", report.failures);
+    let id = planner.identification(Algorithm::Optimal).map_err(fail)?;
+    prop_assert!(plan.length >= id.length);
+    for m in [&ma, &mb] {
+        let own = Planner::new(m, sensor)
+            .and_then(|p| p.plan(Algorithm::Optimal))
+            .map_err(fail)?;
+        prop_assert!(!own.optimal || plan.length >= own.length);
+    }
+    let greedy = planner.plan(Algorithm::Greedy).map_err(fail)?;
+    prop_assert!(!plan.optimal || greedy.length >= plan.length);
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(common::config(24, 0x5eed_0a11))]
+    #[test]
+    fn two_random_parts_are_told_apart_where_any_plan_can(
+        a in common::outline(false),
+        b in common::outline(true),
+        diameter in any::<bool>(),
+    ) {
+        two_parts(&a, &b, diameter)?;
+    }
 }
