@@ -179,7 +179,10 @@ fn greedy(
 }
 
 /// The longest plan searched before a set is declared impossible: sensorless plans need at
-/// most 2n − 1 pushes (DESIGN.md), and readings only shorten plans; with margin.
+/// most 2n − 1 pushes (DESIGN.md), and readings only shorten plans; with margin. For several
+/// parts n counts all their states: there the cap is a search limit, not a theorem (their
+/// plans exist exactly when every pair of parts is told apart, see
+/// `Model::inseparable_parts`, and are far shorter on the shipped parts).
 pub(crate) fn no_plan_cap(model: &Model) -> u16 {
     2 * model.n() as u16 + 2
 }

@@ -7,6 +7,9 @@
 //! manipulator's rotation error ([`Planner::with_min_margin_rad`]). The optimal planner searches
 //! within a [`Budget`] (default 10 s, [`Planner::with_budget`]): past it the plan is the best
 //! found, never longer than the greedy plan, with `optimal: false` and its proven lower bound.
+//! A planner of several parts ([`Planner::for_parts`], at most 64 states in all) makes one plan
+//! whose every leaf knows which part arrived and its state (or symmetry class), for a feeder
+//! carrying a mix of parts; [`Planner::identification`] prices telling them apart alone.
 //!
 //! ```
 //! use fo_geom::Part;

@@ -514,6 +514,13 @@ impl Plan {
                 self.states.len()
             ));
         }
+        let symmetric = self.parts.iter().any(|p| p.goal == GoalKind::SymmetryClass);
+        if symmetric != (self.goal == GoalKind::SymmetryClass) {
+            return bad(format!(
+                "goal {} does not fit its parts' goals (symmetry-class exactly when some part's is)",
+                self.goal
+            ));
+        }
         let name = self
             .parts
             .iter()

@@ -75,6 +75,21 @@ pub fn verify(
             planner.goal_kind().as_str()
         )));
     }
+    // Each part's goal as the planner's readings make it (the hash holds the parts, not the
+    // sensor's parameters).
+    if let Some((p, m)) = plan
+        .parts
+        .iter()
+        .zip(planner.parts())
+        .find(|(p, m)| p.goal != m.states.goal)
+    {
+        return Err(PlanError::BadPlan(format!(
+            "part \"{}\": goal {:?}, but its plans reach a {:?}",
+            p.name,
+            p.goal.as_str(),
+            m.states.goal.as_str()
+        )));
+    }
     // The plan's states must be the parts', ψ for ψ (they were written from their push
     // models).
     let psis: Vec<f64> = planner

@@ -239,6 +239,32 @@ fn a_plan_is_refused_with_other_parts() {
         tamper(&|v| v["parts"][1]["first_state"] = 3.into()),
         Err(PlanError::BadPlan(_))
     ));
+    assert!(matches!(
+        tamper(&|v| v["goal"] = "symmetry-class".into()),
+        Err(PlanError::BadPlan(_))
+    ));
+    // A done node naming no part, or another part than its states'.
+    fn first_leaf(v: &mut serde_json::Value) -> Option<&mut serde_json::Value> {
+        if v.get("done").is_some() {
+            return Some(v);
+        }
+        v.get_mut("branches")?
+            .as_array_mut()?
+            .iter_mut()
+            .find_map(|b| first_leaf(&mut b["node"]))
+    }
+    for no_part in [true, false] {
+        let edited = tamper(&|v| {
+            let leaf = first_leaf(&mut v["root"]).expect("a leaf");
+            let k = leaf["part"].as_u64().expect("a part");
+            leaf["part"] = if no_part {
+                serde_json::Value::Null
+            } else {
+                (1 - k).into()
+            };
+        });
+        assert!(matches!(edited, Err(PlanError::BadPlan(_))), "{no_part}");
+    }
     let single = planner_of(&["hammer"], SensorKind::Force)
         .expect("planner")
         .plan(Algorithm::Optimal)
