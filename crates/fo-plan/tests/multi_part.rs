@@ -44,7 +44,8 @@ fn leaves_name_their_part(plan: &Plan, node: &Node) {
 
 /// Plans `names` for `kind`, checks the plan in every part's push model (verify: 720 facing
 /// angles and every ψ of every part), then runs it in the model cell from every state's ψ and
-/// from facings in between, part by part: each run must end at a leaf of its own part holding
+/// from facings in between (3.7° + 10° steps, off every basin boundary of the shipped parts),
+/// part by part: each run must end at a leaf of its own part holding
 /// the state the part lies on.
 fn plan_and_replay(names: &[&str], kind: SensorKind) -> Plan {
     let planner = planner_of(names, kind).expect("planner");
@@ -61,7 +62,7 @@ fn plan_and_replay(names: &[&str], kind: SensorKind) -> Plan {
             .states()
             .iter()
             .map(|s| s.psi_rad)
-            .chain((0..36).map(|j| (f64::from(j) + 0.5).to_radians() * 10.0));
+            .chain((0..36).map(|j| (10.0 * f64::from(j) + 3.7).to_radians()));
         for facing in facings {
             let mut cell = ModelCell::of_part(&planner, k, facing);
             let mut exec = fo_plan::Executor::new(plan.clone()).expect("executor");
@@ -132,6 +133,35 @@ fn similar_parts_are_told_apart() {
                 assert!(plan.parts.iter().all(|p| p.goal == GoalKind::SymmetryClass));
                 assert_eq!(plan.goal, GoalKind::SymmetryClass);
             }
+        }
+    }
+}
+
+#[test]
+fn symmetric_parts_end_in_their_own_symmetry_classes() {
+    // p = 4, 2, 6 and 8: each part's goal is a class of its own states under its own symmetry.
+    let names = ["square-25", "block-30x24", "hex-nut-m10", "octagon-spacer"];
+    for kind in [
+        SensorKind::Direction,
+        SensorKind::Force,
+        SensorKind::Diameter,
+    ] {
+        let plan = plan_and_replay(&names, kind);
+        let planner = planner_of(&names, kind).expect("planner");
+        for (p, part) in plan.parts.iter().zip(planner.parts()) {
+            // The classes are those of the part alone with the same readings.
+            let alone = planner_of(&[p.name.as_str()], kind).expect("planner");
+            assert_eq!(p.goal, alone.goal_kind(), "{kind} {}", p.name);
+            for local in 0..p.n {
+                let ids: Vec<usize> = planner.goal_class(p.first_state + local).iter().collect();
+                let own: Vec<usize> = alone
+                    .goal_class(local)
+                    .iter()
+                    .map(|j| j + p.first_state)
+                    .collect();
+                assert_eq!(ids, own, "{kind} {} state {local}", p.name);
+            }
+            assert_eq!(part.states.period_count, alone.push_model().period_count());
         }
     }
 }
