@@ -133,10 +133,12 @@ fn greedy(
             }
             worst.map(|w| w + 1)
         }
-        None if !model.sensor().senses_direction() => {
+        None if !model.sensor().senses_direction() && model.parts().len() == 1 => {
             // No single push shrinks the set (states only merge without direction readings):
             // follow the shortest sensorless sequence from it; every branch lies inside the
-            // sensorless image, so the rest of the sequence orients it too.
+            // sensorless image, so the rest of the sequence orients it too. (A blind sequence
+            // never tells parts apart, and the arcs it is searched on are one part's: for
+            // several parts the search below plans the set.)
             let cap = usize::from(no_plan_cap(model));
             sensorless_plan(model, arcs, set, cap)
                 .and_then(|seq| follow(model, set, &seq, decisions, depths))
@@ -177,7 +179,10 @@ fn greedy(
 }
 
 /// The longest plan searched before a set is declared impossible: sensorless plans need at
-/// most 2n − 1 pushes (DESIGN.md), and readings only shorten plans; with margin.
+/// most 2n − 1 pushes (DESIGN.md), and readings only shorten plans; with margin. For several
+/// parts n counts all their states: there the cap is a search limit, not a theorem (their
+/// plans exist exactly when every pair of parts is told apart, see
+/// `Model::inseparable_parts`, and are far shorter on the shipped parts).
 pub(crate) fn no_plan_cap(model: &Model) -> u16 {
     2 * model.n() as u16 + 2
 }

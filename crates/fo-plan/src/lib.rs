@@ -7,6 +7,9 @@
 //! manipulator's rotation error ([`Planner::with_min_margin_rad`]). The optimal planner searches
 //! within a [`Budget`] (default 10 s, [`Planner::with_budget`]): past it the plan is the best
 //! found, never longer than the greedy plan, with `optimal: false` and its proven lower bound.
+//! A planner of several parts ([`Planner::for_parts`], at most 64 states in all) makes one plan
+//! whose every leaf knows which part arrived and its state (or symmetry class), for a feeder
+//! carrying a mix of parts; [`Planner::identification`] prices telling them apart alone.
 //!
 //! ```
 //! use fo_geom::Part;
@@ -87,12 +90,14 @@ pub use cell::{
 pub use error::PlanError;
 pub use executor::{BranchCondition, ExecError, Executor, PushCommand, Reading, Step};
 pub use intervals::{ForceInterval, ForceIntervals};
-pub use model::{GoalKind, MIN_OVERLAP_WIDTH_RAD, Model, Outcome, RepresentativeAction};
-pub use plan::{
-    Action, Branch, DoneNode, FIRST_PUSH_MARGIN_DEG, Node, PLAN_FORMAT, PartRef, Plan, PushNode,
-    SensorSpec, StateEntry,
+pub use model::{
+    GoalKind, MIN_OVERLAP_WIDTH_RAD, Model, Outcome, PartStates, RepresentativeAction,
 };
-pub use planner::Planner;
+pub use plan::{
+    Action, Branch, DoneNode, FIRST_PUSH_MARGIN_DEG, Node, PLAN_FORMAT, PartRef, Plan, PlanPart,
+    PushNode, SensorSpec, StateEntry,
+};
+pub use planner::{IdentificationLength, PlannedPart, Planner, parts_hash};
 pub use robust::UncertaintyReport;
 pub use sensor::{DEFAULT_DIAMETER_DELTA_M, DEFAULT_FORCE_TOLERANCE, SensorKind, SensorModel};
 pub use set::StateSet;
