@@ -379,15 +379,7 @@ fn every_rate_and_belt_speed() {
         measured.len(),
         required.len()
     );
-    assert!(
-        required.is_empty(),
-        "{}",
-        required
-            .iter()
-            .map(|s| s.as_str())
-            .collect::<Vec<_>>()
-            .join("\n")
-    );
+    assert_none(&required);
 }
 
 /// Belt speeds and sensor rates the matrix does not hold (1 and 30 mm/s, 150 Hz and 3 kHz), on
@@ -407,27 +399,7 @@ fn other_belt_speeds_and_rates() {
         .flat_map(|p| generate(p, 8, &[0.001, 0.03]))
         .collect();
     assert!(gens.len() * 100 >= parts.len() * 8 * 2 * 95);
-    let (total, declared, wrong) = run_matrix(&gens, &[150.0, 3000.0]);
-    for f in declared.iter().chain(&wrong) {
-        eprintln!("{f}");
-    }
-    print_table(&declared, &wrong, &[1, 30], &[150, 3000]);
-    eprintln!(
-        "{} pushes, {total} readings: {} declared, {} wrong",
-        gens.len(),
-        declared.len(),
-        wrong.len()
-    );
-    let required: Vec<&String> = wrong.iter().filter(|w| must_be_right(w)).collect();
-    assert!(
-        required.is_empty(),
-        "{}",
-        required
-            .iter()
-            .map(|s| s.as_str())
-            .collect::<Vec<_>>()
-            .join("\n")
-    );
+    read_all_right(&gens, &[150.0, 3000.0], &[1, 30]);
 }
 
 /// Parts, belt speeds and rates none of the detector's constants were set on: random parts
@@ -441,11 +413,18 @@ fn parts_speeds_and_rates_never_tuned_on() {
         .flat_map(|p| generate(p, 8, &[0.005, 0.025]))
         .collect();
     assert!(gens.len() * 100 >= parts.len() * 8 * 2 * 95);
-    let (total, declared, wrong) = run_matrix(&gens, &[120.0, 250.0, 2000.0]);
+    read_all_right(&gens, &[120.0, 250.0, 2000.0], &[5, 25]);
+}
+
+/// Reads `gens` at `rates_hz`, prints every declared and wrong reading and the table (belts
+/// `speeds_mm_s`), and requires every reading right or declared where rule 1 holds.
+fn read_all_right(gens: &[Generated], rates_hz: &[f64], speeds_mm_s: &[u32]) {
+    let (total, declared, wrong) = run_matrix(gens, rates_hz);
     for f in declared.iter().chain(&wrong) {
         eprintln!("{f}");
     }
-    print_table(&declared, &wrong, &[5, 25], &[120, 250, 2000]);
+    let rates: Vec<u32> = rates_hz.iter().map(|&r| r as u32).collect();
+    print_table(&declared, &wrong, speeds_mm_s, &rates);
     eprintln!(
         "{} pushes, {total} readings: {} declared, {} wrong",
         gens.len(),
@@ -453,10 +432,15 @@ fn parts_speeds_and_rates_never_tuned_on() {
         wrong.len()
     );
     let required: Vec<&String> = wrong.iter().filter(|w| must_be_right(w)).collect();
+    assert_none(&required);
+}
+
+/// Fails listing `wrong`, unless it is empty.
+fn assert_none(wrong: &[&String]) {
     assert!(
-        required.is_empty(),
+        wrong.is_empty(),
         "{}",
-        required
+        wrong
             .iter()
             .map(|s| s.as_str())
             .collect::<Vec<_>>()

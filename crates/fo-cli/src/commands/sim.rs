@@ -590,18 +590,24 @@ fn load_multi_plan(
         }
         &bare
     };
-    let report = fo_plan::verify(&plan, replayed_by, &fo_plan::VerifyConfig::default())
-        .with_context(name)?;
+    replays_right(&plan, replayed_by, &plan.part.name, &name())?;
+    Ok((plan, planner))
+}
+
+/// Refuses a plan (`--plan FILE`, named `flag`) that does not orient `what` when replayed in
+/// the push model by `planner`, as fo plan made it: an edited file (a branch dropped, an
+/// interval turned round, a wrong child) is refused here.
+fn replays_right(plan: &Plan, planner: &Planner, what: &str, flag: &str) -> Result<()> {
+    let report = fo_plan::verify(plan, planner, &fo_plan::VerifyConfig::default())
+        .with_context(|| flag.to_owned())?;
     if let Some(first) = report.failures.first() {
         bail!(
-            "{}: the plan does not orient {} in the push model ({} of {} replays fail; first: {first})",
-            name(),
-            plan.part.name,
+            "{flag}: the plan does not orient {what} in the push model ({} of {} replays fail; first: {first})",
             report.failures.len(),
             report.runs
         );
     }
-    Ok((plan, planner))
+    Ok(())
 }
 
 /// Loads `--plan` and checks it was made for this part: the part as the cell carries it
@@ -628,8 +634,6 @@ fn load_plan(
                 .with_force_intervals(intervals.clone())
                 .with_context(name)?;
         }
-        // The plan must orient the part in the push model, as fo plan made it: an edited file
-        // (a branch dropped, an interval turned round, a wrong child) is refused here.
         let bare;
         let replayed_by = if for_loaded {
             &planner
@@ -637,17 +641,7 @@ fn load_plan(
             bare = Planner::new(&Mechanics::new(part), plan.sensor.model()?).with_context(name)?;
             &bare
         };
-        let report = fo_plan::verify(&plan, replayed_by, &fo_plan::VerifyConfig::default())
-            .with_context(name)?;
-        if let Some(first) = report.failures.first() {
-            bail!(
-                "{}: the plan does not orient {} in the push model ({} of {} replays fail; first: {first})",
-                name(),
-                part.name(),
-                report.failures.len(),
-                report.runs
-            );
-        }
+        replays_right(&plan, replayed_by, part.name(), &name())?;
         Ok((plan, planner))
     } else {
         let mass = if cell.added_mass_kg > 0.0 && plan.part.name == part.name() {
