@@ -139,6 +139,28 @@ impl Meter {
         self.spent
     }
 
+    /// A meter for a trial within this one: the same deadline and expansions so far, and at
+    /// most `extra` expansions more.
+    pub fn capped(&self, extra: u64) -> Self {
+        let max_expansions = self
+            .max_expansions
+            .min(self.expansions.saturating_add(extra));
+        Self {
+            max_expansions,
+            spent: self.spent || self.expansions >= max_expansions,
+            ..self.clone()
+        }
+    }
+
+    /// Takes the expansions a trial meter (from [`Meter::capped`]) made as this meter's own;
+    /// spent if that leaves none or the deadline passed.
+    pub fn absorb(&mut self, trial: &Meter) {
+        self.expansions = self.expansions.max(trial.expansions);
+        self.spent = self.spent
+            || self.expansions >= self.max_expansions
+            || (trial.spent && self.past_deadline());
+    }
+
     /// Expansions made so far.
     #[cfg(test)]
     pub fn expansions(&self) -> u64 {
@@ -160,6 +182,25 @@ mod tests {
             assert_eq!(m.expansions(), limit);
             assert!(!m.spend(), "stays spent");
         }
+    }
+
+    #[test]
+    fn a_capped_trial_counts_against_its_meter() {
+        let mut m = Meter::start(&Budget::expansions(10));
+        assert!(m.spend() && m.spend());
+        let mut trial = m.capped(5);
+        assert_eq!((0..20).filter(|_| trial.spend()).count(), 5);
+        assert!(trial.is_spent());
+        m.absorb(&trial);
+        assert_eq!(m.expansions(), 7);
+        assert!(!m.is_spent());
+        assert_eq!((0..20).filter(|_| m.spend()).count(), 3);
+        // A cap past the meter's own limit is the meter's limit.
+        let mut m = Meter::start(&Budget::expansions(3));
+        let mut trial = m.capped(100);
+        assert_eq!((0..20).filter(|_| trial.spend()).count(), 3);
+        m.absorb(&trial);
+        assert!(m.is_spent());
     }
 
     #[test]

@@ -1,5 +1,6 @@
 //! Cross-checks of the strategies against each other (tests only): the exact levels of
-//! backward induction against the sensorless arc search and the AND/OR search.
+//! backward induction against the sensorless arc search and the AND/OR search, and levels
+//! grown in a second round against the search that answers beyond the first round's.
 
 #[cfg(test)]
 mod tests {
@@ -75,6 +76,63 @@ mod tests {
             // Complete levels leave nothing to search, not even the small-set tables.
             assert_eq!(exact.meter().expansions(), 0);
             assert!(search.meter().expansions() > 0);
+        }
+    }
+
+    /// The many-state polygons of `tests/common` at the tolerances where their plans are
+    /// longest (7 pushes after the first on the 24-gons): the values of the first push's
+    /// branches with the levels grown deeper (as the optimal strategy grows them) are those
+    /// of the search with the first round's levels alone, which searches every question
+    /// beyond them (the search of before the second round; `tests/diameter.rs` checks both
+    /// against an exhaustive reference where that finishes).
+    #[test]
+    fn grown_levels_give_the_values_the_search_finds() {
+        use crate::greedy::no_plan_cap;
+        use crate::levels::DEEP_LEVEL_BUDGET;
+        use crate::model::Model;
+        use crate::set::StateSet;
+        // (The 40-gon's first level is already too large for a second round to go deeper.)
+        for (name, delta_mm, deeper) in [
+            ("irregular-24a", 0.3, true),
+            ("irregular-24b", 0.5, true),
+            ("irregular-40a", 0.5, false),
+        ] {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("tests/common")
+                .join(format!("{name}.toml"));
+            let part = fo_geom::Part::from_path(&path).expect("a fixture");
+            let sensor = SensorModel::Diameter {
+                delta_m: delta_mm * 1e-3,
+            };
+            let p = Model::new(&fo_geom::Mechanics::new(&part), sensor).expect("a model");
+            let mut first = Vec::new();
+            p.first_push_outcomes(&mut first);
+            let roots: Vec<StateSet> = first.iter().map(|o| o.states).collect();
+            let cap = no_plan_cap(&p);
+            let shallow = Levels::build(&p, &roots, cap, LEVEL_BUDGET).expect("levels");
+            let mut deep = shallow.clone();
+            deep.grow(&p, &roots, cap, DEEP_LEVEL_BUDGET);
+            let (mut searched, mut grown) = (
+                Search::with_levels(&p, shallow.clone()),
+                Search::with_levels(&p, deep.clone()),
+            );
+            let mut longest = 0;
+            for &r in &roots {
+                let v = searched.value(r, cap);
+                assert_eq!(grown.value(r, cap), v, "{name} ±{delta_mm} mm, root {r}");
+                let Value::Optimal(v) = v else {
+                    panic!("{name}: {v:?}");
+                };
+                longest = longest.max(v);
+            }
+            assert!(longest >= 5, "{name} ±{delta_mm} mm: {longest}");
+            // Where the second round went deeper, it left the search less to do.
+            assert!(
+                !shallow.decide_within(&roots, cap),
+                "{name}: the first round decided"
+            );
+            let (g, s) = (grown.meter().expansions(), searched.meter().expansions());
+            assert!(if deeper { g < s } else { g == s }, "{name}: {g}, {s}");
         }
     }
 }

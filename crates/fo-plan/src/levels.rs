@@ -22,23 +22,34 @@
 //!
 //! Near-blind sensors (a few states with separable widths) keep these antichains small where
 //! top-down search is slowest: plans are long and few sets can be refuted by small subsets.
-//! A work budget stops the induction where the antichains grow; the search then plans alone.
+//! A work budget stops the induction where the antichains grow (a level it could not pay for
+//! at the rate the last ones grew is not begun); the search then answers the deeper questions,
+//! and the induction can be resumed with more work ([`Levels::grow`]). The antichains are kept
+//! in a [`Cover`] index, which answers "does some maximal set contain this one" a block of 64
+//! sets at a time.
 
 use std::f64::consts::TAU;
 
+use crate::cover::Cover;
 use crate::model::{Endpoint, Model};
 use crate::set::StateSet;
 
-/// Work (candidate sets, preimage bit updates and subset tests) one induction may spend (what
-/// it costs in time, and how much of it the many-state parts use: BENCHMARKS.md, "The
-/// many-state rough discs").
-pub(crate) const LEVEL_BUDGET: u64 = 20_000_000;
+/// Work (candidate sets, preimage bit updates and subset tests, a unit per block of 64 sets
+/// tested against) the first round of induction may spend (what it costs in time, and how
+/// much of it the many-state parts use: BENCHMARKS.md, "The many-state rough discs").
+pub(crate) const LEVEL_BUDGET: u64 = 10_000_000;
+
+/// Work a second round of induction may spend, where a short search with the first round's
+/// levels did not settle the plan ([`crate::optimal`]): deeper levels cost more to build and
+/// save the search far more (BENCHMARKS.md, "Diameter plans of many states").
+pub(crate) const DEEP_LEVEL_BUDGET: u64 = 100_000_000;
 
 /// The exact families G_0, G_1, … of one planning model, each as its maximal sets.
 #[derive(Debug, Clone)]
 pub(crate) struct Levels {
-    /// `levels[k]`: the maximal sets with a plan of at most k pushes, largest first.
-    levels: Vec<Vec<u64>>,
+    /// `levels[k]`: the maximal sets with a plan of at most k pushes, largest first, indexed
+    /// for the superset query.
+    levels: Vec<Cover>,
     /// Whether the last level is closed: no set outside it has a plan of any length.
     closed: bool,
 }
@@ -55,27 +66,70 @@ impl Levels {
         max_pushes: u16,
         budget: u64,
     ) -> Option<Self> {
-        let cliques = model.single_channel_cliques()?;
-        let sweep = Sweep::new(model)?;
+        model.single_channel_cliques()?;
+        Sweep::new(model)?;
+        let goals: Vec<u64> = (0..model.n()).map(|i| model.goal_class(i).0).collect();
+        let mut levels = Self {
+            levels: vec![Cover::new(maximal(goals, &mut Work(u64::MAX))?).rarest_first()],
+            closed: false,
+        };
+        levels.grow(model, targets, max_pushes, budget);
+        Some(levels)
+    }
+
+    /// Whether [`Levels::grow`] could add a level: the last one is not closed, does not hold
+    /// every set of `targets` and is not `max_pushes` deep.
+    pub fn may_grow(&self, targets: &[StateSet], max_pushes: u16) -> bool {
+        !self.closed
+            && self.levels.len() <= usize::from(max_pushes)
+            && self
+                .levels
+                .last()
+                .is_some_and(|last| !targets.iter().all(|t| last.covers(t.0)))
+    }
+
+    /// Builds further levels (see [`Levels::build`]) within `budget` more work.
+    pub fn grow(&mut self, model: &Model, targets: &[StateSet], max_pushes: u16, budget: u64) {
+        let (Some(cliques), Some(sweep)) = (model.single_channel_cliques(), Sweep::new(model))
+        else {
+            return;
+        };
         let all = model.all_states().0;
         let mut work = Work(budget);
-        let goals: Vec<u64> = (0..model.n()).map(|i| model.goal_class(i).0).collect();
-        let mut levels = vec![maximal(goals, &mut Work(u64::MAX))?];
-        let mut closed = false;
+        let levels = &mut self.levels;
+        // The work the last two levels took. A level costs at least as many times more than
+        // the one before as that one cost more than its predecessor, or as the family grew
+        // (the last level's sets are what the next one is built from); a level the budget left
+        // cannot pay for at that rate is not begun (its work would be lost).
+        let mut costs: [Option<u64>; 2] = [None, None];
         while let Some(last) = levels.last() {
-            if targets.iter().all(|t| covers(last, t.0)) || levels.len() > usize::from(max_pushes) {
+            if self.closed
+                || targets.iter().all(|t| last.covers(t.0))
+                || levels.len() > usize::from(max_pushes)
+            {
                 break;
             }
+            if let Some(cost) = costs[1] {
+                let before = levels.len().checked_sub(2).and_then(|k| levels.get(k));
+                let grew = before.map_or(1, |b| {
+                    (last.members().len() as u64).div_ceil(b.members().len().max(1) as u64)
+                });
+                let rate = costs[0].map_or(1, |c| cost.div_ceil(c.max(1)));
+                if cost.saturating_mul(grew.max(rate).max(1)) > work.0 {
+                    break;
+                }
+            }
+            let left = work.0;
             let Some(next) = next_level(last, &cliques, &sweep, all, &mut work) else {
                 break; // the budget is spent: the levels so far stay exact
             };
-            if next == *last {
-                closed = true;
+            costs = [costs[1], Some(left - work.0)];
+            if next == last.members() {
+                self.closed = true;
                 break;
             }
-            levels.push(next);
+            levels.push(Cover::new(next).rarest_first());
         }
-        Some(Self { levels, closed })
     }
 
     /// Whether the levels give the optimal number of pushes of each of `sets`, or tell that
@@ -95,9 +149,22 @@ impl Levels {
         }
         let k = usize::from(depth);
         match self.levels.get(k) {
-            Some(level) => Some(covers(level, set.0)),
-            None if self.closed => self.levels.last().map(|l| covers(l, set.0)),
+            Some(level) => Some(level.covers(set.0)),
+            None if self.closed => self.levels.last().map(|l| l.covers(set.0)),
             None => None,
+        }
+    }
+
+    /// What [`Levels::solves`] answers for a non-empty set whose [`Levels::value`] is
+    /// `value`: the levels are nested (G_k ⊆ G_(k+1)), so a set lies in G_k exactly when its
+    /// value is at most k.
+    pub fn solves_with_value(&self, value: Option<u16>, depth: u16) -> Option<bool> {
+        if usize::from(depth) < self.levels.len() {
+            Some(value.is_some_and(|v| v <= depth))
+        } else if self.closed {
+            Some(value.is_some())
+        } else {
+            None
         }
     }
 
@@ -107,20 +174,20 @@ impl Levels {
         if set.is_empty() {
             return None;
         }
-        let k = self.levels.partition_point(|l| !covers(l, set.0));
+        let k = self.levels.partition_point(|l| !l.covers(set.0));
         (k < self.levels.len()).then(|| u16::try_from(k).unwrap_or(u16::MAX))
     }
 }
 
 /// The maximal sets of G_{k+1} from those of G_k (`last`); `None` when `work` runs out.
 fn next_level(
-    last: &[u64],
+    last: &Cover,
     cliques: &[u64],
     sweep: &Sweep,
     all: u64,
     work: &mut Work,
 ) -> Option<Vec<u64>> {
-    let mut candidates = last.to_vec();
+    let mut candidates = last.members().to_vec();
     for image in solvable_images(last, cliques, all, work)? {
         sweep.preimages(image, &mut candidates, work)?;
     }
@@ -128,6 +195,7 @@ fn next_level(
 }
 
 /// Whether `set` lies inside one of the sets of `level` (sorted largest first).
+#[cfg(test)]
 fn covers(level: &[u64], set: u64) -> bool {
     let size = set.count_ones();
     level
@@ -147,54 +215,71 @@ impl Work {
 }
 
 /// The maximal sets among `sets`, largest first (ties by value, so equal families compare
-/// equal).
+/// equal). Each set is kept unless one kept before (at least as large) contains it, found
+/// through the [`Cover`] index; a query costs a unit of work per block of 64 kept sets.
 fn maximal(sets: Vec<u64>, work: &mut Work) -> Option<Vec<u64>> {
     work.spend(sets.len())?;
-    // By size, largest first: a set can only lie inside one at least as large.
-    let mut by_size: Vec<Vec<u64>> = vec![Vec::new(); 65];
-    for s in sets {
-        by_size[64 - s.count_ones() as usize].push(s);
-    }
-    let mut kept: Vec<u64> = Vec::new();
-    for mut same in by_size {
-        same.sort_unstable();
-        same.dedup();
-        for s in same {
-            match kept.iter().position(|&m| s & !m == 0) {
-                Some(k) => work.spend(k + 1)?,
-                None => {
-                    work.spend(kept.len())?;
-                    kept.push(s);
-                }
-            }
+    // By size, largest first (a set can only lie inside one at least as large), then by
+    // value: one key per set, its size counted once.
+    let mut keyed: Vec<u128> = sets
+        .into_iter()
+        .map(|s| u128::from(64 - s.count_ones()) << 64 | u128::from(s))
+        .collect();
+    keyed.sort_unstable();
+    keyed.dedup();
+    let mut kept = Cover::default();
+    for key in keyed {
+        let s = key as u64;
+        work.spend(kept.blocks())?;
+        if !kept.covers(s) {
+            kept.push(s);
         }
     }
-    Some(kept)
+    Some(kept.into_members())
 }
 
 /// The maximal k-solvable images given G_k's maximal sets `level`: ⋂_Q (M_Q ∪ ¬Q) over the
 /// maximal reading sets Q of all states (`cliques`), built one Q at a time; G_k's own sets
-/// are solvable images too (their parts M ∩ Q lie in M), and candidates inside them are
-/// dropped on the way.
-fn solvable_images(level: &[u64], cliques: &[u64], all: u64, work: &mut Work) -> Option<Vec<u64>> {
+/// are solvable images too (their parts M ∩ Q lie in M), and candidates inside any of them are
+/// dropped on the way (what is built from such a candidate stays inside it). A partial image
+/// A is refined by Q into (A \ Q) ∪ (A ∩ Q ∩ M) for each M; only the maximal sets among the
+/// A ∩ Q ∩ M give maximal refinements, so those are found first.
+fn solvable_images(level: &Cover, cliques: &[u64], all: u64, work: &mut Work) -> Option<Vec<u64>> {
+    let members = level.members();
     if cliques.iter().all(|&q| q == all) {
-        return Some(level.to_vec());
+        return Some(members.to_vec());
     }
     let mut acc = vec![all];
+    let mut parts = Vec::new();
     for &q in cliques {
-        work.spend(acc.len() * level.len())?;
+        // The parts of G_k's sets inside Q: A ∩ Q ∩ M is inside A ∩ Q ∩ M' when M ∩ Q is
+        // inside M' ∩ Q, so the maximal parts are enough.
+        let traces = Cover::new(maximal(members.iter().map(|&m| m & q).collect(), work)?);
         let mut next = Vec::new();
         for &a in &acc {
-            for &m in level {
-                let image = a & (m | !q);
-                if image & !m != 0 {
+            let inside = a & q;
+            work.spend(traces.blocks())?;
+            parts.clear();
+            if traces.covers(inside) {
+                // A ∩ Q lies in a part of G_k: A is its own refinement.
+                parts.push(inside);
+            } else {
+                work.spend(traces.members().len())?;
+                parts.extend(traces.members().iter().map(|&t| t & inside));
+                parts.sort_unstable();
+                parts.dedup();
+            }
+            for part in maximal(std::mem::take(&mut parts), work)? {
+                let image = a & !q | part;
+                work.spend(level.blocks())?;
+                if !level.covers(image) {
                     next.push(image);
                 }
             }
         }
         acc = maximal(next, work)?;
     }
-    acc.extend_from_slice(level);
+    acc.extend_from_slice(members);
     maximal(acc, work)
 }
 
@@ -470,7 +555,8 @@ pub(crate) mod tests {
             &mut work,
         )
         .expect("work");
-        let images = solvable_images(&level, &cliques, all, &mut work).expect("work");
+        let images =
+            solvable_images(&Cover::new(level.clone()), &cliques, all, &mut work).expect("work");
         let mut branches = Vec::new();
         for set in 1..=all {
             branches.clear();
@@ -508,6 +594,37 @@ pub(crate) mod tests {
                     assert_eq!(Some(solved), full.solves(set, depth), "{set} in {depth}");
                 }
             }
+        }
+    }
+
+    /// Levels grown in rounds are the levels built at once: each G_k they both hold is the
+    /// same family, growing never loses a level, and a grown induction decides what a full
+    /// one decides.
+    #[test]
+    fn grown_levels_are_the_levels_built_at_once() {
+        let p = model(
+            &rough_disc(17, 0.03, 1),
+            SensorModel::Diameter { delta_m: 0.0004 },
+        );
+        let all = p.all_states();
+        let full = Levels::build(&p, &[all], 64, u64::MAX).expect("levels");
+        assert!(full.decide_within(&[all], 64));
+        let mut grown = Levels::build(&p, &[all], 64, 2_000).expect("levels");
+        let mut rounds = 0;
+        while grown.may_grow(&[all], 64) {
+            let before = grown.levels.len();
+            grown.grow(&p, &[all], 64, 20_000);
+            assert!(grown.levels.len() >= before);
+            rounds += 1;
+            assert!(rounds < 10_000, "never done");
+        }
+        assert!(rounds > 1, "{rounds} rounds");
+        assert!(grown.decide_within(&[all], 64));
+        for (k, (g, f)) in grown.levels.iter().zip(&full.levels).enumerate() {
+            assert_eq!(g.members(), f.members(), "G_{k}");
+        }
+        for set in subsets(p.n(), 60).chain([all]) {
+            assert_eq!(grown.value(set), full.value(set), "{set}");
         }
     }
 }

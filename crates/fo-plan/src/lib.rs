@@ -51,6 +51,7 @@ mod arcs;
 pub mod budget;
 pub mod calibration;
 pub mod cell;
+mod cover;
 mod cross_check;
 mod decisions;
 pub mod error;

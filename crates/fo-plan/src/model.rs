@@ -644,6 +644,17 @@ impl Model {
         }
     }
 
+    /// What of an action's CW and CCW target sets decides its branches ([`Model::branch_sets`]):
+    /// both for `direction` and `force`, only their union for `none` and `diameter` (which read
+    /// no direction).
+    #[inline]
+    pub(crate) fn branch_key(&self, cw: StateSet, ccw: StateSet) -> (StateSet, StateSet) {
+        match self.sensor {
+            SensorModel::None | SensorModel::Diameter { .. } => (cw | ccw, StateSet::EMPTY),
+            SensorModel::Direction | SensorModel::Force { .. } => (cw, ccw),
+        }
+    }
+
     /// The state sets of the outcomes of an action with CW and CCW target sets `cw`, `ccw`
     /// (those of [`Model::outcomes`], without their reading ranges), appended to `out`; a
     /// set whose intervals pairwise overlap needs no sweep.

@@ -1,7 +1,9 @@
 //! The optimal strategy (paper §5.1): the minimal worst-case plans of a list of root sets
 //! within a budget. Models whose pushes have one branch take the shortest sensorless sequence;
 //! the others the exact [`Levels`] where they decide the roots, else the AND/OR [`Search`]
-//! with the greedy plan as incumbent. Where the budget runs out, the best plan found (never
+//! with the greedy plan as incumbent. Levels cut by their first work budget get a short
+//! search first; where it does not settle the roots, they are built deeper (a second, larger
+//! budget) before the search goes on. Where the budget runs out, the best plan found (never
 //! longer than the greedy one) with the lower bounds proven.
 
 use std::collections::HashMap;
@@ -10,11 +12,14 @@ use crate::budget::Meter;
 use crate::decisions::{Decided, Decisions};
 use crate::error::PlanError;
 use crate::greedy::{no_plan_cap, plan_greedy};
-use crate::levels::{LEVEL_BUDGET, Levels};
+use crate::levels::{DEEP_LEVEL_BUDGET, LEVEL_BUDGET, Levels};
 use crate::model::Model;
 use crate::search::{Search, Value};
 use crate::sensorless::{ArcCache, Blind, recenter, sensorless_search};
 use crate::set::StateSet;
+
+/// Expansions of the short search that decides whether deeper levels are worth building.
+const TRIAL_EXPANSIONS: u64 = 500;
 
 /// Optimal decisions (an action per non-goal set) planning every set of `roots`, searched
 /// within `meter` (started when the planner was called).
@@ -49,16 +54,39 @@ pub(crate) fn decide(
             search.note_upper_bound(s, d);
         }
     }
+    let mut sorted: Vec<StateSet> = roots.to_vec();
+    sorted.sort();
+    sorted.dedup();
+    let cap_of = |r: &StateSet| depths.get(r).copied().unwrap_or(cap);
+    let mut meter = meter;
+    if !exact && search.levels_may_grow(roots, cap) {
+        // Levels cut by their first budget: a short search tries to settle the roots with
+        // them; where it does not, deeper levels are built (they cost more than such a
+        // search, and save a long one far more), and the search goes on with them.
+        search.set_meter(meter);
+        if let Some(r) = sorted
+            .iter()
+            .find(|r| !search.levels_decide(**r, cap_of(r)))
+        {
+            search.prepare(cap_of(r));
+        }
+        meter = search.take_meter();
+        search.set_meter(meter.capped(TRIAL_EXPANSIONS));
+        let settled = sorted
+            .iter()
+            .all(|r| !matches!(search.value(*r, cap_of(r)), Value::BudgetSpent { .. }));
+        meter.absorb(&search.take_meter());
+        if !settled && !meter.is_spent() {
+            search.grow_levels(roots, cap, DEEP_LEVEL_BUDGET);
+        }
+    }
     search.set_meter(meter);
     let mut optimal = Decisions::new();
     let mut lower_bounds = HashMap::new();
     // Roots the search did not plan in time: the greedy plan orients them.
     let mut unproven = Vec::new();
-    let mut sorted: Vec<StateSet> = roots.to_vec();
-    sorted.sort();
-    sorted.dedup();
     for r in sorted {
-        let cap = depths.get(&r).copied().unwrap_or(cap);
+        let cap = cap_of(&r);
         match search.value(r, cap) {
             Value::Optimal(v) => {
                 lower_bounds.insert(r, v);

@@ -7,6 +7,7 @@
 //! ([`LeafBound`]). Each expansion scans the set's overlap ranges once and searches only the
 //! actions no cheap test sinks, those with the smallest largest branch first.
 
+use std::cell::RefCell;
 use std::collections::HashMap;
 
 use crate::budget::Meter;
@@ -63,6 +64,10 @@ pub(crate) struct Search<'a> {
     /// same for quadruples (empty unless the search is deep and n is small).
     far4: Vec<[u64; PAIR_DEPTHS]>,
     small_sets_ready: bool,
+    /// `small_max[k]`: the largest value tabulated in `far` (k = 0), `far3` (1) and `far4` (2):
+    /// no pair (triple, quadruple) needs more than `depth` pushes once `depth` reaches it, so
+    /// the scans of that table are skipped.
+    small_max: [u16; 3],
     /// The leaf-counting bound (see [`LeafBound`]), built with the small-set tables when the
     /// first optimal value is asked for (the greedy planner never needs it).
     leaves: Option<LeafBound>,
@@ -70,6 +75,9 @@ pub(crate) struct Search<'a> {
     /// [`Search::with_levels`]): complete ones answer every question the search would ask,
     /// ones cut by their budget those about few pushes.
     exact: Option<Levels>,
+    /// The levels' value of each set asked about so far (`u16::MAX` where they hold none), so
+    /// that each set's levels are searched once.
+    exact_values: RefCell<HashMap<StateSet, u16, SetHash>>,
     /// The budget being spent: each set expanded (candidates tried at some depth) spends one
     /// expansion. Unlimited until [`Search::set_meter`].
     meter: Meter,
@@ -115,8 +123,10 @@ impl<'a> Search<'a> {
             far3: Vec::new(),
             far4: Vec::new(),
             small_sets_ready: false,
+            small_max: [0; 3],
             leaves: None,
             exact: None,
+            exact_values: RefCell::default(),
             meter: Meter::unlimited(),
         }
     }
@@ -124,6 +134,38 @@ impl<'a> Search<'a> {
     /// Searches from now on within `meter`'s budget (what was proven so far stays).
     pub fn set_meter(&mut self, meter: Meter) {
         self.meter = meter;
+    }
+
+    /// The meter being spent, replaced by an unlimited one.
+    pub fn take_meter(&mut self) -> Meter {
+        std::mem::replace(&mut self.meter, Meter::unlimited())
+    }
+
+    /// Whether the exact levels tell the value of `set` up to `cap` (what [`Search::value`]
+    /// answers from them without searching).
+    pub fn levels_decide(&self, set: StateSet, cap: u16) -> bool {
+        self.model.is_goal(set)
+            || self
+                .exact
+                .as_ref()
+                .is_some_and(|l| l.value(set).is_some() || l.solves(set, cap) == Some(false))
+    }
+
+    /// Whether the exact levels could be built deeper (see [`Levels::may_grow`]).
+    pub fn levels_may_grow(&self, targets: &[StateSet], max_pushes: u16) -> bool {
+        self.exact
+            .as_ref()
+            .is_some_and(|l| l.may_grow(targets, max_pushes))
+    }
+
+    /// Builds the exact levels deeper within `budget` more work ([`Levels::grow`]); what the
+    /// search proved stays.
+    pub fn grow_levels(&mut self, targets: &[StateSet], max_pushes: u16, budget: u64) {
+        if let Some(levels) = &mut self.exact {
+            levels.grow(self.model, targets, max_pushes, budget);
+            // Sets beyond the old levels may lie in the new ones.
+            self.exact_values.borrow_mut().clear();
+        }
     }
 
     /// The budget being spent.
@@ -143,7 +185,15 @@ impl<'a> Search<'a> {
 
     /// Whether the levels answer "does `set` have a plan of at most `depth` pushes".
     fn exactly(&self, set: StateSet, depth: u16) -> Option<bool> {
-        self.exact.as_ref()?.solves(set, depth)
+        let levels = self.exact.as_ref()?;
+        if set.is_empty() {
+            return None;
+        }
+        let mut values = self.exact_values.borrow_mut();
+        let value = *values
+            .entry(set)
+            .or_insert_with(|| levels.value(set).unwrap_or(u16::MAX));
+        levels.solves_with_value((value != u16::MAX).then_some(value), depth)
     }
 
     fn bounds(&self, set: StateSet) -> Bounds {
@@ -247,12 +297,13 @@ impl<'a> Search<'a> {
     ) -> Vec<Viable> {
         let model = self.model;
         let mut viable: Vec<Viable> = Vec::new();
-        // The outcome of the previous overlap range and whether it was kept (neighbouring
-        // ranges often share it).
-        let mut last: Option<(StateSet, StateSet, bool)> = None;
+        // The outcome of the previous overlap range (as far as it decides the branches, see
+        // `Model::branch_key`) and whether it was kept: neighbouring ranges often share it.
+        let mut last: Option<((StateSet, StateSet), bool)> = None;
         model.for_each_overlap_range(set, |a| {
-            if let Some((cw, ccw, kept)) = last
-                && (cw, ccw) == (a.cw, a.ccw)
+            let key = model.branch_key(a.cw, a.ccw);
+            if let Some((k, kept)) = last
+                && k == key
             {
                 if kept
                     && let Some(v) = viable.last_mut()
@@ -290,7 +341,7 @@ impl<'a> Search<'a> {
             } else {
                 children.truncate(first);
             }
-            last = Some((a.cw, a.ccw, kept));
+            last = Some((key, kept));
         });
         // Actions with the same branch sets (from overlap ranges that are not neighbours, or,
         // without direction readings, from different CW/CCW splits of one image) lead to the
@@ -333,13 +384,14 @@ impl<'a> Search<'a> {
         if k >= PAIR_DEPTHS || self.far.is_empty() {
             return false;
         }
-        if set
-            .iter()
-            .any(|a| self.far.get(a).is_some_and(|f| f[k] & set.0 != 0))
+        if depth < self.small_max[0]
+            && set
+                .iter()
+                .any(|a| self.far.get(a).is_some_and(|f| f[k] & set.0 != 0))
         {
             return true;
         }
-        if self.far3.is_empty() {
+        if self.far3.is_empty() || depth >= self.small_max[1].max(self.small_max[2]) {
             return false;
         }
         let n = self.model.n();
@@ -403,6 +455,7 @@ impl<'a> Search<'a> {
         for a in 0..n {
             for b in a + 1..n {
                 let lb = self.small_set_bound(StateSet::single(a).with(b));
+                self.small_max[0] = self.small_max[0].max(lb);
                 mark(&mut far[a], lb, b);
                 mark(&mut far[b], lb, a);
             }
@@ -418,6 +471,7 @@ impl<'a> Search<'a> {
             for b in a + 1..n {
                 for c in b + 1..n {
                     let lb = self.small_set_bound(StateSet::from_ids([a, b, c]));
+                    self.small_max[1] = self.small_max[1].max(lb);
                     mark(&mut self.far3[a * n + b], lb, c);
                     mark(&mut self.far3[a * n + c], lb, b);
                     mark(&mut self.far3[b * n + c], lb, a);
@@ -433,6 +487,7 @@ impl<'a> Search<'a> {
                 for c in b + 1..n {
                     for d in c + 1..n {
                         let lb = self.small_set_bound(StateSet::from_ids([a, b, c, d]));
+                        self.small_max[2] = self.small_max[2].max(lb);
                         mark(&mut self.far4[(a * n + b) * n + c], lb, d);
                         mark(&mut self.far4[(a * n + b) * n + d], lb, c);
                         mark(&mut self.far4[(a * n + c) * n + d], lb, b);
@@ -487,6 +542,17 @@ impl<'a> Search<'a> {
         self.solved.any_inside(outside, u16::MAX - depth)
     }
 
+    /// Builds the bounds the search takes from small sets (the leaf-counting bound and the
+    /// tables of pairs, and for a search whose plans may be `cap` ≥ [`DEEP_SEARCH_PUSHES`]
+    /// pushes long, triples and quadruples), within the current meter; the first
+    /// [`Search::value`] does it otherwise.
+    pub fn prepare(&mut self, cap: u16) {
+        if !self.small_sets_ready {
+            self.leaves = Some(LeafBound::new(self.model));
+            self.init_small_sets(cap >= DEEP_SEARCH_PUSHES);
+        }
+    }
+
     /// The optimal number of pushes L(set), searching depths up to `cap` by iterative
     /// deepening: every depth below the one being searched is refuted, so when the budget runs
     /// out that depth is a proven lower bound.
@@ -506,10 +572,7 @@ impl<'a> Search<'a> {
                 return Value::NoPlan;
             }
         }
-        if !self.small_sets_ready {
-            self.leaves = Some(LeafBound::new(self.model));
-            self.init_small_sets(cap >= DEEP_SEARCH_PUSHES);
-        }
+        self.prepare(cap);
         let mut d = self.bounds(set).lb;
         while d <= cap {
             if self.solve(set, d) {
