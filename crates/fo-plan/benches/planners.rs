@@ -1,7 +1,8 @@
 //! Planner speed (issue targets): optimal plans for every part in `parts/` and sensor model
 //! (push model and ideal forces prebuilt, < 50 ms each), the optimal direction-only plan of a
 //! 40-sided irregular part (< 1 s), the greedy plan of a 64-state part (< 10 ms); and the
-//! optimal plans of the many-state parts with minimum margins.
+//! optimal plans of the many-state parts with minimum margins; the diameter plans of many-state
+//! parts (< 1 s).
 #![allow(missing_docs)] // criterion_group! generates an undocumented function
 
 #[path = "../tests/common/mod.rs"]
@@ -127,5 +128,67 @@ fn bench_margins(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_large, bench_library, bench_margins);
+/// Diameter plans of many states (issue target: exact and under 1 s): the irregular polygons
+/// of `tests/common` and the rough discs at ±0.2, 0.3 and 0.5 mm, with their direction and
+/// force plans (which must stay near 0.1 s). A plan not proven within the default budget is
+/// reported from one run, not sampled.
+fn bench_diameter(c: &mut Criterion) {
+    let mut group = c.benchmark_group("diameter-many-states");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(2))
+        .warm_up_time(Duration::from_millis(200));
+    let discs = library_parts()
+        .into_iter()
+        .filter(|p| p.name().starts_with("rough-disc"));
+    let parts: Vec<Part> = common::IRREGULAR
+        .iter()
+        .map(|name| common::irregular(name))
+        .chain(discs)
+        .collect();
+    for part in &parts {
+        let mut sensors = vec![
+            ("direction".to_owned(), SensorModel::Direction),
+            (
+                "force".to_owned(),
+                SensorModel::with_defaults(SensorKind::Force),
+            ),
+        ];
+        for delta_mm in [0.2, 0.3, 0.5] {
+            if let Ok(s) = SensorModel::diameter(delta_mm * 1e-3) {
+                sensors.push((format!("diameter ±{delta_mm} mm"), s));
+            }
+        }
+        for (label, sensor) in sensors {
+            let Some(p) = planner(part, sensor) else {
+                continue;
+            };
+            let t = Instant::now();
+            let plan = p.clone().plan(Algorithm::Optimal);
+            let once = t.elapsed();
+            let name = format!("{} (n = {})/{label}", part.name(), p.n());
+            match plan {
+                Ok(plan) if plan.optimal => {
+                    group.bench_function(name, |b| cold(b, &p, Algorithm::Optimal));
+                }
+                Ok(plan) => eprintln!(
+                    "diameter-many-states/{name}: {} pushes, optimum ≥ {} not proven in {:.1} s",
+                    plan.length,
+                    plan.lower_bound,
+                    once.as_secs_f64()
+                ),
+                Err(e) => eprintln!("diameter-many-states/{name}: {e}"),
+            }
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    bench_large,
+    bench_library,
+    bench_margins,
+    bench_diameter
+);
 criterion_main!(benches);

@@ -128,3 +128,20 @@ pub fn outline(star: bool) -> impl Strategy<Value = Vec<[f64; 2]>> {
 pub fn config(cases: u32, seed: u64) -> ProptestConfig {
     fo_testkit::proptest_config(cases, seed)
 }
+
+/// The irregular convex many-state polygons beside this file (written by `generate.py`): two
+/// 24-gons and two 40-gons, every edge stable, widths within 0.75–3 mm of each other.
+pub const IRREGULAR: [&str; 4] = [
+    "irregular-24a",
+    "irregular-24b",
+    "irregular-40a",
+    "irregular-40b",
+];
+
+/// One of the [`IRREGULAR`] polygons by name.
+pub fn irregular(name: &str) -> Part {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/common")
+        .join(format!("{name}.toml"));
+    Part::from_path(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
