@@ -7,7 +7,6 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use fo_geom::{LimitSurface, LimitSurfaceConfig, Part, PartSpec, PushModel};
-use nalgebra::Point2;
 
 fn library_parts() -> Vec<Part> {
     fo_testkit::part_files()
@@ -18,22 +17,9 @@ fn library_parts() -> Vec<Part> {
 
 /// A 40 × 20 mm rectangle with 5 mm fillets drawn with `vertices` vertices (a multiple of 4).
 fn filleted(vertices: usize) -> Part {
-    let (w, h, r) = (0.04, 0.02, 0.005);
-    let per = vertices / 4;
-    let corners = [(w - r, h - r), (r, h - r), (r, r), (w - r, r)];
-    let outline = corners
-        .iter()
-        .enumerate()
-        .flat_map(|(k, &(cx, cy))| {
-            (0..per).map(move |j| {
-                let a = std::f64::consts::FRAC_PI_2 * (k as f64 + j as f64 / (per - 1) as f64);
-                Point2::new(cx + r * a.cos(), cy + r * a.sin())
-            })
-        })
-        .collect();
     Part::new(PartSpec {
         name: format!("filleted-{vertices}"),
-        outline_m: outline,
+        outline_m: fo_testkit::filleted_rectangle_outline(vertices),
         center_of_mass_m: None,
         mass_kg: 0.2,
         friction: 0.37,

@@ -33,25 +33,6 @@ fn zigzag() -> Vec<Point2<f64>> {
     p
 }
 
-/// Long slanted teeth, every one across the whole part: the worst case for the sweep's line
-/// and for the grid's columns.
-fn slanted_comb() -> Vec<Point2<f64>> {
-    let teeth = N / 2;
-    let d = 0.04 / teeth as f64;
-    let mut p = Vec::with_capacity(N + 1);
-    for k in 0..teeth {
-        let y = k as f64 * d;
-        let (a, b) = (Point2::new(0.0, y), Point2::new(0.06, 0.03 + y));
-        if k % 2 == 0 {
-            p.extend([a, b]);
-        } else {
-            p.extend([b, a]);
-        }
-    }
-    p.push(Point2::new(-0.005, 0.5 * teeth as f64 * d));
-    p
-}
-
 /// A circle of 20 mm radius: refused for its stable states.
 fn circle() -> Vec<Point2<f64>> {
     (0..N)
@@ -67,7 +48,10 @@ fn outlines(c: &mut Criterion) {
     group
         .sample_size(10)
         .measurement_time(Duration::from_secs(8));
-    for (name, outline) in [("zigzag", zigzag()), ("slanted comb", slanted_comb())] {
+    for (name, outline) in [
+        ("zigzag", zigzag()),
+        ("slanted comb", fo_testkit::slanted_comb(N / 2)),
+    ] {
         group.bench_function(format!("{name}: validate"), |b| {
             b.iter(|| Part::new(spec(name, black_box(outline.clone()))).expect("valid"));
         });

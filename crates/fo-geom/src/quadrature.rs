@@ -237,19 +237,7 @@ mod tests {
     /// the first moment exactly (the bisection keeps every piece).
     #[test]
     fn a_comb_whose_teeth_cross_every_column_keeps_area_and_moment() {
-        let teeth = 200;
-        let d = 0.04 / teeth as f64;
-        let mut comb = Vec::new();
-        for k in 0..teeth {
-            let y = k as f64 * d;
-            let (a, b) = (Point2::new(0.0, y), Point2::new(0.06, 0.03 + y));
-            if k % 2 == 0 {
-                comb.extend([a, b]);
-            } else {
-                comb.extend([b, a]);
-            }
-        }
-        comb.push(Point2::new(-0.005, 0.5 * teeth as f64 * d));
+        let comb = fo_testkit::slanted_comb(200);
         let area = polygon::signed_area(&comb);
         let cells = cells(&comb, 300);
         let sum: f64 = cells.iter().map(|c| c.area_m2).sum();

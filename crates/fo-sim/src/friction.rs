@@ -341,22 +341,9 @@ mod tests {
 
     /// A 40 × 20 mm rectangle with 5 mm fillets drawn with `vertices` vertices on the arcs.
     fn filleted(vertices: usize) -> Part {
-        let (w, h, r) = (0.04, 0.02, 0.005);
-        let per = vertices / 4;
-        let centres = [(w - r, h - r), (r, h - r), (r, r), (w - r, r)];
-        let outline = centres
-            .iter()
-            .enumerate()
-            .flat_map(|(k, &(cx, cy))| {
-                (0..per).map(move |j| {
-                    let a = std::f64::consts::FRAC_PI_2 * (k as f64 + j as f64 / (per - 1) as f64);
-                    Point2::new(cx + r * a.cos(), cy + r * a.sin())
-                })
-            })
-            .collect();
         Part::new(PartSpec {
             name: "filleted".into(),
-            outline_m: outline,
+            outline_m: fo_testkit::filleted_rectangle_outline(vertices),
             center_of_mass_m: None,
             mass_kg: 0.2,
             friction: 0.3,
