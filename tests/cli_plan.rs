@@ -465,24 +465,21 @@ fn compare_shows_the_length_cost_of_a_margin() {
     );
 }
 
-/// The shipped part `parts/{name}.toml`, as an argument.
-fn shipped(name: &str) -> String {
-    parts().join(format!("{name}.toml")).display().to_string()
+/// Runs `fo args…`, which must succeed (its stderr shown where it does not).
+fn fo_ok(args: &[&str]) -> Output {
+    let out = fo(args);
+    assert!(out.status.success(), "{args:?}: {}", common::stderr(&out));
+    out
 }
 
 #[test]
 fn one_plan_for_several_parts() {
     let names = ["hammer", "l-bracket", "t-bar"];
-    let files: Vec<String> = names.iter().map(|n| shipped(n)).collect();
+    let files: Vec<String> = names.iter().map(|n| common::part(n)).collect();
     let mut args: Vec<&str> = vec!["plan"];
     args.extend(files.iter().map(String::as_str));
     args.extend(["--sensor", "force"]);
-    let out = fo(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = fo_ok(&args);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
         text.starts_with("plan for hammer + l-bracket + t-bar (optimal planner, sensor force"),
@@ -527,7 +524,7 @@ fn one_plan_for_several_parts() {
         vec![(0, 4), (4, 3), (7, 4)]
     );
     // One part alone: no part fields in the file.
-    let single = plan_json(&shipped("hammer"), &["--sensor", "force"]);
+    let single = plan_json(&common::part("hammer"), &["--sensor", "force"]);
     assert!(single.parts.is_empty());
 }
 
@@ -535,24 +532,24 @@ fn one_plan_for_several_parts() {
 fn bad_several_part_inputs_get_one_line() {
     let dir = common::TempDir::new("bad-several");
     let copy = dir.join("hammer-copy.toml");
-    std::fs::copy(shipped("hammer"), &copy).expect("copy");
+    std::fs::copy(common::part("hammer"), &copy).expect("copy");
     let copy = copy.display().to_string();
     let renamed = dir.join("hammer-b.toml");
-    let text = std::fs::read_to_string(shipped("hammer")).expect("part");
+    let text = std::fs::read_to_string(common::part("hammer")).expect("part");
     std::fs::write(
         &renamed,
         text.replace("name = \"hammer\"", "name = \"hammer-b\""),
     )
     .expect("write");
     let renamed = renamed.display().to_string();
-    let (h, t) = (shipped("hammer"), shipped("t-bar"));
+    let (h, t) = (common::part("hammer"), common::part("t-bar"));
     let many = [
         "rough-disc-40",
         "rough-disc-30",
         "hex-nut-m10",
         "octagon-spacer",
     ]
-    .map(shipped);
+    .map(common::part);
     let readings = dir.path("readings.toml");
     let cases: Vec<(Vec<&str>, i32, Vec<&str>)> = vec![
         (
@@ -621,17 +618,12 @@ fn bad_several_part_inputs_get_one_line() {
 fn compare_together_prices_identification() {
     let files: Vec<String> = ["hammer", "l-bracket", "t-bar"]
         .iter()
-        .map(|n| shipped(n))
+        .map(|n| common::part(n))
         .collect();
     let mut args: Vec<&str> = vec!["compare"];
     args.extend(files.iter().map(String::as_str));
     args.extend(["--together", "--json"]);
-    let out = fo(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = fo_ok(&args);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     let t = &v["together"];
     assert_eq!(t["states"], 11);

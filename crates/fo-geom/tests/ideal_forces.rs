@@ -7,7 +7,6 @@
 
 mod strategies;
 
-
 use fo_geom::angle::unit;
 use fo_geom::pressure::Pressure;
 use fo_geom::{LimitSurface, LimitSurfaceConfig, Part, PartSpec, PushModel, Rotation};
