@@ -86,10 +86,7 @@ fn every_subcommand_has_help_that_exits_0() {
 
 /// Runs `fo` with its standard output a pipe whose reading end is already closed.
 fn with_closed_stdout(args: &[&str]) -> (Option<i32>, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_fo"))
-        .args(args)
-        .current_dir(workspace())
-        .stdin(Stdio::null())
+    let mut child = common::fo_command(args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -231,10 +228,7 @@ fn a_closed_standard_error_keeps_the_exit_status() {
             0,
         ),
     ] {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_fo"))
-            .args(&args)
-            .current_dir(workspace())
-            .stdin(Stdio::null())
+        let mut child = common::fo_command(&args)
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()
@@ -258,9 +252,7 @@ fn a_full_disk_is_one_error_line_and_status_1() {
             .write(true)
             .open("/dev/full")
             .expect("/dev/full");
-        let out = Command::new(env!("CARGO_BIN_EXE_fo"))
-            .args(args)
-            .current_dir(workspace())
+        let out = common::fo_command(args)
             .stdout(full)
             .output()
             .expect("fo runs");
