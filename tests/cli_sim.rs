@@ -1,7 +1,7 @@
 //! `fo push`, `fo check` and `fo sim` run as processes: JSON fields, the trace file, the trial
 //! report and its reproducibility, a saved plan, exit codes and one-line errors for bad input
-//! (bad flags, an unknown cell, a bad cell file, no trials, a plan for another part), and plans
-//! with a minimum margin.
+//! (bad flags, an unknown cell, a bad cell file, no trials, a plan for another part), plans
+//! with a minimum margin, and trials carried on after failed pushes.
 
 use std::path::PathBuf;
 
@@ -196,6 +196,52 @@ fn json_report_accounts_for_every_trial_and_replays() {
     a["wall_time_s"] = 0.0.into();
     b["wall_time_s"] = 0.0.into();
     assert_eq!(a, b);
+}
+
+#[test]
+fn retries_carry_trials_on_after_failed_picks_and_untrusted_readings() {
+    let trapezoid = part("trapezoid.toml");
+    let trials = |retries| {
+        report(&[
+            "sim", &trapezoid, "--sensor", "force", "--trials", "60", "--seed", "1", "--cell",
+            "paper", "--json", "--retries", retries,
+        ])
+    };
+    let without = trials("0");
+    let with = trials("3");
+    let ended_on_a_fault = |r: &serde_json::Value| {
+        ["pick_failed", "sensing_anomaly"]
+            .iter()
+            .map(|k| r["failures"][k].as_u64().unwrap_or(0))
+            .sum::<u64>()
+    };
+    assert!(ended_on_a_fault(&without) > 0, "seed 1 meets no fault: {without}");
+    assert_eq!(ended_on_a_fault(&with), 0, "{with}");
+    let (mut carried, mut in_goal) = (0, 0);
+    for r in with["runs"].as_array().expect("runs") {
+        let pushes = r["pushes"].as_array().expect("pushes");
+        for (k, p) in pushes.iter().enumerate() {
+            match p["failure"].as_str() {
+                None => {}
+                Some("pick_failed") => {
+                    assert_eq!(pushes[k + 1]["rotate_ccw_deg"], p["rotate_ccw_deg"], "{r}");
+                    carried += 1;
+                }
+                Some("sensing_anomaly") => carried += 1,
+                Some(other) => panic!("carried on after {other}: {r}"),
+            }
+        }
+        if pushes.iter().any(|p| p.get("failure").is_some()) {
+            assert_eq!(r["outcome"], "recovered", "{r}");
+            let goal = r["plan_final_states"].as_array().expect("goal");
+            in_goal += usize::from(goal.contains(&r["true_final_state"]));
+        }
+    }
+    assert!(carried > 0 && in_goal > 0, "{with}");
+    // A negative count is a usage error.
+    let out = fo(&["sim", &trapezoid, "--sensor", "force", "--retries", "-1"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("--retries"), "{}", stderr(&out));
 }
 
 #[test]

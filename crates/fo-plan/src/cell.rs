@@ -59,6 +59,28 @@ pub trait Cell {
     /// Rotate the part CCW by `command.rotate_ccw_deg` (degrees), put it upstream, let the belt
     /// push it into the fence, and return the push's reading.
     fn push(&mut self, command: &PushCommand) -> Result<Reading, Self::Failure>;
+
+    /// What a push that failed with `failure` did to the part, which decides whether
+    /// [`run_plan`] can carry on ([`RunConfig::retries`]). Default [`FailedPush::Unknown`]:
+    /// every failure ends the run.
+    fn failed_push(&self, failure: &Self::Failure) -> FailedPush {
+        let _ = failure;
+        FailedPush::Unknown
+    }
+}
+
+/// What a push that gave no reading did to the part ([`Cell::failed_push`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum FailedPush {
+    /// The part was not moved (a pick that failed): it lies as before, and the same push can
+    /// be made again.
+    NotMade,
+    /// The part was pushed but its reading cannot be trusted (a sensing anomaly): it lies in
+    /// one of the states the push can lead to, and a re-plan from all of them goes on.
+    Unread,
+    /// Where the part is, is unknown (it did not settle, the cell broke): the run ends.
+    Unknown,
 }
 
 /// Default [`RunConfig::max_pushes`]: 4 × 64 = 256 pushes, four per state of the largest part
@@ -76,6 +98,13 @@ pub struct RunConfig {
     /// The planner that re-plans (when [`run_plan`] is given one). Default
     /// [`Algorithm::Optimal`].
     pub algorithm: Algorithm,
+    /// Failed pushes a run carries on after ([`Cell::failed_push`]): a push not made
+    /// ([`FailedPush::NotMade`]) is made again, and after a push whose reading cannot be
+    /// trusted ([`FailedPush::Unread`]) the runner re-plans from every state the push can have
+    /// led to (only when [`run_plan`] is given a planner). The next failure, or any
+    /// [`FailedPush::Unknown`], ends the run with [`RunOutcome::CellFailed`]. Default 0: the
+    /// first failed push ends the run, as in the paper's cell (§8.3).
+    pub retries: usize,
 }
 
 impl Default for RunConfig {
@@ -83,6 +112,7 @@ impl Default for RunConfig {
         Self {
             max_pushes: DEFAULT_MAX_PUSHES,
             algorithm: Algorithm::Optimal,
+            retries: 0,
         }
     }
 }
@@ -101,8 +131,12 @@ pub struct PushRecord {
     /// leads to or, when the reading fit no branch, the states still possible. After a failed
     /// push, the states before it.
     pub states_after: Vec<usize>,
-    /// Whether the runner re-planned after this push (its reading fit no branch).
+    /// Whether the runner re-planned after this push (its reading fit no branch, or could not
+    /// be trusted).
     pub replanned: bool,
+    /// For a failed push the runner carried on after, what it did to the part (`None` for a
+    /// push that gave a reading, and for the failure that ended the run).
+    pub retried: Option<FailedPush>,
 }
 
 /// How a run ended.
@@ -113,7 +147,7 @@ pub enum RunOutcome<F> {
     Done {
         /// The goal's states (ids): the part is in one of them.
         states: Vec<usize>,
-        /// Whether at least one re-plan happened on the way.
+        /// Whether at least one re-plan or retried push happened on the way.
         recovered: bool,
     },
     /// A reading fit no branch and no planner was given to re-plan.
@@ -155,7 +189,9 @@ pub struct Run<F> {
 /// branch makes the executor lost; the runner re-plans from the states still possible
 /// ([`Executor::replan`] with `config.algorithm`) and carries on, and a run that then reaches a
 /// goal is `Done { recovered: true, .. }`. Without it such a reading ends the run with
-/// [`RunOutcome::ReadingFitsNoBranch`].
+/// [`RunOutcome::ReadingFitsNoBranch`]. A push the cell fails ends the run with
+/// [`RunOutcome::CellFailed`], unless [`RunConfig::retries`] allows carrying on (a run that
+/// then reaches a goal is `recovered` too).
 #[must_use]
 pub fn run_plan<C: Cell>(
     executor: &mut Executor,
@@ -165,6 +201,7 @@ pub fn run_plan<C: Cell>(
 ) -> Run<C::Failure> {
     let mut pushes: Vec<PushRecord> = Vec::new();
     let mut recovered = false;
+    let mut retries_left = config.retries;
     let outcome = loop {
         let command = match executor.next_step() {
             Step::Done { states, .. } => break RunOutcome::Done { states, recovered },
@@ -191,14 +228,31 @@ pub fn run_plan<C: Cell>(
         let reading = match cell.push(&command) {
             Ok(reading) => reading,
             Err(failure) => {
+                let effect = cell.failed_push(&failure);
+                let carry_on = retries_left > 0
+                    && match effect {
+                        FailedPush::NotMade => true,
+                        FailedPush::Unread => recovery.is_some(),
+                        FailedPush::Unknown => false,
+                    };
+                if carry_on && effect == FailedPush::Unread {
+                    // Lost with every state the push can lead to: re-planned at the top.
+                    let _ = executor.observe_unread();
+                }
                 pushes.push(PushRecord {
                     command,
                     reading: None,
                     branch: None,
                     states_after: executor.possible_states(),
                     replanned: false,
+                    retried: carry_on.then_some(effect),
                 });
-                break RunOutcome::CellFailed(failure);
+                if !carry_on {
+                    break RunOutcome::CellFailed(failure);
+                }
+                retries_left -= 1;
+                recovered = true;
+                continue;
             }
         };
         let branch = executor.branch_for(&reading);
@@ -209,6 +263,7 @@ pub fn run_plan<C: Cell>(
             branch,
             states_after: executor.possible_states(),
             replanned: false,
+            retried: None,
         });
         match observed {
             // The next step (a push, done or lost) is taken at the top of the loop.
@@ -559,6 +614,152 @@ mod tests {
         fn push(&mut self, _: &PushCommand) -> Result<Reading, PickFailed> {
             Err(PickFailed)
         }
+    }
+
+    /// The model cell, except that push number `fail` (0-based) fails with `effect`: a push
+    /// not made leaves the part as it was, an unread one moves it and hides the reading.
+    struct Flaky<'a> {
+        cell: ModelCell<'a>,
+        fail: usize,
+        effect: FailedPush,
+        attempts: usize,
+    }
+
+    impl Cell for Flaky<'_> {
+        type Failure = GeomError;
+        fn push(&mut self, command: &PushCommand) -> Result<Reading, GeomError> {
+            self.attempts += 1;
+            if self.attempts != self.fail + 1 {
+                return self.cell.push(command);
+            }
+            match self.effect {
+                FailedPush::NotMade => {}
+                _ => {
+                    self.cell.push(command)?;
+                }
+            }
+            Err(GeomError::NonFiniteAngle(f64::NAN))
+        }
+
+        fn failed_push(&self, _: &GeomError) -> FailedPush {
+            self.effect
+        }
+    }
+
+    #[test]
+    fn a_failed_push_is_made_again_or_re_planned_from_where_it_can_have_led() {
+        let part = part(HAMMER);
+        for kind in [
+            SensorKind::Direction,
+            SensorKind::Force,
+            SensorKind::Diameter,
+        ] {
+            let planner = default_planner(&part, kind);
+            let plan = planner.plan(Algorithm::Optimal).unwrap();
+            let exec = Executor::new(plan).unwrap();
+            let retrying = RunConfig {
+                retries: 1,
+                ..RunConfig::default()
+            };
+            for effect in [FailedPush::NotMade, FailedPush::Unread, FailedPush::Unknown] {
+                for phi in starts(&planner) {
+                    let pushes = run_plan(
+                        &mut exec.clone(),
+                        &mut ModelCell::new(&planner, phi),
+                        None,
+                        &RunConfig::default(),
+                    )
+                    .pushes
+                    .len();
+                    for fail in 0..pushes {
+                        let mut cell = Flaky {
+                            cell: ModelCell::new(&planner, phi),
+                            fail,
+                            effect,
+                            attempts: 0,
+                        };
+                        let run = run_plan(&mut exec.clone(), &mut cell, Some(&planner), &retrying);
+                        let failed = &run.pushes[fail];
+                        assert_eq!(failed.reading, None);
+                        if effect == FailedPush::Unknown {
+                            assert!(matches!(run.outcome, RunOutcome::CellFailed(_)));
+                            assert_eq!(failed.retried, None);
+                            continue;
+                        }
+                        // The part ends in the goal reached, after a retry or a re-plan.
+                        let RunOutcome::Done { states, recovered } = &run.outcome else {
+                            panic!("{kind} {effect:?} at push {fail}: {:?}", run.outcome);
+                        };
+                        assert!(recovered);
+                        let truth = cell.cell.history().last().copied().unwrap();
+                        assert!(
+                            states.contains(&truth),
+                            "{kind} {effect:?}: {truth} ∉ {states:?}"
+                        );
+                        assert_eq!(failed.retried, Some(effect));
+                        assert_eq!(failed.replanned, effect == FailedPush::Unread);
+                        if effect == FailedPush::NotMade {
+                            // The same push again, and the rest of the plan as planned.
+                            assert_eq!(run.pushes[fail + 1].command, failed.command);
+                            assert_eq!(run.pushes.len(), pushes + 1);
+                        }
+                        // Only one failure is carried on after: a second ends the run.
+                        let mut twice = Flaky {
+                            cell: ModelCell::new(&planner, phi),
+                            fail,
+                            effect,
+                            attempts: 0,
+                        };
+                        let no_retries = run_plan(
+                            &mut exec.clone(),
+                            &mut twice,
+                            Some(&planner),
+                            &RunConfig::default(),
+                        );
+                        assert!(matches!(no_retries.outcome, RunOutcome::CellFailed(_)));
+                        assert_eq!(no_retries.pushes.len(), fail + 1);
+                    }
+                }
+            }
+            // Without a planner an unread push cannot be carried on after.
+            let mut cell = Flaky {
+                cell: ModelCell::new(&planner, 0.3),
+                fail: 0,
+                effect: FailedPush::Unread,
+                attempts: 0,
+            };
+            let run = run_plan(&mut exec.clone(), &mut cell, None, &retrying);
+            assert!(matches!(run.outcome, RunOutcome::CellFailed(_)));
+        }
+    }
+
+    #[test]
+    fn an_unread_push_leaves_every_state_of_the_branches_possible() {
+        let part = part(L_BRACKET);
+        let planner = default_planner(&part, SensorKind::Direction);
+        let plan = planner.plan(Algorithm::Optimal).unwrap();
+        let crate::plan::Node::Push(root) = &plan.root else {
+            panic!("the l-bracket needs a push");
+        };
+        let mut all: Vec<usize> = root
+            .branches
+            .iter()
+            .flat_map(|b| b.node.states().to_vec())
+            .collect();
+        all.sort_unstable();
+        all.dedup();
+        let mut exec = Executor::new(plan.clone()).unwrap();
+        assert_eq!(
+            exec.observe_unread().unwrap(),
+            Step::Lost {
+                possible: all.clone()
+            }
+        );
+        assert!(exec.is_lost());
+        assert_eq!(exec.possible_states(), all);
+        assert!(matches!(exec.observe_unread(), Err(ExecError::Lost { .. })));
+        exec.replan(&planner, Algorithm::Optimal).unwrap();
+        assert!(!exec.is_lost());
     }
 
     #[test]

@@ -200,6 +200,13 @@ fn id_set(ids: &[usize]) -> StateSet {
     StateSet::from_ids(ids.iter().copied())
 }
 
+/// The states of `branches`' nodes, together.
+fn states_of<'a>(branches: impl Iterator<Item = &'a Branch>) -> StateSet {
+    branches.fold(StateSet::EMPTY, |s, b| {
+        s | StateSet::from_ids(b.node.states().iter().copied())
+    })
+}
+
 /// Why the executor could not go on.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -358,19 +365,13 @@ impl Executor {
         }
         // What the readings so far still allow: the states of the branches with the direction
         // read, or of all branches when none has it.
-        let union = |bs: &mut dyn Iterator<Item = &Branch>| {
-            bs.fold(StateSet::EMPTY, |s, b| {
-                s | StateSet::from_ids(b.node.states().iter().copied())
-            })
-        };
-        let same_dir = union(
-            &mut p
-                .branches
+        let same_dir = states_of(
+            p.branches
                 .iter()
                 .filter(|b| !self.senses_direction || b.direction == reading.direction),
         );
         let possible = if same_dir.is_empty() {
-            union(&mut p.branches.iter())
+            states_of(p.branches.iter())
         } else {
             same_dir
         };
@@ -385,6 +386,27 @@ impl Executor {
             reading: *reading,
             expected,
         })
+    }
+
+    /// Reports that the push just made gave no reading that can be trusted (a sensing anomaly:
+    /// the part was pushed, but how it turned and what force it took are unknown). The executor
+    /// becomes lost, as after a reading that fits no branch, with every state the push can have
+    /// led to (the states of all of the node's branches), and returns [`Step::Lost`]; re-plan
+    /// ([`Executor::replan`]) or restart to go on. Fails with [`ExecError::Lost`] when already
+    /// lost and [`ExecError::Finished`] when the plan is done.
+    pub fn observe_unread(&mut self) -> Result<Step, ExecError> {
+        if let Some(possible) = self.lost {
+            return Err(ExecError::Lost {
+                possible: possible.to_vec(),
+            });
+        }
+        let Node::Push(p) = self.node() else {
+            return Err(ExecError::Finished);
+        };
+        let possible = states_of(p.branches.iter());
+        self.pushes += 1;
+        self.lost = Some(possible);
+        Ok(self.next_step())
     }
 
     /// The states the readings so far still allow: when lost, the states the last push can

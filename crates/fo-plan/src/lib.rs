@@ -86,7 +86,8 @@ pub use calibration::{
     Unfit, Unobserved, calibrate,
 };
 pub use cell::{
-    Cell, DEFAULT_MAX_PUSHES, ModelCell, PushRecord, Run, RunConfig, RunOutcome, run_plan,
+    Cell, DEFAULT_MAX_PUSHES, FailedPush, ModelCell, PushRecord, Run, RunConfig, RunOutcome,
+    run_plan,
 };
 pub use error::PlanError;
 pub use executor::{BranchCondition, ExecError, Executor, PushCommand, Reading, Step};

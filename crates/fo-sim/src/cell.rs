@@ -9,7 +9,7 @@ use std::path::Path;
 
 use fo_geom::angle::wrap_2pi;
 use fo_geom::{Mechanics, Part, Rotation};
-use fo_plan::{Cell, PushCommand, Reading, SensorKind};
+use fo_plan::{Cell, FailedPush, PushCommand, Reading, SensorKind};
 use fo_sense::{Anomaly, FtSensor, Observation, SenseConfig, observe};
 use serde::{Deserialize, Serialize};
 
@@ -460,10 +460,11 @@ impl SimulatedCell {
         self.facing_rad
     }
 
-    /// The stable state the part lies on after the last push.
+    /// The stable state the part lies on after the last push that moved it (a failed pick
+    /// leaves it where it was).
     #[must_use]
     pub fn true_state(&self) -> Option<usize> {
-        self.truth.last().and_then(|t| t.true_state)
+        self.truth.iter().rev().find_map(|t| t.true_state)
     }
 
     fn simulate(&mut self, truth: &mut PushTruth) -> Result<Reading, CellFailure> {
@@ -574,6 +575,16 @@ impl Cell for SimulatedCell {
         };
         self.truth.push(truth);
         result
+    }
+
+    /// A failed pick leaves the part where it was; a sensing anomaly comes after the push, so
+    /// the part lies where the push took it; a part that did not settle is lost.
+    fn failed_push(&self, failure: &CellFailure) -> FailedPush {
+        match failure {
+            CellFailure::PickFailed => FailedPush::NotMade,
+            CellFailure::SensingAnomaly { .. } => FailedPush::Unread,
+            CellFailure::DidNotSettle | CellFailure::Sim(_) => FailedPush::Unknown,
+        }
     }
 }
 

@@ -13,7 +13,8 @@ use std::time::Instant;
 
 use fo_geom::{Mechanics, Rotation};
 use fo_plan::{
-    Algorithm, BranchCondition, Executor, Plan, Planner, Reading, RunConfig, RunOutcome, run_plan,
+    Algorithm, BranchCondition, Executor, FailedPush, Plan, Planner, Reading, RunConfig,
+    RunOutcome, run_plan,
 };
 use fo_sense::Anomaly;
 use rayon::prelude::*;
@@ -40,6 +41,11 @@ pub struct TrialConfig {
     pub replan: bool,
     /// Pushes after which a trial is given up. Default [`fo_plan::DEFAULT_MAX_PUSHES`].
     pub max_pushes: usize,
+    /// Failed pushes a trial carries on after ([`fo_plan::RunConfig::retries`]): a failed pick
+    /// is made again, and a push whose reading the cell cannot trust is followed by a re-plan
+    /// from every state it can have led to (when `replan`). Default 0: a failed pick or a
+    /// sensing anomaly ends the trial, as in the paper's cell.
+    pub retries: usize,
 }
 
 impl Default for TrialConfig {
@@ -49,6 +55,7 @@ impl Default for TrialConfig {
             seed: 1,
             replan: true,
             max_pushes: fo_plan::DEFAULT_MAX_PUSHES,
+            retries: 0,
         }
     }
 }
@@ -95,7 +102,7 @@ impl FailureCause {
 pub enum TrialOutcome {
     /// Oriented, every reading as planned.
     Success,
-    /// Oriented right after at least one re-plan.
+    /// Oriented right after at least one re-plan or retried push.
     Recovered,
     /// A reading fit no branch.
     ReadingFitsNoBranch {
@@ -165,6 +172,10 @@ pub struct TrialPush {
     pub branch: Option<usize>,
     /// Whether the executor re-planned after this push.
     pub replanned: bool,
+    /// Why the push failed, for a failed push the trial carried on after
+    /// ([`TrialConfig::retries`]; `None` otherwise, and for the failure that ended a trial,
+    /// which is its outcome).
+    pub failure: Option<FailureCause>,
     /// Whether a conveyor jerk happened.
     pub jerked: bool,
     /// Simulated time of the push (s).
@@ -209,7 +220,7 @@ pub struct PartTally {
     pub trials: usize,
     /// Of them, those oriented (right part, right state) with every reading as planned.
     pub successes: usize,
-    /// Of them, those oriented right after a re-plan.
+    /// Of them, those oriented right after a re-plan or a retried push.
     pub recovered: usize,
 }
 
@@ -271,7 +282,7 @@ impl TrialsReport {
         out
     }
 
-    /// Trials oriented right after a re-plan.
+    /// Trials oriented right after a re-plan or a retried push.
     #[must_use]
     pub fn recovered(&self) -> usize {
         self.count(|o| *o == TrialOutcome::Recovered)
@@ -506,6 +517,7 @@ fn trial(
         &RunConfig {
             max_pushes: config.max_pushes,
             algorithm,
+            retries: config.retries,
         },
     );
     let true_final_state = cell.true_state().map(|s| first + s);
@@ -546,6 +558,14 @@ fn trial(
             reading: record.reading,
             branch: record.branch,
             replanned: record.replanned,
+            // The simulated cell carries on only after these two (`SimulatedCell::failed_push`).
+            failure: record.retried.map(|effect| {
+                if effect == FailedPush::NotMade {
+                    FailureCause::PickFailed
+                } else {
+                    FailureCause::SensingAnomaly
+                }
+            }),
             jerked: truth.jerked,
             sim_time_s: truth.sim_time_s,
         })

@@ -90,6 +90,69 @@ fn paper_cell_direction_plans_fail_only_on_injected_faults() {
     assert!(ok * 100 >= 90 * total, "{ok} of {total}");
 }
 
+/// With retries, a failed pick is made again (the part still lies where it was) and a push
+/// whose reading the cell cannot trust is followed by a re-plan from every state it can have
+/// led to: no trial ends on an injected fault, and those that met one still end in the state
+/// the plan says. Force plans of the four parts whose forces shorten a plan.
+#[test]
+fn paper_cell_trials_carry_on_after_failed_picks_and_untrusted_readings() {
+    use fo_sim::FailureCause;
+    let parts = library();
+    let (mut picks, mut unread, mut oriented, mut total) = (0, 0, 0, 0);
+    for name in ["hammer", "bracket-offset", "wedge-chamfered", "trapezoid"] {
+        let part = parts.iter().find(|p| p.name() == name).expect("part");
+        let cell = CellConfig::preset(CellPreset::Paper);
+        let loaded = cell.loaded_part(part).expect("loaded part");
+        let mechanics = Mechanics::new(&loaded);
+        let planner = Planner::new(&mechanics, SensorModel::with_defaults(SensorKind::Force))
+            .expect("planner");
+        let plan = planner.plan(Algorithm::Optimal).expect("plan");
+        let config = TrialConfig {
+            trials: 150,
+            seed: 1,
+            retries: 3,
+            ..TrialConfig::default()
+        };
+        let report =
+            run_trials(&mechanics, &plan, &planner, &cell, &config, &|| {}).expect("trials");
+        for run in &report.runs {
+            let what = format!("{name} trial {}: {run:?}", run.trial);
+            assert!(
+                !matches!(
+                    run.outcome,
+                    TrialOutcome::PickFailed | TrialOutcome::SensingAnomaly { .. }
+                ),
+                "{what}"
+            );
+            for (k, push) in run.pushes.iter().enumerate() {
+                match push.failure {
+                    Some(FailureCause::PickFailed) => {
+                        picks += 1;
+                        assert!(push.reading.is_none() && push.true_state.is_none(), "{what}");
+                        let again = run.pushes.get(k + 1).expect(&what);
+                        assert_eq!(again.rotate_ccw_deg, push.rotate_ccw_deg, "{what}");
+                    }
+                    Some(FailureCause::SensingAnomaly) => {
+                        unread += 1;
+                        assert!(push.reading.is_none() && push.true_state.is_some(), "{what}");
+                        assert!(push.replanned, "{what}");
+                    }
+                    Some(other) => panic!("{what}: carried on after {other:?}"),
+                    None => {}
+                }
+            }
+            let carried_on = run.pushes.iter().any(|p| p.failure.is_some());
+            if carried_on && run.outcome.cause().is_none() {
+                assert_eq!(run.outcome, TrialOutcome::Recovered, "{what}");
+            }
+            oriented += usize::from(run.outcome.cause().is_none());
+            total += 1;
+        }
+    }
+    assert!(picks > 0 && unread > 0, "{picks} picks, {unread} unread pushes");
+    assert!(oriented * 100 >= 99 * total, "{oriented} of {total}");
+}
+
 #[test]
 fn results_do_not_depend_on_the_number_of_threads() {
     let parts = library();

@@ -12,8 +12,8 @@ use anyhow::{Context, Result, bail};
 use fo_geom::{Mechanics, Rotation};
 use fo_plan::{Algorithm, Plan, Planner, Reading};
 use fo_sim::{
-    CellConfig, CellLog, CellPreset, TrialConfig, TrialHooks, TrialOutcome, TrialsReport,
-    run_multi_trials_with, run_trials_with,
+    CellConfig, CellLog, CellPreset, FailureCause, TrialConfig, TrialHooks, TrialOutcome,
+    TrialsReport, run_multi_trials_with, run_trials_with,
 };
 use serde::Serialize;
 
@@ -69,6 +69,13 @@ pub struct Args {
     /// Do not re-plan when a reading fits no branch: such a trial fails.
     #[arg(long)]
     pub no_replan: bool,
+    /// Carry a trial on after up to N failed pushes: a failed pick is made again, and after a
+    /// push whose reading cannot be trusted (a sensing anomaly) the trial re-plans from every
+    /// state the push can have led to (not with --no-replan). Default 0: such a push ends the
+    /// trial, as in the paper's cell.
+    #[arg(long, value_name = "N", default_value_t = 0, allow_negative_numbers = true,
+          value_parser = args::count_usize::<0, { fo_plan::DEFAULT_MAX_PUSHES as u64 }>)]
+    pub retries: usize,
     /// Print the JSON report (`fo-sim-report/1`) instead of text.
     #[arg(long)]
     pub json: bool,
@@ -173,6 +180,9 @@ struct PushJson {
     direction_true: Option<Rotation>,
     reading: Option<ReadingJson>,
     branch: Option<usize>,
+    /// For a failed push the trial carried on after (`--retries`): why it failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    failure: Option<&'static str>,
     /// Whether a conveyor jerk happened in this push.
     jerked: bool,
 }
@@ -297,6 +307,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         trials: args.trials,
         seed: args.seed,
         replan: !args.no_replan,
+        retries: args.retries,
         ..TrialConfig::default()
     };
     let bar = if std::io::stderr().is_terminal() {
@@ -457,6 +468,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                             direction_true: p.direction_true,
                             reading: p.reading.as_ref().map(ReadingJson::from),
                             branch: p.branch,
+                            failure: p.failure.map(FailureCause::as_str),
                             jerked: p.jerked,
                         })
                         .collect(),
@@ -481,7 +493,20 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         args.seed
     );
     crate::outln!("  successes   {}", report.successes());
-    crate::outln!("  recovered   {}", report.recovered());
+    if args.retries > 0 {
+        let retried = report
+            .runs
+            .iter()
+            .filter(|r| r.outcome == TrialOutcome::Recovered)
+            .filter(|r| r.pushes.iter().any(|p| p.failure.is_some()))
+            .count();
+        crate::outln!(
+            "  recovered   {} ({retried} after a failed push)",
+            report.recovered()
+        );
+    } else {
+        crate::outln!("  recovered   {}", report.recovered());
+    }
     // Several parts: success is the right part and its state (or symmetry class).
     for (p, t) in plan.parts.iter().zip(&tallies) {
         crate::outln!(
