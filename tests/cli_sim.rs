@@ -203,8 +203,19 @@ fn retries_carry_trials_on_after_failed_picks_and_untrusted_readings() {
     let trapezoid = part("trapezoid.toml");
     let trials = |retries| {
         report(&[
-            "sim", &trapezoid, "--sensor", "force", "--trials", "60", "--seed", "1", "--cell",
-            "paper", "--json", "--retries", retries,
+            "sim",
+            &trapezoid,
+            "--sensor",
+            "force",
+            "--trials",
+            "60",
+            "--seed",
+            "1",
+            "--cell",
+            "paper",
+            "--json",
+            "--retries",
+            retries,
         ])
     };
     let without = trials("0");
@@ -215,7 +226,10 @@ fn retries_carry_trials_on_after_failed_picks_and_untrusted_readings() {
             .map(|k| r["failures"][k].as_u64().unwrap_or(0))
             .sum::<u64>()
     };
-    assert!(ended_on_a_fault(&without) > 0, "seed 1 meets no fault: {without}");
+    assert!(
+        ended_on_a_fault(&without) > 0,
+        "seed 1 meets no fault: {without}"
+    );
     assert_eq!(ended_on_a_fault(&with), 0, "{with}");
     let (mut carried, mut in_goal) = (0, 0);
     for r in with["runs"].as_array().expect("runs") {

@@ -161,6 +161,24 @@ pub enum PlanError {
         /// The time limit asked for (s).
         time_limit_s: f64,
     },
+    /// The centres of mass a plan for a centre-of-mass range is made with have more than 64
+    /// stable states in all, even with the square's corners and centre alone.
+    #[error(
+        "the centre-of-mass range's {} samples have {} stable states in all ({}), more than 64: give a smaller center_of_mass_mm",
+        states.len(),
+        states.iter().sum::<usize>(),
+        states.iter().map(ToString::to_string).collect::<Vec<_>>().join(" + ")
+    )]
+    TooManyVariantStates {
+        /// Each sample's number of stable states, the part's own first.
+        states: Vec<usize>,
+    },
+    /// A centre-of-mass variant of a part is not the part with only its centre of mass moved.
+    #[error("centre-of-mass variant {variant} has another outline than the part")]
+    VariantOutlineDiffers {
+        /// Index of the variant (0 is the nominal part).
+        variant: usize,
+    },
     /// A state set named a state the part does not have, or was empty.
     #[error("state set {states} is not a non-empty set of the part's {n} states")]
     BadStates {

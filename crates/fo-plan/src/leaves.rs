@@ -42,7 +42,10 @@ impl LeafBound {
         // The depths where the bound can prove anything: some set of n states has more than
         // B^d of them.
         let useful = leaves.iter().take_while(|&&l| (l as usize) < n).count();
-        if useful == 0 {
+        // Centre-of-mass variants close every image over hull edges, so a state's path may
+        // change variant at every push: pairs that single paths never bring together may
+        // still meet. No bound from pairs there.
+        if useful == 0 || model.is_variants() {
             return Self {
                 apart: Vec::new(),
                 leaves,

@@ -66,6 +66,11 @@ impl Levels {
         max_pushes: u16,
         budget: u64,
     ) -> Option<Self> {
+        // The sweep follows each state's own transitions; centre-of-mass variants close their
+        // images over hull edges, which it does not.
+        if model.is_variants() {
+            return None;
+        }
         model.single_channel_cliques()?;
         Sweep::new(model)?;
         let goals: Vec<u64> = (0..model.n()).map(|i| model.goal_class(i).0).collect();

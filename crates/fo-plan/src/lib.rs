@@ -97,7 +97,7 @@ pub use model::{
 };
 pub use plan::{
     Action, Branch, DoneNode, FIRST_PUSH_MARGIN_DEG, Node, PLAN_FORMAT, PartRef, Plan, PlanPart,
-    PushNode, SensorSpec, StateEntry,
+    PlanVariant, PushNode, SensorSpec, StateEntry,
 };
 pub use planner::{IdentificationLength, PlannedPart, Planner, parts_hash};
 pub use robust::UncertaintyReport;

@@ -173,6 +173,13 @@ pub struct Model {
     no_merge: bool,
     /// The smallest margin an action may have (rad, ≥ 0; 0 by default).
     min_margin_rad: f64,
+    /// For a model of one part's centre-of-mass variants ([`Model::for_variants`]), the hull
+    /// edge each state lies on: goal classes join the variants' states by it. `None` for
+    /// parts that are different parts.
+    hull_edges: Option<Vec<usize>>,
+    /// For centre-of-mass variants, per state the states of every variant on the same hull
+    /// edge (itself included); empty otherwise. See [`Model::for_variants`].
+    mates: Vec<u64>,
 }
 
 const DIRS: [Rotation; 2] = [Rotation::Cw, Rotation::Ccw];
@@ -283,7 +290,83 @@ impl Model {
             class_index: classes.index,
             no_merge,
             min_margin_rad: 0.0,
+            hull_edges: None,
+            mates: Vec::new(),
         })
+    }
+
+    /// Builds the planning model of one part whose centre of mass is known only to lie in a
+    /// set, from the part with its centre of mass at samples of the set (`variants`, the
+    /// nominal part first; paper §7.2.3's parameter uncertainty, DESIGN.md "What a plan
+    /// means"). As [`Model::for_parts`], each variant keeps its own push function (its stable
+    /// states, basins and sensor action ranges), so a state stable for only some centres of
+    /// mass is a state of those variants only, and an overlap range of a set of several
+    /// variants' states is an action that holds for each of them: the intersection of their
+    /// action ranges. But the part is one part: where it lies is a hull edge, not a variant.
+    /// Every image is closed over hull edges — a push that can land the part on an edge for
+    /// one variant leaves it possible on that edge for every variant where it is stable — so
+    /// a plan holds for a centre of mass that behaves like one sample in one push and like
+    /// another in the next, as one between the samples does. (The outcome of one push from
+    /// an edge for a centre of mass inside the square is one of the samples' outcomes: a
+    /// basin ends where a vertex faces the fence, at an angle that is extreme over the square
+    /// at its corners.) The variants need not be told apart: a goal class joins the states of
+    /// every variant that lie on the same hull edge, or on edges of one symmetry class of the
+    /// nominal part. Every variant must be
+    /// the same outline; fails as [`Model::for_parts`], and with
+    /// [`PlanError::VariantOutlineDiffers`] when a variant's outline differs from the nominal
+    /// part's.
+    pub fn for_variants(variants: &[&Mechanics], sensor: SensorModel) -> Result<Self, PlanError> {
+        let mut model = Self::for_parts(variants, sensor)?;
+        let edges: Vec<usize> = variants
+            .iter()
+            .flat_map(|m| m.push_model().states().iter().map(|s| s.hull_edge))
+            .collect();
+        if let Some(variant) = variants
+            .iter()
+            .position(|m| m.part().outline() != variants[0].part().outline())
+        {
+            return Err(PlanError::VariantOutlineDiffers { variant });
+        }
+        // States of different variants can land on two states of one class, so the count of
+        // classes may fall in a push: no bound from it.
+        model.no_merge = false;
+        model.mates = edges
+            .iter()
+            .map(|e| StateSet::from_ids((0..edges.len()).filter(|&j| edges[j] == *e)).0)
+            .collect();
+        model.hull_edges = Some(edges);
+        model.set_goal_classes();
+        Ok(model)
+    }
+
+    /// `set` with, for each of its states, the states of every variant on the same hull edge
+    /// (for centre-of-mass variants; otherwise `set` itself).
+    #[inline]
+    fn closed(&self, set: u64) -> u64 {
+        if self.mates.is_empty() {
+            return set;
+        }
+        StateSet(set)
+            .iter()
+            .fold(set, |acc, i| acc | self.mates.get(i).copied().unwrap_or(0))
+    }
+
+    /// Whether the model is of one part's centre-of-mass variants ([`Model::for_variants`]).
+    #[must_use]
+    pub fn is_variants(&self) -> bool {
+        self.hull_edges.is_some()
+    }
+
+    /// Sets the goal classes from the parts and the reading channels: part by part, or for
+    /// centre-of-mass variants joined by hull edge.
+    fn set_goal_classes(&mut self) {
+        let mut classes = goal_classes(&mut self.parts, &self.channels);
+        if let Some(edges) = &self.hull_edges {
+            classes = join_by_hull_edge(&mut self.parts, &classes, edges);
+        }
+        self.class_of = classes.class_of;
+        self.goal = classes.goal;
+        self.class_index = classes.index;
     }
 
     /// This model reading forces within `intervals` where they give a state and direction,
@@ -294,7 +377,7 @@ impl Model {
         let SensorModel::Force { tolerance } = self.sensor else {
             return Err(PlanError::IntervalsWithoutForce(self.sensor.kind()));
         };
-        if self.parts.len() > 1 {
+        if self.parts.len() > 1 && !self.is_variants() {
             return Err(PlanError::NotForSeveralParts {
                 what: "force intervals",
             });
@@ -302,10 +385,7 @@ impl Model {
         intervals.validate(self.n)?;
         let forces = self.ideal_forces.as_deref().unwrap_or(&[]);
         self.channels = force_channels(forces, tolerance, Some(intervals));
-        let classes = goal_classes(&mut self.parts, &self.channels);
-        self.class_of = classes.class_of;
-        self.goal = classes.goal;
-        self.class_index = classes.index;
+        self.set_goal_classes();
         Ok(self)
     }
 
@@ -509,7 +589,7 @@ impl Model {
     /// one: following a pair's plan either separates or merges the pair's goal classes, so
     /// the number of goal classes in every branch falls.
     pub(crate) fn inseparable_parts(&self) -> Option<(usize, usize)> {
-        if self.parts.len() < 2 {
+        if self.parts.len() < 2 || self.is_variants() {
             return None;
         }
         let n = self.n;
@@ -607,8 +687,8 @@ impl Model {
             let action = RepresentativeAction {
                 theta_rad: fo_geom::angle::wrap_2pi(0.5 * (lo + hi)),
                 margin_rad: 0.5 * (hi - lo),
-                cw,
-                ccw,
+                cw: StateSet(self.closed(cw.0)),
+                ccw: StateSet(self.closed(ccw.0)),
             };
             visit(action, ta, tb);
         };
@@ -679,8 +759,8 @@ impl Model {
                     visit(RepresentativeAction {
                         theta_rad: 0.5 * (prev + angle),
                         margin_rad: 0.5 * (angle - prev),
-                        cw: StateSet(masks[0]),
-                        ccw: StateSet(masks[1]),
+                        cw: StateSet(self.closed(masks[0])),
+                        ccw: StateSet(self.closed(masks[1])),
                     });
                 }
             } else {
@@ -712,8 +792,8 @@ impl Model {
                 visit(RepresentativeAction {
                     theta_rad: fo_geom::angle::wrap_2pi(last_angle + 0.5 * width),
                     margin_rad: 0.5 * width,
-                    cw: StateSet(wrap_masks[0]),
-                    ccw: StateSet(wrap_masks[1]),
+                    cw: StateSet(self.closed(wrap_masks[0])),
+                    ccw: StateSet(self.closed(wrap_masks[1])),
                 });
             }
         }
@@ -956,6 +1036,52 @@ fn goal_classes(parts: &mut [PartStates], channels: &[Channel]) -> GoalClasses {
     } else {
         GoalKind::SymmetryClass
     };
+    GoalClasses {
+        class_of,
+        index,
+        goal,
+    }
+}
+
+/// The goal classes of centre-of-mass variants (the parts of `parts`, the nominal one first):
+/// a state's class is every state, of any variant, on a hull edge of the nominal class of its
+/// own edge (`classes`, computed part by part); an edge stable for no nominal state is a class
+/// of its own. Every variant takes the nominal part's goal kind.
+fn join_by_hull_edge(
+    parts: &mut [PartStates],
+    classes: &GoalClasses,
+    edges: &[usize],
+) -> GoalClasses {
+    let nominal = parts.first().map_or(0..0, PartStates::ids);
+    // The key of an edge: the smallest edge of its nominal class, or itself.
+    let key = |edge: usize| {
+        nominal
+            .clone()
+            .find(|&i| edges[i] == edge)
+            .map_or(edge, |i| {
+                classes.class_of[i]
+                    .iter()
+                    .map(|j| edges[j])
+                    .min()
+                    .unwrap_or(edge)
+            })
+    };
+    let keys: Vec<usize> = edges.iter().map(|&e| key(e)).collect();
+    let mut distinct: Vec<usize> = keys.clone();
+    distinct.sort_unstable();
+    distinct.dedup();
+    let class_of = keys
+        .iter()
+        .map(|k| StateSet::from_ids((0..keys.len()).filter(|&j| keys[j] == *k)))
+        .collect();
+    let index = keys
+        .iter()
+        .map(|k| distinct.partition_point(|d| d < k) as u8)
+        .collect();
+    let goal = parts.first().map_or(GoalKind::State, |p| p.goal);
+    for p in parts.iter_mut() {
+        p.goal = goal;
+    }
     GoalClasses {
         class_of,
         index,

@@ -92,7 +92,13 @@ pub struct Plan {
     /// file) for one part.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub parts: Vec<PlanPart>,
-    /// The part's stable states (for several parts, every part's, numbered part by part).
+    /// For a plan made for a centre of mass known only to lie in a set
+    /// ([`crate::Planner::for_variants`]), the centres of mass planned for, the part's own
+    /// first; empty (and absent from the file) otherwise.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub centres_of_mass: Vec<PlanVariant>,
+    /// The part's stable states (for several parts, every part's, numbered part by part; for
+    /// centre-of-mass variants, every variant's, numbered variant by variant).
     pub states: Vec<StateEntry>,
     /// The first node: for a plan from unknown orientation, the first push with
     /// `rotate_ccw_deg: 0`.
@@ -121,6 +127,8 @@ struct PlanFile {
     goal: GoalKind,
     #[serde(default)]
     parts: Vec<PlanPart>,
+    #[serde(default)]
+    centres_of_mass: Vec<PlanVariant>,
     states: Vec<StateEntry>,
     root: Node,
 }
@@ -146,6 +154,7 @@ impl From<PlanFile> for Plan {
             min_margin_deg: f.min_margin_deg,
             goal: f.goal,
             parts: f.parts,
+            centres_of_mass: f.centres_of_mass,
             states: f.states,
             root: f.root,
         }
@@ -178,6 +187,21 @@ pub struct SensorSpec {
     /// `force`; [`crate::Planner::with_force_intervals`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub force_intervals: Option<ForceIntervals>,
+}
+
+/// One centre of mass a plan was made for ([`Plan::centres_of_mass`]): the part with its
+/// centre of mass moved, and where its stable states lie among the plan's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanVariant {
+    /// The centre of mass's offset from the part's (mm, part frame; `[0, 0]` for the first).
+    pub offset_mm: [f64; 2],
+    /// `Part::content_hash()` of the part with its centre of mass there: 16 hex digits.
+    pub hash: String,
+    /// The plan's id of this variant's state 0.
+    pub first_state: usize,
+    /// The variant's number of stable states.
+    pub n: usize,
 }
 
 /// One part of a plan for several parts.
@@ -269,6 +293,10 @@ pub struct StateEntry {
     /// For a plan of several parts, the index of the state's part in [`Plan::parts`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub part: Option<usize>,
+    /// For a plan of centre-of-mass variants, the index of the state's variant in
+    /// [`Plan::centres_of_mass`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub variant: Option<usize>,
 }
 
 /// A node of the plan tree.
@@ -407,6 +435,7 @@ impl Plan {
             ));
         }
         self.check_parts()?;
+        self.check_variants()?;
         check_node(&self.root, n, 0)?;
         self.check_done_parts(&self.root)?;
         let depth = self.root.depth();
@@ -536,6 +565,63 @@ impl Plan {
             return bad(format!(
                 "part {:?} ({}) does not name its parts: expected {name:?} ({hash})",
                 self.part.name, self.part.hash
+            ));
+        }
+        Ok(())
+    }
+
+    /// `centres_of_mass` and the states' `variant` against each other: none in a plan without
+    /// variants; otherwise no `parts`, at least two variants, the first the part itself (offset
+    /// 0, the plan's hash), contiguous state ranges from 0 covering every state, and each state
+    /// naming its variant.
+    fn check_variants(&self) -> Result<(), PlanError> {
+        let bad = |why: String| Err(PlanError::BadPlan(why));
+        if self.centres_of_mass.is_empty() {
+            if self.states.iter().any(|s| s.variant.is_some()) {
+                return bad(
+                    "a state names a variant, but the plan lists no centres_of_mass".into(),
+                );
+            }
+            return Ok(());
+        }
+        if !self.parts.is_empty() {
+            return bad("a plan lists both parts and centres_of_mass".into());
+        }
+        match self.centres_of_mass.as_slice() {
+            [first, _, ..] if first.offset_mm == [0.0, 0.0] && first.hash == self.part.hash => {}
+            _ => {
+                return bad(
+                    "centres_of_mass must list at least two, the first the part's own (offset_mm [0, 0], the plan's hash)"
+                        .into(),
+                );
+            }
+        }
+        let mut next = 0;
+        for (k, v) in self.centres_of_mass.iter().enumerate() {
+            if v.first_state != next || v.n == 0 || !v.offset_mm.iter().all(|x| x.is_finite()) {
+                return bad(format!(
+                    "centre of mass {k} has states {}..{} (offset {:?} mm), but its states must follow the previous one's from {next}",
+                    v.first_state,
+                    v.first_state + v.n,
+                    v.offset_mm
+                ));
+            }
+            next += v.n;
+            if let Some(s) = self.states[v.first_state.min(self.states.len())..]
+                .iter()
+                .take(v.n)
+                .find(|s| s.variant != Some(k))
+            {
+                return bad(format!(
+                    "state {} lies in centre of mass {k}'s range but names variant {:?}",
+                    s.id, s.variant
+                ));
+            }
+        }
+        if next != self.states.len() {
+            return bad(format!(
+                "the centres of mass have {next} states in all, the plan lists {}",
+                self.states.len()
             ));
         }
         Ok(())

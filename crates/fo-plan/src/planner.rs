@@ -13,7 +13,7 @@ use crate::intervals::ForceIntervals;
 use crate::model::{GoalKind, Model, Outcome, PartStates, RepresentativeAction};
 use crate::plan::{
     Action, Branch, DoneNode, FIRST_PUSH_MARGIN_DEG, Node, PLAN_FORMAT, PartRef, Plan, PlanPart,
-    PushNode, SensorSpec, StateEntry,
+    PlanVariant, PushNode, SensorSpec, StateEntry,
 };
 use crate::sensor::SensorModel;
 use crate::sensorless::ArcCache;
@@ -32,6 +32,9 @@ pub struct PlannedPart {
     pub push_model: PushModel,
     /// Where its states lie among the planner's.
     pub states: PartStates,
+    /// For a centre-of-mass variant ([`Planner::for_variants`]), its centre of mass's offset
+    /// from the nominal part's (mm, part frame); `None` for a part of its own.
+    pub center_of_mass_offset_mm: Option<[f64; 2]>,
 }
 
 /// A part's planner: its planning model, built once per part and sensor model, with what the
@@ -87,6 +90,7 @@ impl Planner {
                 hash: m.part().content_hash(),
                 push_model: m.push_model().clone(),
                 states: *states,
+                center_of_mass_offset_mm: None,
             })
             .collect();
         let (part_name, part_hash) = match planned.as_slice() {
@@ -111,16 +115,67 @@ impl Planner {
         })
     }
 
+    /// The planner of one part whose centre of mass is known only to lie in a set, from the
+    /// part with its centre of mass at samples of the set: `variants` are each such part's
+    /// mechanics with its centre of mass's offset from the nominal one (mm), the nominal part
+    /// first (offset 0). Plans start with any variant on the belt and end where the readings
+    /// have told the state's hull edge (or its symmetry class), whichever variant it is
+    /// ([`Model::for_variants`]). The planner's part is the nominal one (its name and hash), so
+    /// plans made with it re-plan and replay with it alone. Fails as [`Model::for_variants`],
+    /// and with [`PlanError::BadStates`] for fewer than two variants or a first one that is
+    /// not the nominal part (offset 0).
+    pub fn for_variants(
+        variants: &[(&Mechanics, [f64; 2])],
+        sensor: SensorModel,
+    ) -> Result<Self, PlanError> {
+        let mechanics: Vec<&Mechanics> = variants.iter().map(|(m, _)| *m).collect();
+        if variants.len() < 2 || variants[0].1 != [0.0, 0.0] {
+            return Err(PlanError::BadStates {
+                states: StateSet::EMPTY,
+                n: 0,
+            });
+        }
+        let model = Model::for_variants(&mechanics, sensor)?;
+        let planned: Vec<PlannedPart> = variants
+            .iter()
+            .zip(model.parts())
+            .map(|((m, offset_mm), states)| PlannedPart {
+                name: m.part().name().to_owned(),
+                hash: m.part().content_hash(),
+                push_model: m.push_model().clone(),
+                states: *states,
+                center_of_mass_offset_mm: Some(*offset_mm),
+            })
+            .collect();
+        Ok(Self {
+            part_name: planned[0].name.clone(),
+            part_hash: planned[0].hash.clone(),
+            parts: planned,
+            model,
+            budget: Budget::default(),
+            force_intervals: None,
+            arcs: ArcCache::default(),
+        })
+    }
+
+    /// Whether this planner plans for centre-of-mass variants of one part
+    /// ([`Planner::for_variants`]).
+    #[must_use]
+    pub fn is_variants(&self) -> bool {
+        self.model.is_variants()
+    }
+
     /// The parts planned for, in the order given (one for [`Planner::new`]).
     #[must_use]
     pub fn parts(&self) -> &[PlannedPart] {
         &self.parts
     }
 
-    /// Whether this planner plans for several parts.
+    /// Whether this planner plans for several parts (centre-of-mass variants of one part are
+    /// not several parts).
     #[must_use]
     pub fn is_multi_part(&self) -> bool {
-        self.parts.len() > 1
+        self.parts.len() > 1 && !self.is_variants()
     }
 
     /// The part that state `id` belongs to and the state's id in that part's push model.
@@ -423,16 +478,30 @@ impl Planner {
             } else {
                 Vec::new()
             },
+            centres_of_mass: self
+                .parts
+                .iter()
+                .filter_map(|p| {
+                    Some(PlanVariant {
+                        offset_mm: p.center_of_mass_offset_mm?,
+                        hash: p.hash.clone(),
+                        first_state: p.states.first,
+                        n: p.states.n,
+                    })
+                })
+                .collect(),
             states: self
                 .parts
                 .iter()
                 .enumerate()
                 .flat_map(|(k, p)| {
                     let multi = self.is_multi_part();
+                    let variant = self.is_variants();
                     p.push_model.states().iter().map(move |s| StateEntry {
                         id: p.states.first + s.id,
                         psi_deg: s.psi_rad.to_degrees(),
                         part: multi.then_some(k),
+                        variant: variant.then_some(k),
                     })
                 })
                 .collect(),

@@ -128,13 +128,19 @@ fn paper_cell_trials_carry_on_after_failed_picks_and_untrusted_readings() {
                 match push.failure {
                     Some(FailureCause::PickFailed) => {
                         picks += 1;
-                        assert!(push.reading.is_none() && push.true_state.is_none(), "{what}");
+                        assert!(
+                            push.reading.is_none() && push.true_state.is_none(),
+                            "{what}"
+                        );
                         let again = run.pushes.get(k + 1).expect(&what);
                         assert_eq!(again.rotate_ccw_deg, push.rotate_ccw_deg, "{what}");
                     }
                     Some(FailureCause::SensingAnomaly) => {
                         unread += 1;
-                        assert!(push.reading.is_none() && push.true_state.is_some(), "{what}");
+                        assert!(
+                            push.reading.is_none() && push.true_state.is_some(),
+                            "{what}"
+                        );
                         assert!(push.replanned, "{what}");
                     }
                     Some(other) => panic!("{what}: carried on after {other:?}"),
@@ -149,7 +155,10 @@ fn paper_cell_trials_carry_on_after_failed_picks_and_untrusted_readings() {
             total += 1;
         }
     }
-    assert!(picks > 0 && unread > 0, "{picks} picks, {unread} unread pushes");
+    assert!(
+        picks > 0 && unread > 0,
+        "{picks} picks, {unread} unread pushes"
+    );
     assert!(oriented * 100 >= 99 * total, "{oriented} of {total}");
 }
 
