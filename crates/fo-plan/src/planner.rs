@@ -158,6 +158,32 @@ impl Planner {
         })
     }
 
+    /// The planner of the part of `mechanics` with its centre of mass at each of `offsets_mm`
+    /// (mm, part frame, from its own; the first must be `[0, 0]`), as
+    /// [`Planner::for_variants`]: how a plan's [`Plan::centres_of_mass`] are planned for
+    /// again. Fails with [`PlanError::BadUncertainty`] where an offset leaves the hull.
+    pub fn for_offsets(
+        mechanics: &Mechanics,
+        offsets_mm: &[[f64; 2]],
+        sensor: SensorModel,
+    ) -> Result<Self, PlanError> {
+        let config = *mechanics.limit_surface_config();
+        let moved = offsets_mm
+            .iter()
+            .map(|&o| {
+                if o == [0.0, 0.0] {
+                    Ok(mechanics.clone())
+                } else {
+                    crate::robust::moved_part(mechanics.part(), o)
+                        .map(|p| Mechanics::with_limit_surface(&p, &config))
+                }
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let variants: Vec<(&Mechanics, [f64; 2])> =
+            moved.iter().zip(offsets_mm.iter().copied()).collect();
+        Self::for_variants(&variants, sensor)
+    }
+
     /// Whether this planner plans for centre-of-mass variants of one part
     /// ([`Planner::for_variants`]).
     #[must_use]

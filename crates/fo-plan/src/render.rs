@@ -66,6 +66,29 @@ pub fn tree_text(plan: &Plan) -> String {
             })
             .collect();
         let _ = writeln!(out, "states (ψ): {}", parts.join("; "));
+    } else if !plan.centres_of_mass.is_empty() {
+        // Centres of mass: each stable angle with the ids of every sample's state there.
+        let mut angles: Vec<(f64, Vec<usize>)> = Vec::new();
+        for s in &plan.states {
+            match angles
+                .iter_mut()
+                .find(|(psi, _)| same_angle(*psi, s.psi_deg))
+            {
+                Some((_, ids)) => ids.push(s.id),
+                None => angles.push((s.psi_deg, vec![s.id])),
+            }
+        }
+        angles.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let list: Vec<String> = angles
+            .iter()
+            .map(|(psi, states)| format!("{psi:.2}° {}", ids(states)))
+            .collect();
+        let _ = writeln!(
+            out,
+            "states (ψ) over {} centres of mass: {}",
+            plan.centres_of_mass.len(),
+            list.join(", ")
+        );
     } else {
         let states: Vec<String> = plan.states.iter().map(state).collect();
         let _ = writeln!(out, "states (ψ): {}", states.join(", "));
@@ -84,8 +107,29 @@ fn leaf_part(plan: &Plan, states: &[usize]) -> String {
     }
 }
 
+/// Whether every state of `states` lies on one stable angle: one state, or for a plan of
+/// centres of mass one edge whichever the centre of mass.
+fn one_edge(plan: &Plan, states: &[usize]) -> bool {
+    let psi = |s: &usize| plan.psi_deg(*s).unwrap_or(f64::NAN);
+    states
+        .first()
+        .is_some_and(|f| states.iter().all(|s| same_angle(psi(s), psi(f))))
+}
+
+/// Whether two stable angles (degrees) are one: the same edge's ψ, computed for two centres of
+/// mass, differs by round-off only.
+fn same_angle(a_deg: f64, b_deg: f64) -> bool {
+    (a_deg - b_deg).abs() < 1e-9
+}
+
 fn node_label(plan: &Plan, node: &Node) -> String {
     match node {
+        Node::Done(d) if d.states.len() > 1 && one_edge(plan, &d.states) => format!(
+            "{} done: state {} (ψ = {:.2}°) whichever the centre of mass",
+            ids(&d.states),
+            d.states[0],
+            plan.psi_deg(d.states[0]).unwrap_or(f64::NAN)
+        ),
         Node::Done(d) => match d.states.as_slice() {
             [one] => format!(
                 "{} done: {}state {one} (ψ = {:.2}°)",

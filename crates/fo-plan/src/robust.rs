@@ -96,10 +96,10 @@ impl Uncertainty {
             [0.0, d],
             [-d, 0.0],
         ];
+        let config = *mechanics.limit_surface_config();
         let mut variants = vec![([0.0, 0.0], mechanics.clone())];
         for &offset in &offsets[1..SAMPLES] {
             let moved = moved_part(mechanics.part(), offset)?;
-            let config = *mechanics.limit_surface_config();
             variants.push((offset, Mechanics::with_limit_surface(&moved, &config)));
         }
         let count = |v: &[([f64; 2], Mechanics)]| -> usize {
@@ -259,7 +259,7 @@ impl Uncertainty {
 }
 
 /// `part` with its centre of mass moved by `offset_mm` (mm); fails when that leaves the hull.
-fn moved_part(part: &Part, offset_mm: [f64; 2]) -> Result<Part, PlanError> {
+pub(crate) fn moved_part(part: &Part, offset_mm: [f64; 2]) -> Result<Part, PlanError> {
     let mut spec = part.to_spec();
     spec.center_of_mass_m =
         Some(part.center_of_mass() + Vector2::new(offset_mm[0], offset_mm[1]) * 1e-3);

@@ -211,10 +211,11 @@ pub fn with_readings(
         .with_context(|| format!("--readings {}", path.display()))
 }
 
-/// `planner` reading forces within the intervals of the uncertainty model in the file at
-/// `path` for the part of `mechanics`, taking only actions that hold for every centre of mass
-/// of its set (a minimum margin of the set's range shift); what the model does to the states
-/// goes to stderr.
+/// The planner of `planner`'s sensor, minimum margin and budget under the uncertainty model
+/// in the file at `path`, for the part of `mechanics`: force intervals from the model and,
+/// with a centre-of-mass range, the planner of its centres of mass
+/// ([`fo_plan::Uncertainty::planner`]), whose actions hold for each of them and which plans
+/// for states stable for some of them only. What the model does goes to stderr.
 pub fn with_uncertainty(
     planner: Planner,
     path: &std::path::Path,
@@ -226,36 +227,50 @@ pub fn with_uncertainty(
     }
     let text = crate::load::text(path, &name())?;
     let model: fo_plan::Uncertainty = crate::load::toml(&text, &name())?;
-    let (intervals, report) = model
-        .intervals(mechanics, &path.display().to_string())
+    let (robust, report) = model
+        .planner(mechanics, planner.sensor(), &path.display().to_string())
         .with_context(name)?;
-    if !report.unstable_somewhere.is_empty() {
+    if robust.is_variants() {
+        let changes = match (
+            report.unstable_somewhere.is_empty(),
+            report.new_states_at_mm.is_empty(),
+        ) {
+            (true, true) => String::new(),
+            (false, true) => format!(
+                "; states {:?} are not stable for all of them",
+                report.unstable_somewhere
+            ),
+            (true, false) => "; some make a state stable that the nominal part lacks".to_owned(),
+            (false, false) => format!(
+                "; states {:?} are not stable for all of them, and some make a state stable that the nominal part lacks",
+                report.unstable_somewhere
+            ),
+        };
         crate::errln!(
-            "fo: warning: {}: states {:?} are not stable for every centre of mass in the set",
+            "fo: {}: planned for {} centres of mass within ±{} mm ({} states in all{changes}): every action holds for each",
             name(),
-            report.unstable_somewhere
+            robust.parts().len(),
+            fo_geom::number::short(model.center_of_mass_mm),
+            robust.n()
         );
     }
-    if !report.new_states_at_mm.is_empty() {
-        crate::errln!(
-            "fo: warning: {}: a centre of mass in the set makes a stable state the plan does not know",
-            name()
-        );
-    }
-    // Actions that hold for every centre of mass of the set: at least as far from the ends of
-    // their ranges as the set moves those ends.
-    let margin_rad = planner.min_margin_rad().max(report.range_shift_rad);
-    if margin_rad > planner.min_margin_rad() {
-        crate::errln!(
-            "fo: {}: the centre-of-mass range moves action range ends by up to {:.2}°: every action keeps that margin",
-            name(),
-            report.range_shift_rad.to_degrees()
-        );
-    }
-    planner
-        .with_force_intervals(intervals)
-        .and_then(|p| p.with_min_margin_rad(margin_rad))
+    robust
+        .with_min_margin_rad(planner.min_margin_rad())
+        .and_then(|p| p.with_budget(planner.budget()))
         .with_context(name)
+}
+
+/// `planner`'s plan by `algorithm`; for a planner of centres of mass, a failure says so.
+pub fn plan_with(planner: &Planner, algorithm: Algorithm, label: &str) -> Result<fo_plan::Plan> {
+    planner.plan(algorithm).with_context(|| {
+        if planner.is_variants() {
+            format!(
+                "{label}: no plan holds for every centre of mass of the --uncertainty range (a smaller center_of_mass_mm may have one)"
+            )
+        } else {
+            label.to_owned()
+        }
+    })
 }
 
 /// The sensor model named by `--sensor` with `--tolerance` / `--delta-mm`, validated.
@@ -350,7 +365,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     }
     let model_ms = built.elapsed().as_secs_f64() * 1e3;
     let started = Instant::now();
-    let plan = planner.plan(algorithm).with_context(|| label.clone())?;
+    let plan = plan_with(&planner, algorithm, &label)?;
     let plan_ms = started.elapsed().as_secs_f64() * 1e3;
     let json = plan.to_json()?;
     if let Some(path) = &args.output {

@@ -19,7 +19,7 @@ use serde::Serialize;
 
 use crate::cli::SensorArg;
 use crate::commands::plan::{
-    BudgetFlags, SensorFlags, degrees, files, min_margin_deg, multi_planner, planner,
+    BudgetFlags, SensorFlags, degrees, files, min_margin_deg, multi_planner, plan_with, planner,
     refuse_for_several_parts, sensor_model, with_readings, with_uncertainty,
 };
 use crate::{args, interrupt, load};
@@ -297,9 +297,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
                 // The forces of the part as the cell carries it.
                 planner = with_uncertainty(planner, path, mechanics)?;
             }
-            let plan = planner
-                .plan(Algorithm::Optimal)
-                .with_context(|| label.clone())?;
+            let plan = plan_with(&planner, Algorithm::Optimal, &label)?;
             (plan, planner)
         }
     };
@@ -651,9 +649,15 @@ fn load_plan(
     let reads_force = plan.sensor.kind == fo_plan::SensorKind::Force;
     let for_loaded = plan.part.hash == loaded.content_hash();
     if for_loaded || (!reads_force && plan.part.hash == part.content_hash()) {
-        // Re-plans keep the margin the plan was made with.
-        let mut planner =
-            planner(mechanics, plan.sensor.model()?, plan.min_margin_deg).with_context(name)?;
+        // Re-plans keep the margin the plan was made with, and the centres of mass.
+        let mut planner = if plan.centres_of_mass.is_empty() {
+            planner(mechanics, plan.sensor.model()?, plan.min_margin_deg).with_context(name)?
+        } else {
+            let offsets: Vec<[f64; 2]> = plan.centres_of_mass.iter().map(|v| v.offset_mm).collect();
+            Planner::for_offsets(mechanics, &offsets, plan.sensor.model()?)
+                .and_then(|p| p.with_min_margin_rad(plan.min_margin_deg.to_radians()))
+                .with_context(name)?
+        };
         if let Some(intervals) = &plan.sensor.force_intervals {
             planner = planner
                 .with_force_intervals(intervals.clone())
