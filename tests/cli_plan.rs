@@ -679,3 +679,88 @@ fn compare_together_prices_identification() {
     assert_eq!(out.status.code(), Some(1));
     assert!(stderr_line(&out).contains("--together needs at least two parts"));
 }
+
+/// `--uncertainty` with a centre-of-mass range plans for the range's centres of mass: the plan
+/// lists them, each done node is one edge whichever the centre of mass, and a range no plan
+/// holds for, or one with too many states, gets one line.
+#[test]
+fn a_centre_of_mass_range_is_planned_for_each_of_its_centres_of_mass() {
+    let dir = common::TempDir::new("com-range");
+    let u = dir.path("u.toml");
+    std::fs::write(
+        &u,
+        "friction = [0.30, 0.44]\nforce_noise_n = 0.02\ncenter_of_mass_mm = 2\n",
+    )
+    .unwrap();
+    let lb = parts().join("l-bracket.toml").display().to_string();
+    let out = fo(&[
+        "plan",
+        &lb,
+        "--sensor",
+        "force",
+        "--uncertainty",
+        &u,
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("planned for 9 centres of mass within ±2 mm")
+            && err.contains("a state stable that the nominal part lacks"),
+        "{err}"
+    );
+    let plan: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let centres = plan["centres_of_mass"].as_array().unwrap();
+    assert_eq!(centres.len(), 9);
+    assert_eq!(centres[0]["offset_mm"], serde_json::json!([0.0, 0.0]));
+    let states = plan["states"].as_array().unwrap();
+    let psi = |id: &serde_json::Value| {
+        states[id.as_u64().unwrap() as usize]["psi_deg"]
+            .as_f64()
+            .unwrap()
+    };
+    fn done_nodes<'a>(node: &'a serde_json::Value, out: &mut Vec<&'a serde_json::Value>) {
+        match node["branches"].as_array() {
+            Some(bs) => bs.iter().for_each(|b| done_nodes(&b["node"], out)),
+            None => out.push(node),
+        }
+    }
+    let mut done = Vec::new();
+    done_nodes(&plan["root"], &mut done);
+    for d in done {
+        let ids = d["states"].as_array().unwrap();
+        assert!(
+            ids.iter().all(|s| (psi(s) - psi(&ids[0])).abs() < 1e-9),
+            "{d}"
+        );
+    }
+    let text = fo(&["plan", &lb, "--sensor", "force", "--uncertainty", &u]);
+    assert!(String::from_utf8_lossy(&text.stdout).contains("whichever the centre of mass"));
+    // The near-square block has no plan for every centre of mass 2 mm about; the rough disc's
+    // samples have more than 64 states.
+    let block = parts().join("block-30x24.toml").display().to_string();
+    let out = fo(&["plan", &block, "--sensor", "force", "--uncertainty", &u]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("no plan holds for every centre of mass"),
+        "{err}"
+    );
+    assert_eq!(
+        err.lines().filter(|l| l.starts_with("fo: error")).count(),
+        1,
+        "{err}"
+    );
+    let disc = parts().join("rough-disc-30.toml").display().to_string();
+    let out = fo(&["plan", &disc, "--sensor", "force", "--uncertainty", &u]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr_line(&out).contains("more than 64: give a smaller center_of_mass_mm"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

@@ -456,3 +456,71 @@ fn a_saved_several_part_plan_runs_with_its_parts_only() {
         assert!(err.lines().count() == 1 && err.contains(needle), "{err}");
     }
 }
+
+/// A cell whose part has its centre of mass off the file's: the plan for a centre-of-mass
+/// range orients it, a saved plan of centres of mass runs and re-plans, and an offset that
+/// leaves the hull is refused naming the cell.
+#[test]
+fn a_part_whose_centre_of_mass_is_off_is_oriented_by_a_plan_for_the_range() {
+    let dir = common::TempDir::new("com-off");
+    let u = dir.path("u.toml");
+    std::fs::write(&u, "friction = [0.30, 0.44]\ncenter_of_mass_mm = 2\n").expect("write");
+    let cell = dir.path("cell.toml");
+    std::fs::write(
+        &cell,
+        "preset = \"ideal\"\ncenter_of_mass_offset_mm = [0.0, -2.0]\n",
+    )
+    .expect("write");
+    let lb = part("l-bracket.toml");
+    let r = report(&[
+        "sim",
+        &lb,
+        "--sensor",
+        "force",
+        "--uncertainty",
+        &u,
+        "--cell",
+        &cell,
+        "--trials",
+        "40",
+        "--json",
+    ]);
+    assert_eq!(r["successes"], 40, "{r}");
+    assert_eq!(
+        r["cell"]["center_of_mass_offset_mm"],
+        serde_json::json!([0.0, -2.0])
+    );
+    // The same plan saved, then run: it keeps its centres of mass.
+    let saved = dir.path("plan.json");
+    let out = fo(&[
+        "plan",
+        &lb,
+        "--sensor",
+        "force",
+        "--uncertainty",
+        &u,
+        "-o",
+        &saved,
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let r = report(&[
+        "sim", &lb, "--plan", &saved, "--cell", &cell, "--trials", "20", "--json",
+    ]);
+    assert_eq!(r["successes"], 20, "{r}");
+    assert_eq!(
+        r["plan"]["centres_of_mass"].as_array().map(Vec::len),
+        Some(9)
+    );
+    let far = dir.path("far.toml");
+    std::fs::write(&far, "center_of_mass_offset_mm = [50.0, 0.0]\n").expect("write");
+    let out = fo(&[
+        "sim", &lb, "--sensor", "force", "--cell", &far, "--trials", "2",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(
+        err.contains("--cell") && err.contains("out of the part"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+}

@@ -86,6 +86,11 @@ pub struct CellConfig {
     pub jerk_force_n: f64,
     /// Standard deviation of a diameter sensor's width reading (mm), ≥ 0. Default 0.
     pub width_noise_mm: f64,
+    /// Where the part's centre of mass really is, this far from the one its file gives (mm,
+    /// part frame; each component within ±100 mm, and inside the hull): the cell pushes that
+    /// part, while plans are made for the file's. A plan for a centre-of-mass range
+    /// (`fo plan --uncertainty`) holds for it where it lies in the range. Default `[0, 0]`.
+    pub center_of_mass_offset_mm: [f64; 2],
 }
 
 impl Default for CellConfig {
@@ -126,6 +131,7 @@ impl CellConfig {
             jerk_probability: 0.0,
             jerk_force_n: 1.0,
             width_noise_mm: 0.0,
+            center_of_mass_offset_mm: [0.0, 0.0],
         };
         match preset {
             CellPreset::Ideal => ideal,
@@ -283,6 +289,14 @@ impl CellConfig {
                 "must be a probability in [0, 1]",
             )?;
         }
+        for v in self.center_of_mass_offset_mm {
+            check(
+                "center_of_mass_offset_mm",
+                v,
+                v.abs() <= 100.0,
+                "must be within ±100 mm on each axis",
+            )?;
+        }
         self.sensor
             .validate()
             .map_err(|e| SimError::Sensor(e.into()))?;
@@ -310,6 +324,23 @@ impl CellConfig {
         SimConfig::default()
             .belt_speed_m_s(self.belt_speed_m_s)
             .sensor(self.sensor.clone())
+    }
+
+    /// The part the cell really pushes: the part as it carries it ([`CellConfig::loaded_part`])
+    /// with its centre of mass moved by [`CellConfig::center_of_mass_offset_mm`]; the part
+    /// itself without an offset. Fails where the moved centre of mass leaves the hull.
+    pub fn true_part(&self, loaded: &Part) -> Result<Part, SimError> {
+        let [x, y] = self.center_of_mass_offset_mm;
+        if x == 0.0 && y == 0.0 {
+            return Ok(loaded.clone());
+        }
+        let mut spec = loaded.to_spec();
+        spec.center_of_mass_m = Some(loaded.center_of_mass() + nalgebra::Vector2::new(x, y) * 1e-3);
+        Part::new(spec).map_err(|_| SimError::InvalidConfig {
+            field: "center_of_mass_offset_mm",
+            value: x.hypot(y),
+            why: "moves the centre of mass out of the part",
+        })
     }
 
     /// The part as the cell carries it: with the added mass (same outline, centre of mass and

@@ -415,8 +415,23 @@ fn run_batches(
         });
     }
     cell.validate()?;
+    // The parts the cell really pushes (their centre of mass moved, where the cell says so).
+    let moved = cell.center_of_mass_offset_mm != [0.0, 0.0];
+    let truths: Vec<Mechanics> = if moved {
+        parts
+            .iter()
+            .map(|m| Ok(Mechanics::new(&cell.true_part(m.part())?)))
+            .collect::<Result<_, SimError>>()?
+    } else {
+        Vec::new()
+    };
+    let truths: Vec<&Mechanics> = if moved {
+        truths.iter().collect()
+    } else {
+        parts.to_vec()
+    };
     // The ideal forces once, before the trials' cells each take a copy of the mechanics.
-    for mechanics in parts {
+    for mechanics in &truths {
         mechanics.ideal_forces()?;
     }
     let executor = Executor::new(plan.clone()).map_err(SimError::Plan)?;
@@ -441,6 +456,7 @@ fn run_batches(
                 }
                 let run = trial(
                     parts,
+                    &truths,
                     &executor,
                     planner,
                     algorithm,
@@ -468,10 +484,38 @@ fn run_batches(
     })
 }
 
+/// The plan's id of the state `local` of the part the cell pushes (`truth`, the planner's part
+/// `part`): the planner's own id where the cell pushes the planned part; for a part whose
+/// centre of mass the cell moved, the plan's state of part `part` at the same stable angle ψ
+/// (for a plan of centres of mass, the lowest such id: they are one edge), `None` where the
+/// plan has no such state.
+fn plan_state(
+    plan: &Plan,
+    planner: &Planner,
+    part: usize,
+    truth: &Mechanics,
+    local: usize,
+) -> Option<usize> {
+    let planned = planner.parts().get(part)?;
+    if planned.hash == truth.part().content_hash() {
+        return Some(planned.states.first + local);
+    }
+    let psi = truth.push_model().states().get(local)?.psi_rad;
+    let ids = if planner.is_variants() {
+        0..plan.states.len()
+    } else {
+        planned.states.ids()
+    };
+    plan.states.get(ids)?.iter().find_map(|s| {
+        (fo_geom::angle::circular_distance(s.psi_deg.to_radians(), psi) < 1e-9).then_some(s.id)
+    })
+}
+
 /// One trial; with `record`, its pushes as the log writes them too.
 #[allow(clippy::too_many_arguments)]
 fn trial(
     parts: &[&Mechanics],
+    truths: &[&Mechanics],
     executor: &Executor,
     planner: &Planner,
     algorithm: Algorithm,
@@ -500,9 +544,8 @@ fn trial(
     } else {
         0
     };
-    let mechanics = parts[part];
-    // The planner's id of the part's state 0.
-    let first = planner.parts().get(part).map_or(0, |p| p.states.first);
+    let mechanics = truths[part];
+    let plan_id = |local: usize| plan_state(executor.plan(), planner, part, mechanics, local);
     let facing = TAU * rng.uniform();
     let reads = executor.plan().sensor.kind;
     let mut cell = SimulatedCell::new(mechanics, cell_config, reads, facing, rng.next_u64())?;
@@ -520,7 +563,7 @@ fn trial(
             retries: config.retries,
         },
     );
-    let true_final_state = cell.true_state().map(|s| first + s);
+    let true_final_state = cell.true_state().and_then(plan_id);
     let mut plan_final_states = None;
     let outcome = match run.outcome {
         RunOutcome::Done { states, recovered } => {
@@ -553,7 +596,7 @@ fn trial(
         .map(|(record, truth)| TrialPush {
             rotate_ccw_deg: record.command.rotate_ccw_deg,
             applied_ccw_deg: truth.applied_ccw_deg,
-            true_state: truth.true_state.map(|s| first + s),
+            true_state: truth.true_state.and_then(plan_id),
             direction_true: truth.direction_true,
             reading: record.reading,
             branch: record.branch,

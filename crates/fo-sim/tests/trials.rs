@@ -162,6 +162,58 @@ fn paper_cell_trials_carry_on_after_failed_picks_and_untrusted_readings() {
     assert!(oriented * 100 >= 99 * total, "{oriented} of {total}");
 }
 
+/// The cell pushes the L-bracket with its centre of mass 2 mm off the file's, where a short
+/// edge becomes stable: the plan made for the file's centre of mass ends some trials on a
+/// state it does not know, the plan made for the ±2 mm square orients every trial (failed
+/// picks and untrusted readings carried on after).
+#[test]
+fn a_plan_for_a_centre_of_mass_range_orients_a_part_whose_centre_of_mass_is_off() {
+    use fo_plan::Uncertainty;
+    let parts = library();
+    let part = parts
+        .iter()
+        .find(|p| p.name() == "l-bracket")
+        .expect("part");
+    let cell = CellConfig {
+        center_of_mass_offset_mm: [0.0, -2.0],
+        ..CellConfig::preset(CellPreset::Paper)
+    };
+    let loaded = cell.loaded_part(part).expect("loaded part");
+    let mechanics = Mechanics::new(&loaded);
+    let config = TrialConfig {
+        trials: 200,
+        seed: 1,
+        retries: 3,
+        ..TrialConfig::default()
+    };
+    let run = |planner: &Planner| {
+        let plan = planner.plan(Algorithm::Optimal).expect("plan");
+        run_trials(&mechanics, &plan, planner, &cell, &config, &|| {}).expect("trials")
+    };
+    let nominal = Planner::new(&mechanics, SensorModel::Force { tolerance: 0.2 }).expect("planner");
+    let wrong = |r: &TrialsReport| {
+        r.runs
+            .iter()
+            .filter(|t| t.outcome == TrialOutcome::WrongFinalState)
+            .count()
+    };
+    assert!(wrong(&run(&nominal)) > 0);
+    let uncertainty = Uncertainty {
+        friction: Some([0.30, 0.44]),
+        center_of_mass_mm: 2.0,
+        force_noise_n: 0.02,
+        ..Uncertainty::default()
+    };
+    let (robust, _) = uncertainty
+        .planner(&mechanics, SensorModel::Force { tolerance: 0.2 }, "u")
+        .expect("planner");
+    let report = run(&robust);
+    for r in &report.runs {
+        // The plan's states are the edges the moved part lies on.
+        assert!(r.outcome.cause().is_none(), "trial {}: {r:?}", r.trial);
+    }
+}
+
 #[test]
 fn results_do_not_depend_on_the_number_of_threads() {
     let parts = library();

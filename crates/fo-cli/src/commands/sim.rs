@@ -253,8 +253,13 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         .iter()
         .zip(&args.parts)
         .map(|(part, path)| {
-            cell.loaded_part(part)
-                .with_context(|| path.display().to_string())
+            let loaded = cell
+                .loaded_part(part)
+                .with_context(|| path.display().to_string())?;
+            // The cell's centre-of-mass offset must leave the part a part.
+            cell.true_part(&loaded)
+                .with_context(|| format!("--cell {} with {}", args.cell, path.display()))?;
+            Ok(loaded)
         })
         .collect::<Result<Vec<_>>>()?;
     let all_mechanics: Vec<Mechanics> = loaded.iter().map(Mechanics::new).collect();
