@@ -173,11 +173,15 @@ pub enum PlanError {
         /// Each sample's number of stable states, the part's own first.
         states: Vec<usize>,
     },
-    /// A centre-of-mass variant of a part is not the part with only its centre of mass moved.
-    #[error("centre-of-mass variant {variant} has another outline than the part")]
-    VariantOutlineDiffers {
-        /// Index of the variant (0 is the nominal part).
+    /// The centre-of-mass variants of a part cannot be planned for: fewer than two, a first
+    /// one that is not the part itself, or one that is not the part with only its centre of
+    /// mass moved.
+    #[error("centre-of-mass variant {variant}: {why}")]
+    BadVariants {
+        /// Index of the variant (0 is the part itself).
         variant: usize,
+        /// What is wrong.
+        why: &'static str,
     },
     /// A state set named a state the part does not have, or was empty.
     #[error("state set {states} is not a non-empty set of the part's {n} states")]

@@ -313,8 +313,7 @@ impl Model {
     /// every variant that lie on the same hull edge, or on edges of one symmetry class of the
     /// nominal part. Every variant must be
     /// the same outline; fails as [`Model::for_parts`], and with
-    /// [`PlanError::VariantOutlineDiffers`] when a variant's outline differs from the nominal
-    /// part's.
+    /// [`PlanError::BadVariants`] when a variant's outline differs from the nominal part's.
     pub fn for_variants(variants: &[&Mechanics], sensor: SensorModel) -> Result<Self, PlanError> {
         let mut model = Self::for_parts(variants, sensor)?;
         let edges: Vec<usize> = variants
@@ -325,7 +324,10 @@ impl Model {
             .iter()
             .position(|m| m.part().outline() != variants[0].part().outline())
         {
-            return Err(PlanError::VariantOutlineDiffers { variant });
+            return Err(PlanError::BadVariants {
+                variant,
+                why: "has another outline than the part",
+            });
         }
         // States of different variants can land on two states of one class, so the count of
         // classes may fall in a push: no bound from it.

@@ -122,18 +122,27 @@ impl Planner {
     /// have told the state's hull edge (or its symmetry class), whichever variant it is
     /// ([`Model::for_variants`]). The planner's part is the nominal one (its name and hash), so
     /// plans made with it re-plan and replay with it alone. Fails as [`Model::for_variants`],
-    /// and with [`PlanError::BadStates`] for fewer than two variants or a first one that is
+    /// and with [`PlanError::BadVariants`] for fewer than two variants or a first one that is
     /// not the nominal part (offset 0).
     pub fn for_variants(
         variants: &[(&Mechanics, [f64; 2])],
         sensor: SensorModel,
     ) -> Result<Self, PlanError> {
         let mechanics: Vec<&Mechanics> = variants.iter().map(|(m, _)| *m).collect();
-        if variants.len() < 2 || variants[0].1 != [0.0, 0.0] {
-            return Err(PlanError::BadStates {
-                states: StateSet::EMPTY,
-                n: 0,
-            });
+        match variants {
+            [] | [_] => {
+                return Err(PlanError::BadVariants {
+                    variant: variants.len(),
+                    why: "a plan of centres of mass needs at least two",
+                });
+            }
+            [(_, first), ..] if *first != [0.0, 0.0] => {
+                return Err(PlanError::BadVariants {
+                    variant: 0,
+                    why: "must be the part itself (offset [0, 0])",
+                });
+            }
+            _ => {}
         }
         let model = Model::for_variants(&mechanics, sensor)?;
         let planned: Vec<PlannedPart> = variants

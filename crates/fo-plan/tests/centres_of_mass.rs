@@ -285,3 +285,26 @@ fn a_plan_of_centres_of_mass_round_trips_and_tampering_is_refused() {
             .is_empty()
     );
 }
+
+#[test]
+fn variants_that_are_not_one_part_moved_are_refused() {
+    let parts = library();
+    let part = parts.iter().find(|p| p.name() == "hammer").expect("hammer");
+    let other = parts.iter().find(|p| p.name() == "t-bar").expect("t-bar");
+    let m = Mechanics::new(part);
+    let moved = Mechanics::new(&moved(part, [1.0, 0.0]));
+    let t = Mechanics::new(other);
+    let bad = |variants: &[(&Mechanics, [f64; 2])]| match Planner::for_variants(variants, force()) {
+        Err(PlanError::BadVariants { variant, .. }) => variant,
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(bad(&[(&m, [0.0, 0.0])]), 1);
+    assert_eq!(bad(&[(&moved, [1.0, 0.0]), (&m, [0.0, 0.0])]), 0);
+    assert_eq!(bad(&[(&m, [0.0, 0.0]), (&t, [1.0, 0.0])]), 1);
+    assert!(Planner::for_variants(&[(&m, [0.0, 0.0]), (&moved, [1.0, 0.0])], force()).is_ok());
+    // An offset leaving the hull (the hammer's handle is 12 mm wide).
+    assert!(matches!(
+        Planner::for_offsets(&m, &[[0.0, 0.0], [0.0, 40.0]], force()),
+        Err(PlanError::BadUncertainty { .. })
+    ));
+}
