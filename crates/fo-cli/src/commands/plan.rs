@@ -44,7 +44,8 @@ pub struct Args {
     pub readings: Option<PathBuf>,
     /// With `--sensor force`: plan with force intervals from this model of what the cell does
     /// not know (TOML: `friction = [lo, hi]`, `center_of_mass_mm`,
-    /// `pressure = "linear" | "uniform-to-linear"`, `force_noise_n`, `margin`).
+    /// `pressure = "linear" | "uniform-to-linear"`, `force_noise_n`, `margin`); with a
+    /// centre-of-mass range, for the range's corners, edge midpoints and centre.
     #[arg(long, value_name = "FILE.toml")]
     pub uncertainty: Option<PathBuf>,
     /// Print the plan as JSON (timing goes to stderr).
