@@ -36,7 +36,9 @@ pub struct UncertaintyReport {
     /// the hull edges of their states and their direction. An action at least this far from
     /// every end of its overlap range (a plan with this minimum margin,
     /// [`crate::Planner::with_min_margin_rad`]) stays in the range for every centre of mass of
-    /// the set: it holds in the intersection of their ranges.
+    /// the set: it holds in the intersection of their ranges. A conservative form of what
+    /// [`Uncertainty::planner`] does exactly (its plans need no such margin), for a plan of the
+    /// nominal part's states alone; it knows nothing of states that appear.
     pub range_shift_rad: f64,
 }
 
