@@ -187,6 +187,30 @@ pub(crate) fn no_plan_cap(model: &Model) -> u16 {
     2 * model.n() as u16 + 2
 }
 
+/// A plan of every set of `roots` that follows the shortest sensorless sequence of all states
+/// (paper §3: a blind plan orients from any orientation), branching on the readings but
+/// never choosing by them: every branch lies inside the sequence's image, so the rest of the
+/// sequence orients it. Its decisions and each set's depth; `None` for models that read the
+/// direction (their greedy plans make progress at every push, Lemmas 6.3/6.4) or of several
+/// parts (a blind sequence never tells parts apart), and where no sequence exists.
+pub(crate) fn plan_blind(
+    model: &Model,
+    arcs: &ArcCache,
+    roots: &[StateSet],
+) -> Option<(Decisions, HashMap<StateSet, u16>)> {
+    if model.sensor().senses_direction() || model.parts().len() != 1 {
+        return None;
+    }
+    let cap = usize::from(no_plan_cap(model));
+    let seq = sensorless_plan(model, arcs, model.all_states(), cap).ok()?;
+    let mut decisions = Decisions::new();
+    let mut depths = HashMap::new();
+    for &r in roots {
+        follow(model, r, &seq, &mut decisions, &mut depths).ok()?;
+    }
+    Some((decisions, depths))
+}
+
 /// Plans `set` by the fixed action sequence `seq`, branching on the readings; returns the
 /// length. Sets already decided keep their decision.
 fn follow(

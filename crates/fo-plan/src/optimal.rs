@@ -11,7 +11,7 @@ use std::collections::HashMap;
 use crate::budget::Meter;
 use crate::decisions::{Decided, Decisions};
 use crate::error::PlanError;
-use crate::greedy::{no_plan_cap, plan_greedy};
+use crate::greedy::{no_plan_cap, plan_blind, plan_greedy};
 use crate::levels::{DEEP_LEVEL_BUDGET, LEVEL_BUDGET, Levels};
 use crate::model::Model;
 use crate::search::{Search, Value};
@@ -119,6 +119,20 @@ pub(crate) fn decide(
             for &r in &unproven {
                 plan_greedy(model, arcs, r, &mut greedy, &mut depths, &mut fresh)?;
             }
+        }
+        // Where the blind plan of the sensorless sequence is shorter than the greedy one (a
+        // sensor that barely tells states apart), it is the plan of those roots: all of them,
+        // so that the two never mix.
+        let worst = |d: &HashMap<StateSet, u16>| {
+            unproven
+                .iter()
+                .map(|r| d.get(r).copied().unwrap_or(u16::MAX))
+                .max()
+        };
+        if let Some((blind, blind_depths)) = plan_blind(model, arcs, &unproven)
+            && worst(&blind_depths) < worst(&depths)
+        {
+            greedy = blind;
         }
         // Any set of the greedy plan that the search planned keeps the optimal decision
         // (no longer than the greedy one); the others take the greedy decision.

@@ -154,3 +154,35 @@ fn plan_files_state_their_bound_consistently() {
         assert!(bad.check().is_err(), "{optimal} {lower_bound}");
     }
 }
+
+/// A sensor that barely tells states apart (the rough disc's widths span 0.8 mm, and a ±0.35 mm
+/// reading leaves 26 to 29 of its 32 states in every group): where the budget runs out, the
+/// plan is never longer than the first push and the blind plan, which ignores the readings.
+#[test]
+fn a_plan_the_budget_cuts_short_is_never_longer_than_the_blind_plan() {
+    let part = rough_disc_40();
+    let blind = planner(&part, SensorModel::None, Budget::default())
+        .plan(Algorithm::Optimal)
+        .expect("blind plan");
+    assert!(blind.optimal);
+    for delta_mm in [0.3, 0.35] {
+        let p = planner(
+            &part,
+            SensorModel::Diameter {
+                delta_m: delta_mm * 1e-3,
+            },
+            Budget::expansions(200),
+        );
+        let plan = p.plan(Algorithm::Optimal).expect("plan");
+        let greedy = p.plan(Algorithm::Greedy).expect("greedy plan");
+        assert!(!plan.optimal, "±{delta_mm} mm");
+        assert!(
+            plan.length <= blind.length + 1 && plan.length <= greedy.length,
+            "±{delta_mm} mm: {} pushes, blind {}, greedy {}",
+            plan.length,
+            blind.length,
+            greedy.length
+        );
+        assert_replays(&plan, &p, &format!("±{delta_mm} mm"));
+    }
+}
