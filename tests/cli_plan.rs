@@ -709,7 +709,7 @@ fn a_centre_of_mass_range_is_planned_for_each_of_its_centres_of_mass() {
     );
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("planned for 9 centres of mass within ±2 mm")
+        err.contains("planning for 9 centres of mass within ±2 mm")
             && err.contains("a state stable that the nominal part lacks"),
         "{err}"
     );

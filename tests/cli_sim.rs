@@ -234,7 +234,11 @@ fn retries_carry_trials_on_after_failed_picks_and_untrusted_readings() {
     let (mut carried, mut in_goal) = (0, 0);
     for r in with["runs"].as_array().expect("runs") {
         let pushes = r["pushes"].as_array().expect("pushes");
+        let ended_well = r["outcome"] == "success" || r["outcome"] == "recovered";
         for (k, p) in pushes.iter().enumerate() {
+            if !ended_well && k + 1 == pushes.len() {
+                continue; // the failure that ended the trial
+            }
             match p["failure"].as_str() {
                 None => {}
                 Some("pick_failed") => {
@@ -245,7 +249,7 @@ fn retries_carry_trials_on_after_failed_picks_and_untrusted_readings() {
                 Some(other) => panic!("carried on after {other}: {r}"),
             }
         }
-        if pushes.iter().any(|p| p.get("failure").is_some()) {
+        if ended_well && pushes.iter().any(|p| p.get("failure").is_some()) {
             assert_eq!(r["outcome"], "recovered", "{r}");
             let goal = r["plan_final_states"].as_array().expect("goal");
             in_goal += usize::from(goal.contains(&r["true_final_state"]));
@@ -511,6 +515,30 @@ fn a_part_whose_centre_of_mass_is_off_is_oriented_by_a_plan_for_the_range() {
         r["plan"]["centres_of_mass"].as_array().map(Vec::len),
         Some(9)
     );
+    // A saved plan whose centre of mass is not what its hash says is refused.
+    let text = std::fs::read_to_string(&saved).expect("plan");
+    let mut v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    v["centres_of_mass"][1]["hash"] = "0000000000000000".into();
+    let tampered = dir.path("tampered.json");
+    std::fs::write(&tampered, v.to_string()).expect("write");
+    let out = fo(&["sim", &lb, "--plan", &tampered, "--trials", "2"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("centres_of_mass[1]"),
+        "{}",
+        stderr(&out)
+    );
+    // Its log names the plan's states, so the log calibrates the states the part lay on.
+    let log = dir.path("off.mcap");
+    let out = fo(&[
+        "sim", &lb, "--sensor", "force", "--cell", &cell, "--trials", "20", "--mcap", &log,
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let readings = dir.path("r.toml");
+    let out = fo(&["calibrate", &lb, &log, "-o", &readings]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains(", 0 fitting no state"), "{text}");
     let far = dir.path("far.toml");
     std::fs::write(&far, "center_of_mass_offset_mm = [50.0, 0.0]\n").expect("write");
     let out = fo(&[

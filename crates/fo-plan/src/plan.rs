@@ -596,25 +596,49 @@ impl Plan {
                 );
             }
         }
-        let mut next = 0;
+        let mut next = 0usize;
         for (k, v) in self.centres_of_mass.iter().enumerate() {
-            if v.first_state != next || v.n == 0 || !v.offset_mm.iter().all(|x| x.is_finite()) {
+            if !v.offset_mm.iter().all(|x| x.is_finite()) {
                 return bad(format!(
-                    "centre of mass {k} has states {}..{} (offset {:?} mm), but its states must follow the previous one's from {next}",
-                    v.first_state,
-                    v.first_state + v.n,
+                    "centres_of_mass[{k}].offset_mm {:?} is not finite",
                     v.offset_mm
                 ));
             }
-            next += v.n;
-            if let Some(s) = self.states[v.first_state.min(self.states.len())..]
+            if self.centres_of_mass[..k]
                 .iter()
-                .take(v.n)
-                .find(|s| s.variant != Some(k))
+                .any(|o| o.offset_mm == v.offset_mm)
             {
                 return bad(format!(
-                    "state {} lies in centre of mass {k}'s range but names variant {:?}",
-                    s.id, s.variant
+                    "centres_of_mass lists offset {:?} mm twice",
+                    v.offset_mm
+                ));
+            }
+            if v.first_state != next {
+                return bad(format!(
+                    "centres_of_mass[{k}].first_state is {}, but its states must follow the previous ones' from {next}",
+                    v.first_state
+                ));
+            }
+            next = match next.checked_add(v.n) {
+                Some(end) if v.n > 0 && end <= self.states.len() => end,
+                _ => {
+                    return bad(format!(
+                        "centres_of_mass[{k}].n is {}, but it must be at least 1 and fit in the plan's {} states",
+                        v.n,
+                        self.states.len()
+                    ));
+                }
+            };
+            if let Some(s) = self.states[v.first_state..next]
+                .iter()
+                .find(|s| s.variant != Some(k))
+            {
+                let named = s
+                    .variant
+                    .map_or_else(|| "none".to_owned(), |x| x.to_string());
+                return bad(format!(
+                    "state {} lies in centres_of_mass[{k}]'s range but names variant {named}",
+                    s.id
                 ));
             }
         }

@@ -170,7 +170,7 @@ impl Planner {
     /// The planner of the part of `mechanics` with its centre of mass at each of `offsets_mm`
     /// (mm, part frame, from its own; the first must be `[0, 0]`), as
     /// [`Planner::for_variants`]: how a plan's [`Plan::centres_of_mass`] are planned for
-    /// again. Fails with [`PlanError::BadUncertainty`] where an offset leaves the hull.
+    /// again. Fails with [`PlanError::BadVariants`] where an offset leaves the hull.
     pub fn for_offsets(
         mechanics: &Mechanics,
         offsets_mm: &[[f64; 2]],
@@ -179,12 +179,17 @@ impl Planner {
         let config = *mechanics.limit_surface_config();
         let moved = offsets_mm
             .iter()
-            .map(|&o| {
+            .enumerate()
+            .map(|(k, &o)| {
                 if o == [0.0, 0.0] {
                     Ok(mechanics.clone())
                 } else {
                     crate::robust::moved_part(mechanics.part(), o)
                         .map(|p| Mechanics::with_limit_surface(&p, &config))
+                        .map_err(|_| PlanError::BadVariants {
+                            variant: k,
+                            why: "its offset moves the centre of mass out of the part",
+                        })
                 }
             })
             .collect::<Result<Vec<_>, _>>()?;

@@ -8,6 +8,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::PlanError;
 
+/// The largest sensor noise accepted (N): far above any F/T sensor's, and small enough that the
+/// widened intervals stay finite.
+const MAX_FORCE_NOISE_N: f64 = 1000.0;
+
 /// What the cell does not know about a push. Every field has a default
 /// ([`Uncertainty::default`]: nothing unknown but a 5 % margin).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -97,8 +101,8 @@ impl Uncertainty {
         if !ok(self.center_of_mass_mm) {
             return Err(bad("center_of_mass_mm", "must be a finite number ≥ 0"));
         }
-        if !ok(self.force_noise_n) {
-            return Err(bad("force_noise_n", "must be a finite number ≥ 0"));
+        if !(ok(self.force_noise_n) && self.force_noise_n <= MAX_FORCE_NOISE_N) {
+            return Err(bad("force_noise_n", "must be a number from 0 to 1000 N"));
         }
         if !(ok(self.margin) && self.margin < 1.0) {
             return Err(bad("margin", "must be at least 0 and less than 1"));

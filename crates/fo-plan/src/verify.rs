@@ -164,7 +164,8 @@ pub fn verify(
                             Err(format!("ends in {states:?}, which is not one goal"))
                         }
                         Some(s) if states.contains(&s) => Ok(()),
-                        other => Err(format!("ended in {states:?} but the part is in {other:?}")),
+                        Some(s) => Err(format!("ended in {states:?} but the part is in state {s}")),
+                        None => Err(format!("ended in {states:?} before any push")),
                     };
                 }
                 Step::Lost { possible } => {

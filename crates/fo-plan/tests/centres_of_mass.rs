@@ -272,6 +272,8 @@ fn a_plan_of_centres_of_mass_round_trips_and_tampering_is_refused() {
             v["centres_of_mass"] = serde_json::Value::Array(vec![first]);
         },
         &|v| v["states"][0]["part"] = 0.into(),
+        &|v| v["centres_of_mass"][2]["offset_mm"] = v["centres_of_mass"][1]["offset_mm"].clone(),
+        &|v| v["centres_of_mass"][8]["n"] = u64::MAX.into(),
     ] {
         assert!(matches!(tampered(edit), Err(PlanError::BadPlan(_))));
     }
@@ -305,6 +307,6 @@ fn variants_that_are_not_one_part_moved_are_refused() {
     // An offset leaving the hull (the hammer's handle is 12 mm wide).
     assert!(matches!(
         Planner::for_offsets(&m, &[[0.0, 0.0], [0.0, 40.0]], force()),
-        Err(PlanError::BadUncertainty { .. })
+        Err(PlanError::BadVariants { variant: 1, .. })
     ));
 }

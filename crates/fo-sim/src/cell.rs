@@ -90,7 +90,20 @@ pub struct CellConfig {
     /// part frame; each component within ±100 mm, and inside the hull): the cell pushes that
     /// part, while plans are made for the file's. A plan for a centre-of-mass range
     /// (`fo plan --uncertainty`) holds for it where it lies in the range. Default `[0, 0]`.
+    #[serde(deserialize_with = "pair")]
     pub center_of_mass_offset_mm: [f64; 2],
+}
+
+/// An `[x, y]` pair, refusing any other number of elements.
+fn pair<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+    let values = Vec::<f64>::deserialize(d)?;
+    match values[..] {
+        [x, y] => Ok([x, y]),
+        _ => Err(serde::de::Error::invalid_length(
+            values.len(),
+            &"an array of two numbers [x, y]",
+        )),
+    }
 }
 
 impl Default for CellConfig {

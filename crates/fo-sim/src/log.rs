@@ -59,7 +59,8 @@ pub struct LoggedPush {
     pub branch: Option<usize>,
     /// States the part may be in after the push.
     pub states_after: Vec<usize>,
-    /// The simulation's truth of the push, with its recording.
+    /// The simulation's truth of the push, with its recording; its true state is the plan's id
+    /// (`None` where the plan has no state at that stable angle).
     pub truth: PushTruth,
 }
 

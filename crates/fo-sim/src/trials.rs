@@ -20,7 +20,7 @@ use fo_sense::Anomaly;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::cell::{CellConfig, CellFailure, SimulatedCell};
+use crate::cell::{CellConfig, CellFailure, PushTruth, SimulatedCell};
 use crate::error::SimError;
 use crate::log::{CellLog, LoggedPush};
 use crate::rng::Rng;
@@ -172,9 +172,8 @@ pub struct TrialPush {
     pub branch: Option<usize>,
     /// Whether the executor re-planned after this push.
     pub replanned: bool,
-    /// Why the push failed, for a failed push the trial carried on after
-    /// ([`TrialConfig::retries`]; `None` otherwise, and for the failure that ended a trial,
-    /// which is its outcome).
+    /// Why the push failed (`None` for a push that gave a reading): for a failed push the
+    /// trial carried on after ([`TrialConfig::retries`]) or the one that ended it.
     pub failure: Option<FailureCause>,
     /// Whether a conveyor jerk happened.
     pub jerked: bool,
@@ -601,14 +600,22 @@ fn trial(
             reading: record.reading,
             branch: record.branch,
             replanned: record.replanned,
-            // The simulated cell carries on only after these two (`SimulatedCell::failed_push`).
-            failure: record.retried.map(|effect| {
-                if effect == FailedPush::NotMade {
-                    FailureCause::PickFailed
-                } else {
-                    FailureCause::SensingAnomaly
-                }
-            }),
+            failure: match record.retried {
+                // The simulated cell carries on only after these two
+                // (`SimulatedCell::failed_push`).
+                Some(FailedPush::NotMade) => Some(FailureCause::PickFailed),
+                Some(_) => Some(FailureCause::SensingAnomaly),
+                // The failed push that ended the trial: its outcome.
+                None if record.reading.is_none() => outcome.cause().filter(|c| {
+                    matches!(
+                        c,
+                        FailureCause::PickFailed
+                            | FailureCause::SensingAnomaly
+                            | FailureCause::DidNotSettle
+                    )
+                }),
+                None => None,
+            },
             jerked: truth.jerked,
             sim_time_s: truth.sim_time_s,
         })
@@ -622,7 +629,11 @@ fn trial(
                 reading: record.reading,
                 branch: record.branch,
                 states_after: record.states_after.clone(),
-                truth: truth.clone(),
+                // The log speaks the plan's ids, as the report does.
+                truth: PushTruth {
+                    true_state: truth.true_state.and_then(plan_id),
+                    ..truth.clone()
+                },
             })
             .collect()
     });

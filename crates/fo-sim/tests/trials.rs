@@ -143,11 +143,14 @@ fn paper_cell_trials_carry_on_after_failed_picks_and_untrusted_readings() {
                         );
                         assert!(push.replanned, "{what}");
                     }
+                    // The failure that ended a trial (a part that did not settle).
+                    Some(_) if k + 1 == run.pushes.len() && run.outcome.cause().is_some() => {}
                     Some(other) => panic!("{what}: carried on after {other:?}"),
                     None => {}
                 }
             }
-            let carried_on = run.pushes.iter().any(|p| p.failure.is_some());
+            let carried_on =
+                run.pushes.iter().any(|p| p.failure.is_some()) && run.outcome.cause().is_none();
             if carried_on && run.outcome.cause().is_none() {
                 assert_eq!(run.outcome, TrialOutcome::Recovered, "{what}");
             }

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result, anyhow, bail};
 use fo_geom::{Mechanics, Part};
-use fo_mcap::{LogError, PushEvent, TopicReader};
+use fo_mcap::{EventDirection, LogError, PushEvent, TopicReader};
 use fo_plan::{
     CalibrationConfig, ForceIntervals, PartRef, ReadingsFile, RecordedPush, Unfit, calibrate,
 };
@@ -82,7 +82,15 @@ fn simulated_events(path: &Path) -> Result<Vec<PushEvent>> {
     loop {
         match reader.next_message() {
             Ok(Some(m)) => {
-                if m.message.true_state >= 0 {
+                // Events of pushes that were made: a failed pick has no state, no motion and no
+                // reading (and no stream). A push whose final state the plan does not know
+                // (true state −1: a part whose centre of mass the cell moved) was made.
+                let e = &m.message;
+                let made = e.true_state >= 0
+                    || e.true_direction != EventDirection::None
+                    || e.direction != EventDirection::None
+                    || e.force_n.is_finite();
+                if made {
                     out.push(m.message);
                 }
             }
@@ -210,7 +218,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     let unknown = pushes.iter().filter(|p| p.state.is_none()).count();
     if !args.states_from_jumps && unknown > 0 {
         crate::errln!(
-            "fo: warning: {unknown} push(es) have no push event to say their final state: left out (--states-from-jumps takes it from the landing jump)"
+            "fo: warning: {unknown} push(es) have no final state of the part in their push event (no event, or a state the part file lacks): left out (--states-from-jumps takes it from the landing jump)"
         );
         pushes.retain(|p| p.state.is_some());
     }

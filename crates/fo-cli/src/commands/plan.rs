@@ -248,7 +248,7 @@ pub fn with_uncertainty(
             ),
         };
         crate::errln!(
-            "fo: {}: planned for {} centres of mass within ±{} mm ({} states in all{changes}): every action holds for each",
+            "fo: {}: planning for {} centres of mass within ±{} mm ({} states in all{changes}): every action must hold for each",
             name(),
             robust.parts().len(),
             fo_geom::number::short(model.center_of_mass_mm),
@@ -263,14 +263,17 @@ pub fn with_uncertainty(
 
 /// `planner`'s plan by `algorithm`; for a planner of centres of mass, a failure says so.
 pub fn plan_with(planner: &Planner, algorithm: Algorithm, label: &str) -> Result<fo_plan::Plan> {
-    planner.plan(algorithm).with_context(|| {
-        if planner.is_variants() {
-            format!(
+    planner.plan(algorithm).map_err(|e| {
+        let context = match e {
+            fo_plan::PlanError::NoPlan { .. } if planner.is_variants() => format!(
                 "{label}: no plan holds for every centre of mass of the --uncertainty range (a smaller center_of_mass_mm may have one)"
-            )
-        } else {
-            label.to_owned()
-        }
+            ),
+            fo_plan::PlanError::NoPlanWithinMargin { .. } if planner.is_variants() => format!(
+                "{label}: no plan of that margin holds for every centre of mass of the --uncertainty range"
+            ),
+            _ => label.to_owned(),
+        };
+        anyhow::Error::new(e).context(context)
     })
 }
 

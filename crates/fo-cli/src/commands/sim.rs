@@ -24,6 +24,10 @@ use crate::commands::plan::{
 };
 use crate::{args, interrupt, load};
 
+/// Most failed pushes `--retries` carries a trial on after: a quarter of the 256 pushes a trial
+/// may make ([`fo_plan::DEFAULT_MAX_PUSHES`]), so that the retries are spent first.
+const MAX_RETRIES: u64 = 64;
+
 /// Flags of `fo sim`.
 #[derive(Debug, clap::Args, PartialEq)]
 pub struct Args {
@@ -72,9 +76,9 @@ pub struct Args {
     /// Carry a trial on after up to N failed pushes: a failed pick is made again, and after a
     /// push whose reading cannot be trusted (a sensing anomaly) the trial re-plans from every
     /// state the push can have led to (not with --no-replan). Default 0: such a push ends the
-    /// trial, as in the paper's cell.
+    /// trial, as in the paper's cell. At most 64 (a trial stops at 256 pushes).
     #[arg(long, value_name = "N", default_value_t = 0, allow_negative_numbers = true,
-          value_parser = args::count_usize::<0, { fo_plan::DEFAULT_MAX_PUSHES as u64 }>)]
+          value_parser = args::count_usize::<0, MAX_RETRIES>)]
     pub retries: usize,
     /// Print the JSON report (`fo-sim-report/1`) instead of text.
     #[arg(long)]
@@ -180,7 +184,8 @@ struct PushJson {
     direction_true: Option<Rotation>,
     reading: Option<ReadingJson>,
     branch: Option<usize>,
-    /// For a failed push the trial carried on after (`--retries`): why it failed.
+    /// For a failed push (one the trial carried on after with `--retries`, or the one that
+    /// ended it): why it failed.
     #[serde(skip_serializing_if = "Option::is_none")]
     failure: Option<&'static str>,
     /// Whether a conveyor jerk happened in this push.
@@ -513,7 +518,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     // Several parts: success is the right part and its state (or symmetry class).
     for (p, t) in plan.parts.iter().zip(&tallies) {
         crate::outln!(
-            "    {}: {} of {} trials oriented ({} right away, {} after a re-plan)",
+            "    {}: {} of {} trials oriented ({} right away, {} after a re-plan or a retry)",
             p.name,
             t.successes + t.recovered,
             t.trials,
@@ -542,14 +547,18 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             TrialOutcome::WrongFinalState if several => format!(
                 ": {} ended on state {}, the plan says {:?}",
                 plan.parts.get(r.part).map_or("?", |p| p.name.as_str()),
-                r.true_final_state
-                    .map_or_else(|| "?".to_owned(), |s| s.to_string()),
+                r.true_final_state.map_or_else(
+                    || "a state the plan does not know".to_owned(),
+                    |s| s.to_string()
+                ),
                 r.plan_final_states.clone().unwrap_or_default()
             ),
             TrialOutcome::WrongFinalState => format!(
                 ": ended on state {}, the plan says {:?}",
-                r.true_final_state
-                    .map_or_else(|| "?".to_owned(), |s| s.to_string()),
+                r.true_final_state.map_or_else(
+                    || "a state the plan does not know".to_owned(),
+                    |s| s.to_string()
+                ),
                 r.plan_final_states.clone().unwrap_or_default()
             ),
             _ => String::new(),
@@ -659,9 +668,28 @@ fn load_plan(
             planner(mechanics, plan.sensor.model()?, plan.min_margin_deg).with_context(name)?
         } else {
             let offsets: Vec<[f64; 2]> = plan.centres_of_mass.iter().map(|v| v.offset_mm).collect();
-            Planner::for_offsets(mechanics, &offsets, plan.sensor.model()?)
+            let planner = Planner::for_offsets(mechanics, &offsets, plan.sensor.model()?)
                 .and_then(|p| p.with_min_margin_rad(plan.min_margin_deg.to_radians()))
-                .with_context(name)?
+                .with_context(name)?;
+            // Each centre of mass is the part with its centre of mass at that offset.
+            if let Some((k, (v, p))) = plan
+                .centres_of_mass
+                .iter()
+                .zip(planner.parts())
+                .enumerate()
+                .find(|(_, (v, p))| v.hash != p.hash || v.n != p.states.n)
+            {
+                bail!(
+                    "{}: centres_of_mass[{k}] (offset {:?} mm) has hash {} and {} states, but the part with its centre of mass there has hash {} and {} states",
+                    name(),
+                    v.offset_mm,
+                    v.hash,
+                    v.n,
+                    p.hash,
+                    p.states.n
+                );
+            }
+            planner
         };
         if let Some(intervals) = &plan.sensor.force_intervals {
             planner = planner
@@ -669,7 +697,7 @@ fn load_plan(
                 .with_context(name)?;
         }
         let bare;
-        let replayed_by = if for_loaded {
+        let replayed_by = if for_loaded || planner.is_variants() {
             &planner
         } else {
             bare = Planner::new(&Mechanics::new(part), plan.sensor.model()?).with_context(name)?;
