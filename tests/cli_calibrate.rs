@@ -210,7 +210,7 @@ fn logs_of_another_part_repeated_inputs_and_traces_without_states() {
     let o = fo(&["calibrate", &part("hammer"), &trace, "-o", &out]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("no push event to say their final state"),
+        stderr(&o).contains("no final state of the part in their push event"),
         "{}",
         stderr(&o)
     );

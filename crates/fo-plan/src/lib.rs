@@ -9,7 +9,12 @@
 //! found, never longer than the greedy plan, with `optimal: false` and its proven lower bound.
 //! A planner of several parts ([`Planner::for_parts`], at most 64 states in all) makes one plan
 //! whose every leaf knows which part arrived and its state (or symmetry class), for a feeder
-//! carrying a mix of parts; [`Planner::identification`] prices telling them apart alone.
+//! carrying a mix of parts; [`Planner::identification`] prices telling them apart alone. What
+//! the cell does not know ([`Uncertainty`]: the friction range, the centre of mass within a
+//! square, the support pressure, the sensor's noise) gives force intervals and, with a
+//! centre-of-mass range, the planner of the square's centres of mass
+//! ([`Uncertainty::planner`], [`Planner::for_variants`]), whose plans hold for each of them
+//! and plan for states stable for some of them only.
 //!
 //! ```
 //! use fo_geom::Part;

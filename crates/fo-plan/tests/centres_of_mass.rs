@@ -27,6 +27,14 @@ fn force() -> SensorModel {
     SensorModel::Force { tolerance: 0.2 }
 }
 
+/// The shipped part of that name.
+fn shipped(name: &str) -> Part {
+    library()
+        .into_iter()
+        .find(|p| p.name() == name)
+        .unwrap_or_else(|| panic!("parts/ has no {name}"))
+}
+
 /// `part` with its centre of mass moved by `offset_mm`.
 fn moved(part: &Part, offset_mm: [f64; 2]) -> Part {
     let mut spec = part.to_spec();
@@ -205,10 +213,7 @@ fn every_centre_of_mass_in_the_square_is_oriented() {
 /// misses runs at centres of mass between the samples; the plan of the samples misses none.
 #[test]
 fn a_state_that_may_appear_is_planned_for() {
-    let part = library()
-        .into_iter()
-        .find(|p| p.name() == "l-bracket")
-        .expect("l-bracket");
+    let part = shipped("l-bracket");
     let mechanics = Mechanics::new(&part);
     let u = uncertainty(2.0);
     let (planner, report) = u.planner(&mechanics, force(), "u").expect("planner");
@@ -239,10 +244,7 @@ fn a_state_that_may_appear_is_planned_for() {
 
 #[test]
 fn a_plan_of_centres_of_mass_round_trips_and_tampering_is_refused() {
-    let part = library()
-        .into_iter()
-        .find(|p| p.name() == "hammer")
-        .expect("hammer");
+    let part = shipped("hammer");
     let mechanics = Mechanics::new(&part);
     let (planner, _) = uncertainty(1.0)
         .planner(&mechanics, force(), "u")
@@ -290,12 +292,10 @@ fn a_plan_of_centres_of_mass_round_trips_and_tampering_is_refused() {
 
 #[test]
 fn variants_that_are_not_one_part_moved_are_refused() {
-    let parts = library();
-    let part = parts.iter().find(|p| p.name() == "hammer").expect("hammer");
-    let other = parts.iter().find(|p| p.name() == "t-bar").expect("t-bar");
-    let m = Mechanics::new(part);
-    let moved = Mechanics::new(&moved(part, [1.0, 0.0]));
-    let t = Mechanics::new(other);
+    let part = shipped("hammer");
+    let m = Mechanics::new(&part);
+    let moved = Mechanics::new(&moved(&part, [1.0, 0.0]));
+    let t = Mechanics::new(&shipped("t-bar"));
     let bad = |variants: &[(&Mechanics, [f64; 2])]| match Planner::for_variants(variants, force()) {
         Err(PlanError::BadVariants { variant, .. }) => variant,
         other => panic!("{other:?}"),
