@@ -100,6 +100,7 @@ mod tests {
             let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
                 .join("tests/common")
                 .join(format!("{name}.toml"));
+            // ok: a test of the shipped fixtures, which parse.
             let part = fo_geom::Part::from_path(&path).expect("a fixture");
             let sensor = SensorModel::Diameter {
                 delta_m: delta_mm * 1e-3,

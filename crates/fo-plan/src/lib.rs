@@ -60,6 +60,7 @@ pub mod budget;
 pub mod calibration;
 pub mod cell;
 mod cover;
+#[cfg(test)]
 mod cross_check;
 mod decisions;
 pub mod error;

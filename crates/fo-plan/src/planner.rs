@@ -176,21 +176,14 @@ impl Planner {
         offsets_mm: &[[f64; 2]],
         sensor: SensorModel,
     ) -> Result<Self, PlanError> {
-        let config = *mechanics.limit_surface_config();
         let moved = offsets_mm
             .iter()
             .enumerate()
             .map(|(k, &o)| {
-                if o == [0.0, 0.0] {
-                    Ok(mechanics.clone())
-                } else {
-                    crate::robust::moved_part(mechanics.part(), o)
-                        .map(|p| Mechanics::with_limit_surface(&p, &config))
-                        .map_err(|_| PlanError::BadVariants {
-                            variant: k,
-                            why: "its offset moves the centre of mass out of the part",
-                        })
-                }
+                crate::robust::moved_mechanics(mechanics, o).map_err(|_| PlanError::BadVariants {
+                    variant: k,
+                    why: "its offset moves the centre of mass out of the part",
+                })
             })
             .collect::<Result<Vec<_>, _>>()?;
         let variants: Vec<(&Mechanics, [f64; 2])> =

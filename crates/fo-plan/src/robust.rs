@@ -98,12 +98,10 @@ impl Uncertainty {
             [0.0, d],
             [-d, 0.0],
         ];
-        let config = *mechanics.limit_surface_config();
-        let mut variants = vec![([0.0, 0.0], mechanics.clone())];
-        for &offset in &offsets[1..SAMPLES] {
-            let moved = moved_part(mechanics.part(), offset)?;
-            variants.push((offset, Mechanics::with_limit_surface(&moved, &config)));
-        }
+        let mut variants = offsets[..SAMPLES]
+            .iter()
+            .map(|&offset| Ok((offset, moved_mechanics(mechanics, offset)?)))
+            .collect::<Result<Vec<_>, PlanError>>()?;
         let count = |v: &[([f64; 2], Mechanics)]| -> usize {
             v.iter().map(|(_, m)| m.push_model().n()).sum()
         };
@@ -258,6 +256,22 @@ impl Uncertainty {
         report.unstable_somewhere.sort_unstable();
         Ok((ranges, report))
     }
+}
+
+/// The mechanics of the part of `mechanics` with its centre of mass moved by `offset_mm` (mm),
+/// solved as `mechanics` is (itself for no offset); fails when the offset leaves the hull.
+pub(crate) fn moved_mechanics(
+    mechanics: &Mechanics,
+    offset_mm: [f64; 2],
+) -> Result<Mechanics, PlanError> {
+    if offset_mm == [0.0, 0.0] {
+        return Ok(mechanics.clone());
+    }
+    let moved = moved_part(mechanics.part(), offset_mm)?;
+    Ok(Mechanics::with_limit_surface(
+        &moved,
+        mechanics.limit_surface_config(),
+    ))
 }
 
 /// `part` with its centre of mass moved by `offset_mm` (mm); fails when that leaves the hull.

@@ -339,14 +339,21 @@ impl CellConfig {
             .sensor(self.sensor.clone())
     }
 
+    /// Whether the cell pushes the part with its centre of mass moved
+    /// ([`CellConfig::center_of_mass_offset_mm`] is not zero).
+    #[must_use]
+    pub fn moves_center_of_mass(&self) -> bool {
+        self.center_of_mass_offset_mm != [0.0, 0.0]
+    }
+
     /// The part the cell really pushes: the part as it carries it ([`CellConfig::loaded_part`])
     /// with its centre of mass moved by [`CellConfig::center_of_mass_offset_mm`]; the part
     /// itself without an offset. Fails where the moved centre of mass leaves the hull.
     pub fn true_part(&self, loaded: &Part) -> Result<Part, SimError> {
-        let [x, y] = self.center_of_mass_offset_mm;
-        if x == 0.0 && y == 0.0 {
+        if !self.moves_center_of_mass() {
             return Ok(loaded.clone());
         }
+        let [x, y] = self.center_of_mass_offset_mm;
         let mut spec = loaded.to_spec();
         spec.center_of_mass_m = Some(loaded.center_of_mass() + nalgebra::Vector2::new(x, y) * 1e-3);
         Part::new(spec).map_err(|_| SimError::InvalidConfig {

@@ -415,17 +415,13 @@ fn run_batches(
     }
     cell.validate()?;
     // The parts the cell really pushes (their centre of mass moved, where the cell says so).
-    let moved = cell.center_of_mass_offset_mm != [0.0, 0.0];
-    let truths: Vec<Mechanics> = if moved {
-        parts
+    let moved: Vec<Mechanics>;
+    let truths: Vec<&Mechanics> = if cell.moves_center_of_mass() {
+        moved = parts
             .iter()
             .map(|m| Ok(Mechanics::new(&cell.true_part(m.part())?)))
-            .collect::<Result<_, SimError>>()?
-    } else {
-        Vec::new()
-    };
-    let truths: Vec<&Mechanics> = if moved {
-        truths.iter().collect()
+            .collect::<Result<_, SimError>>()?;
+        moved.iter().collect()
     } else {
         parts.to_vec()
     };
@@ -485,7 +481,7 @@ fn run_batches(
 
 /// The plan's id of the state `local` of the part the cell pushes (`truth`, the planner's part
 /// `part`): the planner's own id where the cell pushes the planned part; for a part whose
-/// centre of mass the cell moved, the plan's state of part `part` at the same stable angle ψ
+/// centre of mass the cell `moved`, the plan's state of part `part` at the same stable angle ψ
 /// (for a plan of centres of mass, the lowest such id: they are one edge), `None` where the
 /// plan has no such state.
 fn plan_state(
@@ -494,9 +490,10 @@ fn plan_state(
     part: usize,
     truth: &Mechanics,
     local: usize,
+    moved: bool,
 ) -> Option<usize> {
     let planned = planner.parts().get(part)?;
-    if planned.hash == truth.part().content_hash() {
+    if !moved {
         return Some(planned.states.first + local);
     }
     let psi = truth.push_model().states().get(local)?.psi_rad;
@@ -544,7 +541,9 @@ fn trial(
         0
     };
     let mechanics = truths[part];
-    let plan_id = |local: usize| plan_state(executor.plan(), planner, part, mechanics, local);
+    let moved = cell_config.moves_center_of_mass();
+    let plan_id =
+        |local: usize| plan_state(executor.plan(), planner, part, mechanics, local, moved);
     let facing = TAU * rng.uniform();
     let reads = executor.plan().sensor.kind;
     let mut cell = SimulatedCell::new(mechanics, cell_config, reads, facing, rng.next_u64())?;

@@ -232,21 +232,17 @@ pub fn with_uncertainty(
         .planner(mechanics, planner.sensor(), &path.display().to_string())
         .with_context(name)?;
     if robust.is_variants() {
-        let changes = match (
-            report.unstable_somewhere.is_empty(),
-            report.new_states_at_mm.is_empty(),
-        ) {
-            (true, true) => String::new(),
-            (false, true) => format!(
-                "; states {:?} are not stable for all of them",
+        let mut said = Vec::new();
+        if !report.unstable_somewhere.is_empty() {
+            said.push(format!(
+                "states {:?} are not stable for all of them",
                 report.unstable_somewhere
-            ),
-            (true, false) => "; some make a state stable that the nominal part lacks".to_owned(),
-            (false, false) => format!(
-                "; states {:?} are not stable for all of them, and some make a state stable that the nominal part lacks",
-                report.unstable_somewhere
-            ),
-        };
+            ));
+        }
+        if !report.new_states_at_mm.is_empty() {
+            said.push("some make a state stable that the nominal part lacks".to_owned());
+        }
+        let changes: String = said.iter().map(|s| format!("; {s}")).collect();
         crate::errln!(
             "fo: {}: planning for {} centres of mass within ±{} mm ({} states in all{changes}): every action must hold for each",
             name(),
