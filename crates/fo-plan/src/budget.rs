@@ -162,7 +162,6 @@ impl Meter {
     }
 
     /// Expansions made so far.
-    #[cfg(test)]
     pub fn expansions(&self) -> u64 {
         self.expansions
     }

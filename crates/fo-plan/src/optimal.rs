@@ -21,6 +21,9 @@ use crate::set::StateSet;
 /// Expansions of the short search that decides whether deeper levels are worth building.
 const TRIAL_EXPANSIONS: u64 = 500;
 
+/// Expansions of each root's first round of search; each further round doubles them.
+const FIRST_ROUND_EXPANSIONS: u64 = 2_000;
+
 /// Optimal decisions (an action per non-goal set) planning every set of `roots`, searched
 /// within `meter` (started when the planner was called).
 pub(crate) fn decide(
@@ -80,14 +83,77 @@ pub(crate) fn decide(
             search.grow_levels(roots, cap, DEEP_LEVEL_BUDGET);
         }
     }
-    search.set_meter(meter);
+    // Each root's search, in rounds of doubling budgets: iterative deepening raises its lower
+    // bound, and between rounds a depth-first search for a plan one push shorter than the best
+    // known lowers its upper bound, so a root the budget cuts short keeps the shortest plan
+    // found (the greedy plan can be far longer than optimal where readings tell few states
+    // apart: BENCHMARKS.md, "Anytime planning").
+    let mut values: Vec<(StateSet, Value)> = sorted
+        .iter()
+        .map(|&r| (r, Value::BudgetSpent { lower_bound: 0 }))
+        .collect();
+    let mut round = FIRST_ROUND_EXPANSIONS;
+    // Once the worst case is proven, the other roots are searched on for at most as many
+    // expansions again (their own optimal plans make the average plan shorter).
+    let mut stop_at: Option<u64> = None;
+    'rounds: loop {
+        // The longest known plans first: they decide the plan's length.
+        values.sort_by_key(|(r, _)| std::cmp::Reverse(search.known_plan_length(*r)));
+        for i in 0..values.len() {
+            let (r, value) = values[i];
+            if !matches!(value, Value::BudgetSpent { .. }) {
+                continue;
+            }
+            let left = stop_at.map_or(u64::MAX, |s| s.saturating_sub(meter.expansions()));
+            if left == 0 {
+                break 'rounds;
+            }
+            search.set_meter(meter.capped(round.min(left)));
+            let value = search.value(r, cap_of(&r));
+            meter.absorb(&search.take_meter());
+            values[i].1 = value;
+            if let Value::BudgetSpent { lower_bound } = value {
+                search.set_meter(meter.capped(round / 2));
+                shorten(&mut search, r, lower_bound);
+                meter.absorb(&search.take_meter());
+            }
+            if meter.is_spent() {
+                break 'rounds;
+            }
+            if stop_at.is_none() && worst_case_proven(&search, &values) {
+                let spent = meter.expansions();
+                stop_at = Some(spent.saturating_add(spent.max(FIRST_ROUND_EXPANSIONS)));
+            }
+        }
+        if values
+            .iter()
+            .all(|(_, v)| !matches!(v, Value::BudgetSpent { .. }))
+        {
+            break;
+        }
+        round = round.saturating_mul(2);
+    }
+    values.sort_by_key(|(r, _)| *r);
+    // Optimal plans of the roots proven, each branch planned optimally in turn: within as
+    // many expansions as the search took where it settled every root, else within those of a
+    // first round. Where the branches' optima are not known yet (the search stopped once the
+    // worst case was proven) they can cost far more than the proof, and past the budget the
+    // plan the search found, as long, is given.
+    let settled = values
+        .iter()
+        .all(|(_, v)| !matches!(v, Value::BudgetSpent { .. }));
+    let extraction = if settled {
+        FIRST_ROUND_EXPANSIONS.max(meter.expansions())
+    } else {
+        FIRST_ROUND_EXPANSIONS
+    };
+    search.set_meter(meter.capped(extraction));
     let mut optimal = Decisions::new();
     let mut lower_bounds = HashMap::new();
-    // Roots the search did not plan in time: the greedy plan orients them.
+    // Roots the search did not plan optimally in time: the best plan it knows orients them.
     let mut unproven = Vec::new();
-    for r in sorted {
-        let cap = cap_of(&r);
-        match search.value(r, cap) {
+    for &(r, value) in &values {
+        match value {
             Value::Optimal(v) => {
                 lower_bounds.insert(r, v);
                 // Sets the roots before planned keep their decisions.
@@ -103,7 +169,7 @@ pub(crate) fn decide(
             Value::NoPlan => {
                 return Err(PlanError::NoPlan {
                     states: r,
-                    max_pushes: usize::from(cap),
+                    max_pushes: usize::from(cap_of(&r)),
                 });
             }
             Value::BudgetSpent { lower_bound } => {
@@ -120,21 +186,39 @@ pub(crate) fn decide(
                 plan_greedy(model, arcs, r, &mut greedy, &mut depths, &mut fresh)?;
             }
         }
-        // Where the blind plan of the sensorless sequence is shorter than the greedy one (a
-        // sensor that barely tells states apart), it is the plan of those roots: all of them,
-        // so that the two never mix.
+        // The plans the search found, each no longer than the greedy one; all of them or
+        // none, so that they never mix with the blind plan.
+        let mut known = optimal.clone();
+        let mut lengths: HashMap<StateSet, u16> = HashMap::new();
+        let found = unproven.iter().all(|&r| {
+            let depth = search
+                .extract_known(r, &mut known)
+                .then(|| plan_depth(model, r, &known))
+                .flatten();
+            depth.inspect(|&d| {
+                lengths.insert(r, d);
+            })
+            .is_some()
+        });
+        if !found {
+            lengths = depths.clone();
+        }
+        // Where the blind plan of the sensorless sequence is shorter (a sensor that barely
+        // tells states apart), it is the plan of those roots.
         let worst = |d: &HashMap<StateSet, u16>| {
             unproven
                 .iter()
                 .map(|r| d.get(r).copied().unwrap_or(u16::MAX))
                 .max()
         };
-        if let Some((blind, blind_depths)) = plan_blind(model, arcs, &unproven)
-            && worst(&blind_depths) < worst(&depths)
-        {
-            greedy = blind;
+        match plan_blind(model, arcs, &unproven) {
+            Some((blind, blind_depths)) if worst(&blind_depths) < worst(&lengths) => {
+                greedy = blind;
+            }
+            _ if found => optimal = known,
+            _ => {}
         }
-        // Any set of the greedy plan that the search planned keeps the optimal decision
+        // Any set of the greedy plan that the search planned keeps the search's decision
         // (no longer than the greedy one); the others take the greedy decision.
         for (s, a) in greedy {
             optimal.entry(s).or_insert(a);
@@ -144,6 +228,66 @@ pub(crate) fn decide(
         decisions: optimal,
         lower_bounds,
     })
+}
+
+/// Whether the longest known plan of the roots is proven optimal: some root needs as many
+/// pushes. The plan's worst case is then its optimum, whichever roots are left unsettled
+/// (their plans stay the shortest found, no longer than the worst case).
+fn worst_case_proven(search: &Search<'_>, values: &[(StateSet, Value)]) -> bool {
+    let longest = values
+        .iter()
+        .map(|(r, _)| search.known_plan_length(*r).unwrap_or(u16::MAX))
+        .max();
+    let proven = values
+        .iter()
+        .map(|(_, v)| match *v {
+            Value::Optimal(v) => v,
+            Value::NoPlan => u16::MAX,
+            Value::BudgetSpent { lower_bound } => lower_bound,
+        })
+        .max();
+    longest.is_some() && longest == proven
+}
+
+/// Lowers the best known plan length of `root` while the search finds a plan one push
+/// shorter within its meter, down to one above `lower_bound` (a plan of `lower_bound` pushes
+/// is what the iterative deepening looks for next).
+fn shorten(search: &mut Search<'_>, root: StateSet, lower_bound: u16) {
+    while let Some(ub) = search.known_plan_length(root) {
+        if ub <= lower_bound.saturating_add(1) || !search.solve(root, ub - 1) {
+            return;
+        }
+    }
+}
+
+/// The worst-case pushes of the plan `decisions` make from `root`; `None` where a set of it
+/// has no decision or the decisions lead round in a cycle.
+fn plan_depth(model: &Model, root: StateSet, decisions: &Decisions) -> Option<u16> {
+    fn depth(
+        model: &Model,
+        set: StateSet,
+        decisions: &Decisions,
+        memo: &mut HashMap<StateSet, Option<u16>>,
+    ) -> Option<u16> {
+        if model.is_goal(set) {
+            return Some(0);
+        }
+        if let Some(&d) = memo.get(&set) {
+            return d; // `None` while the set is being measured: a cycle
+        }
+        memo.insert(set, None);
+        let a = decisions.get(&set)?;
+        let mut children = Vec::new();
+        model.branch_sets(a.cw, a.ccw, &mut children);
+        let mut worst = 0;
+        for c in children {
+            worst = worst.max(depth(model, c, decisions, memo)?);
+        }
+        let d = worst.checked_add(1);
+        memo.insert(set, d);
+        d
+    }
+    depth(model, root, decisions, &mut HashMap::new())
 }
 
 /// Whether `decisions` hold an action for every non-goal set of the plan from `root`.

@@ -31,6 +31,14 @@ struct Viable {
     total: usize,
 }
 
+/// The sets an extraction decided so far, in order, and those still being planned (on the
+/// path from the root to the set at hand).
+#[derive(Debug, Default)]
+struct Journal {
+    added: Vec<StateSet>,
+    open: std::collections::HashSet<StateSet, SetHash>,
+}
+
 /// Bounds on the optimal remaining number of pushes of a set: `lb ≤ L(set) ≤ ub`.
 #[derive(Debug, Clone, Copy)]
 struct Bounds {
@@ -584,6 +592,100 @@ impl<'a> Search<'a> {
             d = self.bounds(set).lb.max(d + 1);
         }
         Value::NoPlan
+    }
+
+    /// The fewest pushes a plan for `set` is known to need at most, from what the search
+    /// holds: 0 for a goal, else its proven upper bound (from a solved search or the greedy
+    /// plan) or the levels' exact value; `None` where neither is known.
+    pub fn known_plan_length(&self, set: StateSet) -> Option<u16> {
+        if self.model.is_goal(set) {
+            return Some(0);
+        }
+        let ub = self.bounds(set).ub;
+        let exact = self.exact.as_ref().and_then(|l| l.value(set));
+        let known = exact.map_or(ub, |v| v.min(ub));
+        (known != u16::MAX).then_some(known)
+    }
+
+    /// Whether `set` is known, without searching, to have a plan of at most `depth` pushes
+    /// (its own bound, the levels, or a solved superset); a solved superset's bound is then
+    /// recorded as `set`'s own.
+    fn known_within(&mut self, set: StateSet, depth: u16) -> bool {
+        if self.model.is_goal(set) || self.bounds(set).ub <= depth {
+            return true;
+        }
+        if self.exactly(set, depth) == Some(true) {
+            return true;
+        }
+        if self.within_solved(set, depth) {
+            self.set_ub(set, depth);
+            return true;
+        }
+        false
+    }
+
+    /// Fills `decisions` with a plan for `set` no longer than its known plan length
+    /// ([`Search::known_plan_length`]), from what the search proved so far and without
+    /// searching: at each set the action of largest margin whose every branch is known to have
+    /// a plan one push shorter. Sets already in `decisions` keep their action. `false` (and
+    /// `decisions` as before) where some set of the plan has no such action, which only
+    /// happens where a bound came from a superset the search no longer remembers.
+    pub fn extract_known(&mut self, set: StateSet, decisions: &mut Decisions) -> bool {
+        let Some(depth) = self.known_plan_length(set) else {
+            return false;
+        };
+        let mut journal = Journal::default();
+        self.extract_within(set, depth, decisions, &mut journal)
+    }
+
+    /// [`Search::extract_known`] for a set known to have a plan of at most `depth` pushes.
+    fn extract_within(
+        &mut self,
+        set: StateSet,
+        depth: u16,
+        decisions: &mut Decisions,
+        journal: &mut Journal,
+    ) -> bool {
+        if self.model.is_goal(set) {
+            return true;
+        }
+        if decisions.contains_key(&set) {
+            // A set still being planned further up would make the plan a cycle.
+            return !journal.open.contains(&set);
+        }
+        // Each set is planned within its own best known length, however much its parent left:
+        // another branch may reach it with less.
+        let depth = self.known_plan_length(set).map_or(depth, |k| k.min(depth));
+        if depth == 0 {
+            return false;
+        }
+        let mut children = Vec::new();
+        let mut viable = self.viable_actions(set, depth, &mut children);
+        viable.sort_by(|a, b| b.action.margin_rad.total_cmp(&a.action.margin_rad));
+        for v in viable {
+            let branches = children[v.first..v.first + v.count].to_vec();
+            if branches.iter().any(|b| journal.open.contains(b))
+                || !branches.iter().all(|&b| self.known_within(b, depth - 1))
+            {
+                continue;
+            }
+            let mark = journal.added.len();
+            decisions.insert(set, v.action);
+            journal.added.push(set);
+            journal.open.insert(set);
+            let planned = branches
+                .iter()
+                .all(|&b| self.extract_within(b, depth - 1, decisions, journal));
+            journal.open.remove(&set);
+            if planned {
+                return true;
+            }
+            // Undo what this attempt decided: a set left half planned would look planned.
+            for s in journal.added.drain(mark..) {
+                decisions.remove(&s);
+            }
+        }
+        false
     }
 
     /// Fills `decisions` with an optimal plan for `set`, whose optimal length is `depth`: at

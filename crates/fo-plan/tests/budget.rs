@@ -186,3 +186,39 @@ fn a_plan_the_budget_cuts_short_is_never_longer_than_the_blind_plan() {
         assert_replays(&plan, &p, &format!("±{delta_mm} mm"));
     }
 }
+
+/// Where readings tell few states apart the greedy plan is far from optimal (the rough disc
+/// at ±0.3 mm: the greedy plan takes 19 pushes, the blind one 20): between rounds of
+/// iterative deepening the search looks for a plan one push shorter than the best known, so a
+/// budget that cannot prove the optimum still gives a plan far shorter than both, replayed,
+/// the same on every run; a larger one proves it.
+#[test]
+fn a_budget_too_small_to_prove_the_optimum_gives_the_shortest_plan_found() {
+    let part = rough_disc_40();
+    let sensor = SensorModel::Diameter { delta_m: 0.3e-3 };
+    let greedy = planner(&part, sensor, Budget::UNLIMITED)
+        .plan(Algorithm::Greedy)
+        .expect("greedy plan");
+    let blind = planner(&part, SensorModel::None, Budget::default())
+        .plan(Algorithm::Optimal)
+        .expect("blind plan");
+    let p = planner(&part, sensor, Budget::expansions(12_000));
+    let plan = p.plan(Algorithm::Optimal).expect("a plan");
+    assert!(
+        2 * plan.length <= greedy.length.min(blind.length),
+        "{} pushes, greedy {}, blind {}",
+        plan.length,
+        greedy.length,
+        blind.length
+    );
+    assert!(plan.lower_bound <= plan.length);
+    assert_eq!(plan.optimal, plan.lower_bound == plan.length);
+    assert_replays(&plan, &p, "±0.3 mm within 12 000 expansions");
+    let again = p.plan(Algorithm::Optimal).expect("a plan");
+    assert_eq!(again.to_json().ok(), plan.to_json().ok());
+    let large = planner(&part, sensor, Budget::expansions(200_000));
+    let best = large.plan(Algorithm::Optimal).expect("a plan");
+    assert!(best.optimal && best.lower_bound == best.length);
+    assert!(plan.lower_bound <= best.length && best.length <= plan.length);
+    assert_replays(&best, &large, "±0.3 mm, proven");
+}
