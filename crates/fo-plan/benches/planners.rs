@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 
 use criterion::{BatchSize, Bencher, Criterion, criterion_group, criterion_main};
 use fo_geom::{Mechanics, Part};
-use fo_plan::{Algorithm, Planner, SensorKind, SensorModel};
+use fo_plan::{Algorithm, Budget, Planner, SensorKind, SensorModel};
 
 fn planner(part: &Part, sensor: SensorModel) -> Option<Planner> {
     Planner::new(&Mechanics::new(part), sensor).ok()
@@ -130,8 +130,9 @@ fn bench_margins(c: &mut Criterion) {
 
 /// Diameter plans of many states (issue target: exact and under 1 s): the irregular polygons
 /// of `tests/common` and the rough discs at ±0.2, 0.3 and 0.5 mm, with their direction and
-/// force plans (which must stay near 0.1 s). A plan not proven within the default budget is
-/// reported from one run, not sampled.
+/// force plans (which must stay near 0.1 s). The planners may search for 120 s, so that a
+/// plan slower to prove than the default 10 s is still measured to its proof; one not proven
+/// even then is reported from one run, not sampled.
 fn bench_diameter(c: &mut Criterion) {
     let mut group = c.benchmark_group("diameter-many-states");
     group
@@ -160,7 +161,7 @@ fn bench_diameter(c: &mut Criterion) {
             }
         }
         for (label, sensor) in sensors {
-            let Some(p) = planner(part, sensor) else {
+            let Some(p) = planner(part, sensor).and_then(|p| p.with_budget(Budget::seconds(120.0)).ok()) else {
                 continue;
             };
             let t = Instant::now();

@@ -3,8 +3,12 @@
 //! the others the exact [`Levels`] where they decide the roots, else the AND/OR [`Search`]
 //! with the greedy plan as incumbent. Levels cut by their first work budget get a short
 //! search first; where it does not settle the roots, they are built deeper (a second, larger
-//! budget) before the search goes on. Where the budget runs out, the best plan found (never
-//! longer than the greedy one) with the lower bounds proven.
+//! budget) before the search goes on, in rounds of doubling budgets per root that alternate
+//! iterative deepening (raising the proven lower bound) with a depth-first search for a plan
+//! one push shorter than the best known (lowering the upper bound), the longest plans first.
+//! Once the plan's worst case is proven the other roots get a quarter as much again. Where
+//! the budget runs out, the best plan found (never longer than the greedy one) with the lower
+//! bounds proven.
 
 use std::collections::HashMap;
 
@@ -93,8 +97,9 @@ pub(crate) fn decide(
         .map(|&r| (r, Value::BudgetSpent { lower_bound: 0 }))
         .collect();
     let mut round = FIRST_ROUND_EXPANSIONS;
-    // Once the worst case is proven, the other roots are searched on for at most as many
-    // expansions again (their own optimal plans make the average plan shorter).
+    // Once the worst case is proven, the other roots are searched on for at most a quarter as
+    // many expansions again, and at least a first round's (their own optimal plans make the
+    // average plan shorter, and most are proven by then).
     let mut stop_at: Option<u64> = None;
     'rounds: loop {
         // The longest known plans first: they decide the plan's length.
@@ -122,7 +127,7 @@ pub(crate) fn decide(
             }
             if stop_at.is_none() && worst_case_proven(&search, &values) {
                 let spent = meter.expansions();
-                stop_at = Some(spent.saturating_add(spent.max(FIRST_ROUND_EXPANSIONS)));
+                stop_at = Some(spent.saturating_add((spent / 4).max(FIRST_ROUND_EXPANSIONS)));
             }
         }
         if values
