@@ -31,12 +31,14 @@ struct Viable {
     total: usize,
 }
 
-/// The sets an extraction decided so far, in order, and those still being planned (on the
-/// path from the root to the set at hand).
+/// The sets an extraction decided so far, in order, those still being planned (on the path
+/// from the root to the set at hand), and those it could not plan, with the most pushes tried
+/// (not tried again with as many or fewer, so that an extraction never backtracks far).
 #[derive(Debug, Default)]
 struct Journal {
     added: Vec<StateSet>,
     open: std::collections::HashSet<StateSet, SetHash>,
+    failed: HashMap<StateSet, u16, SetHash>,
 }
 
 /// Bounds on the optimal remaining number of pushes of a set: `lb ≤ L(set) ≤ ub`.
@@ -656,7 +658,7 @@ impl<'a> Search<'a> {
         // Each set is planned within its own best known length, however much its parent left:
         // another branch may reach it with less.
         let depth = self.known_plan_length(set).map_or(depth, |k| k.min(depth));
-        if depth == 0 {
+        if depth == 0 || journal.failed.get(&set).is_some_and(|&d| d >= depth) {
             return false;
         }
         let mut children = Vec::new();
@@ -685,6 +687,7 @@ impl<'a> Search<'a> {
                 decisions.remove(&s);
             }
         }
+        journal.failed.insert(set, depth);
         false
     }
 
