@@ -161,7 +161,9 @@ fn bench_diameter(c: &mut Criterion) {
             }
         }
         for (label, sensor) in sensors {
-            let Some(p) = planner(part, sensor).and_then(|p| p.with_budget(Budget::seconds(120.0)).ok()) else {
+            let Some(p) =
+                planner(part, sensor).and_then(|p| p.with_budget(Budget::seconds(120.0)).ok())
+            else {
                 continue;
             };
             let t = Instant::now();

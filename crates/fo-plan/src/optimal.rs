@@ -200,10 +200,11 @@ pub(crate) fn decide(
                 .extract_known(r, &mut known)
                 .then(|| plan_depth(model, r, &known))
                 .flatten();
-            depth.inspect(|&d| {
-                lengths.insert(r, d);
-            })
-            .is_some()
+            depth
+                .inspect(|&d| {
+                    lengths.insert(r, d);
+                })
+                .is_some()
         });
         if !found {
             lengths = depths.clone();
