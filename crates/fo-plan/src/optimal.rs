@@ -191,8 +191,8 @@ pub(crate) fn decide(
                 plan_greedy(model, arcs, r, &mut greedy, &mut depths, &mut fresh)?;
             }
         }
-        // The plans the search found, each no longer than the greedy one; all of them or
-        // none, so that they never mix with the blind plan.
+        // The plans the search found (all of them or none, so that they never mix with the
+        // greedy or the blind plan), where their worst case is shorter than the greedy one's.
         let mut known = optimal.clone();
         let mut lengths: HashMap<StateSet, u16> = HashMap::new();
         let found = unproven.iter().all(|&r| {
@@ -206,22 +206,23 @@ pub(crate) fn decide(
                 })
                 .is_some()
         });
-        if !found {
-            lengths = depths.clone();
-        }
-        // Where the blind plan of the sensorless sequence is shorter (a sensor that barely
-        // tells states apart), it is the plan of those roots.
         let worst = |d: &HashMap<StateSet, u16>| {
             unproven
                 .iter()
                 .map(|r| d.get(r).copied().unwrap_or(u16::MAX))
                 .max()
         };
+        let shorter = found && worst(&lengths) < worst(&depths);
+        let best = if shorter {
+            worst(&lengths)
+        } else {
+            worst(&depths)
+        };
+        // Where the blind plan of the sensorless sequence is shorter still (a sensor that
+        // barely tells states apart), it is the plan of those roots.
         match plan_blind(model, arcs, &unproven) {
-            Some((blind, blind_depths)) if worst(&blind_depths) < worst(&lengths) => {
-                greedy = blind;
-            }
-            _ if found => optimal = known,
+            Some((blind, blind_depths)) if worst(&blind_depths) < best => greedy = blind,
+            _ if shorter => optimal = known,
             _ => {}
         }
         // Any set of the greedy plan that the search planned keeps the search's decision

@@ -222,3 +222,32 @@ fn a_budget_too_small_to_prove_the_optimum_gives_the_shortest_plan_found() {
     assert!(plan.lower_bound <= best.length && best.length <= plan.length);
     assert_replays(&best, &large, "±0.3 mm, proven");
 }
+
+/// Plans cut short on many-state parts the rounds were not tuned on (the irregular 24- and
+/// 40-gons, whose widths a diameter sensor barely tells apart): every one replays, within the
+/// greedy plan's length and above its own lower bound.
+#[test]
+fn plans_cut_short_on_irregular_polygons_replay() {
+    for name in common::IRREGULAR {
+        let part = common::irregular(name);
+        for delta_mm in [0.25, 0.4] {
+            let sensor = SensorModel::Diameter {
+                delta_m: delta_mm * 1e-3,
+            };
+            let greedy = planner(&part, sensor, Budget::UNLIMITED)
+                .plan(Algorithm::Greedy)
+                .expect("a greedy plan");
+            for limit in [1, 50, 400] {
+                let p = planner(&part, sensor, Budget::expansions(limit));
+                let plan = p
+                    .plan(Algorithm::Optimal)
+                    .expect("a plan within any budget");
+                let what = format!("{name} ±{delta_mm} mm, {limit} expansions");
+                plan.check().expect("a consistent plan");
+                assert!(plan.length <= greedy.length, "{what}");
+                assert!(plan.lower_bound <= plan.length, "{what}");
+                assert_replays(&plan, &p, &what);
+            }
+        }
+    }
+}
