@@ -596,9 +596,9 @@ impl<'a> Search<'a> {
         Value::NoPlan
     }
 
-    /// The fewest pushes a plan for `set` is known to need at most, from what the search
-    /// holds: 0 for a goal, else its proven upper bound (from a solved search or the greedy
-    /// plan) or the levels' exact value; `None` where neither is known.
+    /// The length of the shortest plan for `set` that the search knows of (pushes): 0 for a
+    /// goal, else the smaller of its proven upper bound (from a solved search or the greedy
+    /// plan) and the levels' exact value; `None` where neither is known.
     pub fn known_plan_length(&self, set: StateSet) -> Option<u16> {
         if self.model.is_goal(set) {
             return Some(0);
