@@ -106,7 +106,8 @@ fn plan_diameter_with_delta() {
 fn bad_flags_give_one_line_errors() {
     let part = write_part("rect3.toml", RECT);
     let p = part.to_str().unwrap();
-    // Usage errors (clap's) exit with 2, refused values with 1; both in one line.
+    // Usage errors (clap's, and flags that do not apply to the sensor) exit with 2, refused
+    // values with 1; both in one line.
     for (args, code, needle) in [
         (
             vec!["plan", p, "--sensor", "sonar"],
@@ -130,8 +131,25 @@ fn bad_flags_give_one_line_errors() {
         ),
         (
             vec!["plan", p, "--sensor", "direction", "--tolerance", "0.2"],
-            1,
-            "--tolerance",
+            2,
+            "--tolerance applies only to --sensor force",
+        ),
+        (
+            vec!["plan", p, "--sensor", "force", "--delta-mm", "0.3"],
+            2,
+            "--delta-mm applies only to --sensor diameter",
+        ),
+        (
+            vec![
+                "plan",
+                p,
+                "--sensor",
+                "direction",
+                "--uncertainty",
+                "u.toml",
+            ],
+            2,
+            "--uncertainty u.toml: applies only to --sensor force",
         ),
         (
             vec!["plan", p, "--sensor", "direction", "--planner", "best"],

@@ -299,14 +299,17 @@ fn bad_input_gets_one_line_naming_what_is_wrong() {
             vec!["--trials", "0"],
             "invalid value '0' for '--trials <N>'",
         ),
-        (vec!["--tolerance", "0.3"], "--tolerance"),
+        (
+            vec!["--tolerance", "0.3"],
+            "--tolerance applies only to --sensor force",
+        ),
     ];
     for (extra, want) in cases {
         let mut args = vec!["sim", &l, "--sensor", "direction"];
         args.extend(extra);
         let out = fo(&args);
-        // A flag out of its range is a usage error.
-        let code = if want.starts_with("invalid value") {
+        // A flag out of its range, or one that does not apply, is a usage error.
+        let code = if want.starts_with("invalid value") || want.contains("applies only") {
             2
         } else {
             1

@@ -11,6 +11,7 @@ mod commands;
 mod interrupt;
 mod load;
 pub mod out;
+mod usage;
 
 /// Parses the command line, runs the subcommand and turns its result into the exit code.
 #[must_use]
@@ -47,7 +48,11 @@ pub fn main() -> ExitCode {
         Err(err) if closed_pipe(&err) => ExitCode::SUCCESS,
         Err(err) => {
             crate::errln!("fo: error: {}", one_line(&err));
-            ExitCode::FAILURE
+            if usage::is_usage(&err) {
+                ExitCode::from(2)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }

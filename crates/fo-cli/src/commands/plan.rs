@@ -11,6 +11,7 @@ use fo_geom::Mechanics;
 use fo_plan::{Algorithm, Plan, Planner, SensorKind, SensorModel};
 
 use crate::cli::{PlannerArg, SensorArg};
+use crate::usage::Usage;
 use crate::{args, load};
 use fo_geom::number::short;
 
@@ -201,10 +202,10 @@ pub fn with_readings(
     part: &fo_geom::Part,
 ) -> Result<Planner> {
     if planner.sensor().kind() != SensorKind::Force {
-        bail!(
+        bail!(Usage(format!(
             "--readings {}: applies only to --sensor force",
             path.display()
-        );
+        )));
     }
     let intervals = crate::commands::calibrate::readings_intervals(path, part)?;
     planner
@@ -224,7 +225,7 @@ pub fn with_uncertainty(
 ) -> Result<Planner> {
     let name = || format!("--uncertainty {}", path.display());
     if planner.sensor().kind() != SensorKind::Force {
-        bail!("{}: applies only to --sensor force", name());
+        bail!(Usage(format!("{}: applies only to --sensor force", name())));
     }
     let text = crate::load::text(path, &name())?;
     let model: fo_plan::Uncertainty = crate::load::toml(&text, &name())?;
@@ -281,10 +282,14 @@ pub fn sensor_model(sensor: SensorArg, flags: SensorFlags) -> Result<SensorModel
     } = flags;
     let kind = SensorKind::from(sensor);
     if tolerance.is_some() && kind != SensorKind::Force {
-        bail!("--tolerance applies only to --sensor force");
+        bail!(Usage(
+            "--tolerance applies only to --sensor force".to_owned()
+        ));
     }
     if delta_mm.is_some() && kind != SensorKind::Diameter {
-        bail!("--delta-mm applies only to --sensor diameter");
+        bail!(Usage(
+            "--delta-mm applies only to --sensor diameter".to_owned()
+        ));
     }
     sensor_params(kind, tolerance, delta_mm)
 }
