@@ -42,7 +42,9 @@
 //!
 //! // A controller follows it with the readings of each push.
 //! let mut exec = Executor::new(plan)?;
-//! let Step::Push(first) = exec.next_step() else { unreachable!() };
+//! let Step::Push(first) = exec.next_step() else {
+//!     return Err("a plan starts with a push".into());
+//! };
 //! assert_eq!(first.rotate_ccw_deg, 0.0);
 //! let mut step = exec.observe(&Reading::direction(fo_geom::Rotation::Cw))?;
 //! while let Step::Push(_) = step {

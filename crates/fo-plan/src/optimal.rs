@@ -165,7 +165,7 @@ pub(crate) fn decide(
                 let mut sub = optimal.clone();
                 search.extract(r, v, &mut sub);
                 // An extraction the budget cut short leaves sets without a decision.
-                if decides_all(model, r, &sub) {
+                if plan_depth(model, r, &sub).is_some() {
                     optimal = sub;
                 } else {
                     unproven.push(r);
@@ -194,35 +194,31 @@ pub(crate) fn decide(
         // The plans the search found (all of them or none, so that they never mix with the
         // greedy or the blind plan), where their worst case is shorter than the greedy one's.
         let mut known = optimal.clone();
-        let mut lengths: HashMap<StateSet, u16> = HashMap::new();
-        let found = unproven.iter().all(|&r| {
-            let depth = search
-                .extract_known(r, &mut known)
-                .then(|| plan_depth(model, r, &known))
-                .flatten();
-            depth
-                .inspect(|&d| {
-                    lengths.insert(r, d);
-                })
-                .is_some()
-        });
+        let lengths: Option<HashMap<StateSet, u16>> = unproven
+            .iter()
+            .map(|&r| {
+                search
+                    .extract_known(r, &mut known)
+                    .then(|| plan_depth(model, r, &known))
+                    .flatten()
+                    .map(|d| (r, d))
+            })
+            .collect();
         let worst = |d: &HashMap<StateSet, u16>| {
             unproven
                 .iter()
                 .map(|r| d.get(r).copied().unwrap_or(u16::MAX))
                 .max()
         };
-        let shorter = found && worst(&lengths) < worst(&depths);
-        let best = if shorter {
-            worst(&lengths)
-        } else {
-            worst(&depths)
-        };
+        let greedy_worst = worst(&depths);
+        // The worst case of the plans found, where it beats the greedy one's.
+        let shorter = lengths.as_ref().map(worst).filter(|&w| w < greedy_worst);
+        let best = shorter.unwrap_or(greedy_worst);
         // Where the blind plan of the sensorless sequence is shorter still (a sensor that
         // barely tells states apart), it is the plan of those roots.
         match plan_blind(model, arcs, &unproven) {
             Some((blind, blind_depths)) if worst(&blind_depths) < best => greedy = blind,
-            _ if shorter => optimal = known,
+            _ if shorter.is_some() => optimal = known,
             _ => {}
         }
         // Any set of the greedy plan that the search planned keeps the search's decision
@@ -295,25 +291,6 @@ fn plan_depth(model: &Model, root: StateSet, decisions: &Decisions) -> Option<u1
         d
     }
     depth(model, root, decisions, &mut HashMap::new())
-}
-
-/// Whether `decisions` hold an action for every non-goal set of the plan from `root`.
-fn decides_all(model: &Model, root: StateSet, decisions: &Decisions) -> bool {
-    let mut seen = std::collections::HashSet::new();
-    let mut stack = vec![root];
-    let mut children = Vec::new();
-    while let Some(set) = stack.pop() {
-        if model.is_goal(set) || !seen.insert(set) {
-            continue;
-        }
-        let Some(a) = decisions.get(&set) else {
-            return false;
-        };
-        children.clear();
-        model.branch_sets(a.cw, a.ccw, &mut children);
-        stack.extend_from_slice(&children);
-    }
-    true
 }
 
 /// Optimal decisions of a model whose pushes all have one branch (see

@@ -232,22 +232,8 @@ impl<'a> Search<'a> {
     /// Whether `set` can be brought to a goal within `depth` pushes (AND/OR: some action all of
     /// whose branches can).
     pub fn solve(&mut self, set: StateSet, depth: u16) -> bool {
-        if self.model.is_goal(set) {
-            return true;
-        }
-        if let Some(solved) = self.exactly(set, depth) {
+        if let Some(solved) = self.known_answer(set, depth) {
             return solved;
-        }
-        let b = self.bounds(set);
-        if b.ub <= depth {
-            return true;
-        }
-        if b.lb > depth || self.bound_fails(set, depth) {
-            return false;
-        }
-        if self.within_solved(set, depth) {
-            self.set_ub(set, depth);
-            return true;
         }
         if !self.meter.spend() {
             return false;
@@ -609,21 +595,28 @@ impl<'a> Search<'a> {
         (known != u16::MAX).then_some(known)
     }
 
-    /// Whether `set` is known, without searching, to have a plan of at most `depth` pushes
-    /// (its own bound, the levels, or a solved superset); a solved superset's bound is then
-    /// recorded as `set`'s own.
-    fn known_within(&mut self, set: StateSet, depth: u16) -> bool {
-        if self.model.is_goal(set) || self.bounds(set).ub <= depth {
-            return true;
+    /// Whether `set` has a plan of at most `depth` pushes, where that is known without
+    /// searching it: a goal, the levels, its bounds, the small-set and leaf-counting bounds, a
+    /// failed subset or a solved superset (whose bound is then recorded as `set`'s own).
+    fn known_answer(&mut self, set: StateSet, depth: u16) -> Option<bool> {
+        if self.model.is_goal(set) {
+            return Some(true);
         }
-        if self.exactly(set, depth) == Some(true) {
-            return true;
+        if let Some(solved) = self.exactly(set, depth) {
+            return Some(solved);
+        }
+        let b = self.bounds(set);
+        if b.ub <= depth {
+            return Some(true);
+        }
+        if b.lb > depth || self.bound_fails(set, depth) {
+            return Some(false);
         }
         if self.within_solved(set, depth) {
             self.set_ub(set, depth);
-            return true;
+            return Some(true);
         }
-        false
+        None
     }
 
     /// Fills `decisions` with a plan for `set` no longer than its known plan length
@@ -667,7 +660,9 @@ impl<'a> Search<'a> {
         for v in viable {
             let branches = children[v.first..v.first + v.count].to_vec();
             if branches.iter().any(|b| journal.open.contains(b))
-                || !branches.iter().all(|&b| self.known_within(b, depth - 1))
+                || !branches
+                    .iter()
+                    .all(|&b| self.known_answer(b, depth - 1) == Some(true))
             {
                 continue;
             }
