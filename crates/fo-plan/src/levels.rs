@@ -160,17 +160,10 @@ impl Levels {
         }
     }
 
-    /// What [`Levels::solves`] answers for a non-empty set whose [`Levels::value`] is
-    /// `value`: the levels are nested (G_k ⊆ G_(k+1)), so a set lies in G_k exactly when its
-    /// value is at most k.
-    pub fn solves_with_value(&self, value: Option<u16>, depth: u16) -> Option<bool> {
-        if usize::from(depth) < self.levels.len() {
-            Some(value.is_some_and(|v| v <= depth))
-        } else if self.closed {
-            Some(value.is_some())
-        } else {
-            None
-        }
+    /// Whether [`Levels::solves`] answers for every non-empty set at `depth` pushes: the
+    /// levels reach that deep, or the last one is closed.
+    pub fn answers(&self, depth: u16) -> bool {
+        self.closed || usize::from(depth) < self.levels.len()
     }
 
     /// The optimal number of pushes of `set` when the levels built hold it (never for the

@@ -11,6 +11,7 @@
 //! arrived as well as orienting it.
 
 use std::f64::consts::TAU;
+use std::ops::ControlFlow;
 
 use fo_geom::{IdealForces, Mechanics, PushModel, Rotation};
 
@@ -729,6 +730,18 @@ impl Model {
         set: StateSet,
         mut visit: impl FnMut(RepresentativeAction),
     ) {
+        let _ = self.try_for_each_overlap_range(set, |a| {
+            visit(a);
+            ControlFlow::<()>::Continue(())
+        });
+    }
+
+    /// [`Model::for_each_overlap_range`] until `visit` breaks, with what it broke with.
+    pub(crate) fn try_for_each_overlap_range<B>(
+        &self,
+        set: StateSet,
+        mut visit: impl FnMut(RepresentativeAction) -> ControlFlow<B>,
+    ) -> ControlFlow<B> {
         let set = set & self.all_states();
         let min_width = self.min_overlap_width_rad();
         // count[2·to + dir]: how many states of `set` currently go to `to` via `dir`.
@@ -763,7 +776,7 @@ impl Model {
                         margin_rad: 0.5 * (angle - prev),
                         cw: StateSet(self.closed(masks[0])),
                         ccw: StateSet(self.closed(masks[1])),
-                    });
+                    })?;
                 }
             } else {
                 first_angle = angle;
@@ -796,9 +809,10 @@ impl Model {
                     margin_rad: 0.5 * width,
                     cw: StateSet(self.closed(wrap_masks[0])),
                     ccw: StateSet(self.closed(wrap_masks[1])),
-                });
+                })?;
             }
         }
+        ControlFlow::Continue(())
     }
 
     /// The distinct representative actions of `set` (paper §4.5): the endpoints of the action

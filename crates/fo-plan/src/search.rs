@@ -5,10 +5,12 @@
 //! and by monotonicity (L(S) ≤ L(T) for S ⊆ T) families of failed and solved sets. Admissible
 //! lower bounds reject actions without search: the exact values of pairs, and leaf counting
 //! ([`LeafBound`]). Each expansion scans the set's overlap ranges once and searches only the
-//! actions no cheap test sinks, those with the smallest largest branch first.
+//! actions no cheap test sinks, those with the smallest largest branch first. Where the
+//! levels answer every branch, a set is decided in one scan, and a set that fails is
+//! recorded by a failing core: a subset that fails too, and so refutes more sets.
 
-use std::cell::RefCell;
 use std::collections::HashMap;
+use std::ops::ControlFlow;
 
 use crate::budget::Meter;
 use crate::decisions::Decisions;
@@ -29,6 +31,16 @@ struct Viable {
     /// Size of the largest branch and sum of the branch sizes (the search order).
     max_child: usize,
     total: usize,
+}
+
+/// Buffers of the scans that answer from the levels ([`Search::fails_by_levels`]): the
+/// branches of an action, and each branch's answer (within one failing core's scans, most
+/// branches recur).
+#[derive(Debug, Default)]
+struct LevelScan {
+    branches: Vec<StateSet>,
+    /// Whether a branch lies in the level asked.
+    answers: HashMap<StateSet, bool, SetHash>,
 }
 
 /// The sets an extraction decided so far, in order, those still being planned (on the path
@@ -85,9 +97,11 @@ pub(crate) struct Search<'a> {
     /// [`Search::with_levels`]): complete ones answer every question the search would ask,
     /// ones cut by their budget those about few pushes.
     exact: Option<Levels>,
-    /// The levels' value of each set asked about so far (`u16::MAX` where they hold none), so
-    /// that each set's levels are searched once.
-    exact_values: RefCell<HashMap<StateSet, u16, SetHash>>,
+    /// The buffers of [`Search::fails_by_levels`], kept between expansions.
+    level_scan: LevelScan,
+    /// How many of the sets [`Search::solve_from_levels`] decided held each state (the order
+    /// of [`Search::failing_core`]).
+    seen: [u32; 64],
     /// The budget being spent: each set expanded (candidates tried at some depth) spends one
     /// expansion. Unlimited until [`Search::set_meter`].
     meter: Meter,
@@ -136,7 +150,8 @@ impl<'a> Search<'a> {
             small_max: [0; 3],
             leaves: None,
             exact: None,
-            exact_values: RefCell::default(),
+            level_scan: LevelScan::default(),
+            seen: [0; 64],
             meter: Meter::unlimited(),
         }
     }
@@ -173,8 +188,6 @@ impl<'a> Search<'a> {
     pub fn grow_levels(&mut self, targets: &[StateSet], max_pushes: u16, budget: u64) {
         if let Some(levels) = &mut self.exact {
             levels.grow(self.model, targets, max_pushes, budget);
-            // Sets beyond the old levels may lie in the new ones.
-            self.exact_values.borrow_mut().clear();
         }
     }
 
@@ -195,15 +208,7 @@ impl<'a> Search<'a> {
 
     /// Whether the levels answer "does `set` have a plan of at most `depth` pushes".
     fn exactly(&self, set: StateSet, depth: u16) -> Option<bool> {
-        let levels = self.exact.as_ref()?;
-        if set.is_empty() {
-            return None;
-        }
-        let mut values = self.exact_values.borrow_mut();
-        let value = *values
-            .entry(set)
-            .or_insert_with(|| levels.value(set).unwrap_or(u16::MAX));
-        levels.solves_with_value((value != u16::MAX).then_some(value), depth)
+        self.exact.as_ref()?.solves(set, depth)
     }
 
     fn bounds(&self, set: StateSet) -> Bounds {
@@ -238,6 +243,9 @@ impl<'a> Search<'a> {
         if !self.meter.spend() {
             return false;
         }
+        if self.exact.as_ref().is_some_and(|l| l.answers(depth - 1)) {
+            return self.solve_from_levels(set, depth);
+        }
         let mut children = Vec::new();
         let mut viable = self.viable_actions(set, depth, &mut children);
         viable.sort_by(|a, b| {
@@ -271,6 +279,107 @@ impl<'a> Search<'a> {
         );
         self.note_failed(set, depth);
         false
+    }
+
+    /// [`Search::solve`] where the levels answer for every branch (`depth − 1` pushes): `set`
+    /// has a plan of at most `depth` pushes exactly when some action's branches all lie in
+    /// G_(depth−1). Where none does, a failing core of `set` is remembered
+    /// ([`Search::failing_core`]).
+    fn solve_from_levels(&mut self, set: StateSet, depth: u16) -> bool {
+        for s in set.iter() {
+            self.seen[s] += 1;
+        }
+        let mut scan = std::mem::take(&mut self.level_scan);
+        scan.answers.clear();
+        let fails = self.fails_by_levels(set, depth, &mut scan);
+        let core = fails.then(|| self.failing_core(set, depth, &mut scan));
+        self.level_scan = scan;
+        let Some(core) = core else {
+            self.set_ub(set, depth);
+            self.note_solved(set, depth);
+            return true;
+        };
+        let b = self.bounds(set);
+        self.bounds.insert(
+            set,
+            Bounds {
+                lb: depth + 1,
+                ub: b.ub,
+            },
+        );
+        self.note_failed(core, depth);
+        false
+    }
+
+    /// Whether no action of `set` has all its branches in G_(depth−1), which the levels must
+    /// answer for: `set` needs more than `depth` pushes (paper §5.1: L(S) = 1 + min over
+    /// actions of the largest L of a branch; an action with a branch holding all of `set`
+    /// needs no exception, as it only decides when `set` is solved anyway). Stops at the first
+    /// action that solves it. Branches, largest (likeliest to fail) first, are looked up in
+    /// `scan` before the levels.
+    fn fails_by_levels(&self, set: StateSet, depth: u16, scan: &mut LevelScan) -> bool {
+        let model = self.model;
+        let LevelScan { branches, answers } = scan;
+        let mut last = None;
+        model
+            .try_for_each_overlap_range(set, |a| {
+                let key = model.branch_key(a.cw, a.ccw);
+                if last == Some(key) {
+                    return ControlFlow::Continue(());
+                }
+                last = Some(key);
+                branches.clear();
+                model.branch_sets(a.cw, a.ccw, branches);
+                branches.sort_unstable_by_key(|x| std::cmp::Reverse(x.len()));
+                let solves = branches.iter().all(|&x| {
+                    model.is_goal(x)
+                        || *answers
+                            .entry(x)
+                            .or_insert_with(|| self.exactly(x, depth - 1) == Some(true))
+                });
+                if solves {
+                    ControlFlow::Break(())
+                } else {
+                    ControlFlow::Continue(())
+                }
+            })
+            .is_continue()
+    }
+
+    /// A subset of `set`, which needs more than `depth` pushes with the levels answering for
+    /// `depth − 1`, that needs as many: each state in turn is left out where the rest still
+    /// fails (known, or by [`Search::fails_by_levels`], an expansion of the budget each).
+    /// Any set holding the core fails too (monotonicity), so the failed family refutes far
+    /// more sets with it than with `set` (BENCHMARKS.md, "Diameter plans of many states").
+    /// Smaller cores than those of the small-set tables are not sought.
+    fn failing_core(&mut self, set: StateSet, depth: u16, scan: &mut LevelScan) -> StateSet {
+        let tabulated = self.tabulated_size();
+        let mut core = set;
+        // The states the levels' expansions meet least often are left out first: a core of
+        // common states lies in more of the sets searched later.
+        let mut order: Vec<usize> = set.iter().collect();
+        order.sort_by_key(|&s| self.seen[s]);
+        for s in order {
+            let smaller = StateSet(core.0 & !(1u64 << s));
+            // A goal, or a set with a plan one push shorter, does not fail.
+            if smaller.len() <= tabulated
+                || self.model.is_goal(smaller)
+                || self.exactly(smaller, depth - 1) == Some(true)
+            {
+                continue;
+            }
+            if self.known_to_fail(smaller, depth) {
+                core = smaller;
+                continue;
+            }
+            if !self.meter.spend() {
+                break;
+            }
+            if self.fails_by_levels(smaller, depth, scan) {
+                core = smaller;
+            }
+        }
+        core
     }
 
     /// Whether every branch set can be brought to a goal within `depth` pushes; sets a cheap
@@ -509,15 +618,19 @@ impl<'a> Search<'a> {
     /// Sets as small as the tabulated ones are left out: their tables (or, while they are
     /// filled, the exact table of bounds) already answer for them.
     fn note_failed(&mut self, set: StateSet, depth: u16) {
-        let tabulated = if !self.far4.is_empty() {
+        if set.len() > self.tabulated_size() {
+            self.failed.insert(set.0, depth);
+        }
+    }
+
+    /// The size of the largest sets the small-set tables hold (quadruples, triples or pairs).
+    fn tabulated_size(&self) -> usize {
+        if !self.far4.is_empty() {
             4
         } else if !self.far3.is_empty() {
             3
         } else {
             2
-        };
-        if set.len() > tabulated {
-            self.failed.insert(set.0, depth);
         }
     }
 
@@ -709,5 +822,49 @@ impl<'a> Search<'a> {
                 return;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::levels::LEVEL_BUDGET;
+    use crate::levels::tests::{model, rough_disc, subsets};
+    use crate::sensor::SensorModel;
+
+    /// What the search remembers of a set that fails where the levels answer for its branches
+    /// is a failing core: it lies inside the set, needs as many pushes by the complete levels
+    /// (backward induction, which never searches), and is often smaller.
+    #[test]
+    fn failing_cores_fail_too() {
+        let sensor = SensorModel::Diameter { delta_m: 0.0004 };
+        let p = model(&rough_disc(19, 0.03, 2), sensor);
+        let all = p.all_states();
+        let full = Levels::build(&p, &[all], 64, u64::MAX).expect("levels");
+        // G_0 and G_1 only: they answer for the branches of a set at two pushes.
+        let cut = Levels::build(&p, &[all], 1, LEVEL_BUDGET).expect("levels");
+        let mut search = Search::with_levels(&p, cut);
+        search.prepare(8);
+        let (mut failing, mut smaller) = (0, 0);
+        for set in subsets(p.n(), 400) {
+            if p.is_goal(set) {
+                continue;
+            }
+            let mut scan = LevelScan::default();
+            let fails = search.fails_by_levels(set, 2, &mut scan);
+            assert_eq!(fails, full.solves(set, 2) == Some(false), "{set}");
+            if !fails {
+                continue;
+            }
+            failing += 1;
+            let core = search.failing_core(set, 2, &mut scan);
+            assert!(core.is_subset(set), "{core} ⊄ {set}");
+            assert_eq!(full.solves(core, 2), Some(false), "core {core} of {set}");
+            smaller += usize::from(core != set);
+        }
+        assert!(
+            failing > 20 && smaller > failing / 2,
+            "{smaller} of {failing}"
+        );
     }
 }

@@ -173,13 +173,13 @@ fn irregular_polygons_are_planned_exactly() {
     assert!(compared >= 3, "the reference finished {compared} times");
 }
 
-/// The rough discs at ±0.2 and ±0.5 mm (±0.3 mm on rough-disc-40 is beyond the planner: see
-/// BENCHMARKS.md).
+/// The rough discs at ±0.2, 0.3 and 0.5 mm (rough-disc-40 at ±0.3 mm is the longest to prove:
+/// 8 pushes, a second or two; BENCHMARKS.md, "Diameter plans of many states").
 #[test]
 fn rough_discs_are_planned_exactly() {
     for (name, deltas) in [
         ("rough-disc-30", &[0.2, 0.3, 0.5][..]),
-        ("rough-disc-40", &[0.2, 0.5][..]),
+        ("rough-disc-40", &[0.2, 0.3, 0.5][..]),
     ] {
         let part = library(name);
         for &delta in deltas {
