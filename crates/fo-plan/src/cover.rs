@@ -186,14 +186,14 @@ impl Cover {
             part = next;
             rest &= rest - 1;
         }
-        part.scan(ranks)
+        // Every member of the part holds the states walked down to it.
+        part.scan(rest, ranks.count_ones())
     }
 
-    /// Whether some member contains the non-empty set whose states' ranks are `ranks`, block
-    /// by block, trying the states rarest first. Blocks whose largest member is smaller than
-    /// the set are skipped: so is every later block.
-    fn scan(&self, ranks: u64) -> bool {
-        let size = ranks.count_ones();
+    /// Whether some member of at least `size` states holds the states whose ranks are `ranks`,
+    /// block by block, trying the states rarest first. Blocks whose largest member is smaller
+    /// than `size` are skipped: so is every later block.
+    fn scan(&self, ranks: u64, size: u32) -> bool {
         for (b, &largest) in self.block_size.iter().enumerate() {
             if largest < size {
                 return false;
