@@ -99,25 +99,25 @@ impl Cover {
     /// state (see [`Cover::split`]), for a family that is mostly queried from now on (a later
     /// [`Cover::push`] costs a push per split the member lies in).
     pub fn rarest_first(self) -> Self {
-        let mut held = [0usize; 64];
-        for &m in &self.members {
-            let mut states = m;
-            while states != 0 {
-                let s = states.trailing_zeros() as usize;
-                states &= states - 1;
-                held[s] += 1;
-            }
-        }
-        let mut order: Vec<u8> = (0..64u8).collect();
-        order.sort_by_key(|&s| held[usize::from(s)]);
-        let mut rank = vec![0u8; 64];
-        for (r, &s) in (0u8..).zip(&order) {
-            rank[usize::from(s)] = r;
-        }
+        let rank = rarest_first_ranks(&self.members);
         let mut budget = SPLIT_COPIES_PER_MEMBER.saturating_mul(self.members.len());
         let mut ranked = Cover::ranked(self.members, rank);
         ranked.split(0, SPLIT_DEPTH, &mut budget);
         ranked
+    }
+
+    /// An empty family to be grown by [`Cover::push`] and queried on the way, split by the
+    /// rarest state of a query, states ranked as in `like` (the sets it will be built from;
+    /// where they fit in [`SPLIT_MIN_BLOCKS`] blocks, not split).
+    pub fn growing_like(like: &[u64]) -> Self {
+        if like.len() <= 64 * SPLIT_MIN_BLOCKS {
+            return Self::default();
+        }
+        let rank = rarest_first_ranks(like);
+        Self {
+            holding: vec![Cover::ranked(Vec::new(), rank.clone()); 64],
+            ..Cover::ranked(Vec::new(), rank)
+        }
     }
 
     /// Splits the members by each state of rank `from` or later they hold, and each part
@@ -211,6 +211,26 @@ impl Cover {
         }
         false
     }
+}
+
+/// `rank[s]`: the position of state s in increasing order of how many of `sets` hold it.
+fn rarest_first_ranks(sets: &[u64]) -> Vec<u8> {
+    let mut held = [0usize; 64];
+    for &m in sets {
+        let mut states = m;
+        while states != 0 {
+            let s = states.trailing_zeros() as usize;
+            states &= states - 1;
+            held[s] += 1;
+        }
+    }
+    let mut order: Vec<u8> = (0..64u8).collect();
+    order.sort_by_key(|&s| held[usize::from(s)]);
+    let mut rank = vec![0u8; 64];
+    for (r, &s) in (0u8..).zip(&order) {
+        rank[usize::from(s)] = r;
+    }
+    rank
 }
 
 #[cfg(test)]

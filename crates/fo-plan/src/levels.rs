@@ -217,6 +217,7 @@ impl Work {
 /// through the [`Cover`] index; a query costs a unit of work per block of 64 kept sets.
 fn maximal(sets: Vec<u64>, work: &mut Work) -> Option<Vec<u64>> {
     work.spend(sets.len())?;
+    let mut kept = Cover::growing_like(&sets);
     // By size, largest first (a set can only lie inside one at least as large), then by
     // value: one key per set, its size counted once.
     let mut keyed: Vec<u128> = sets
@@ -225,7 +226,6 @@ fn maximal(sets: Vec<u64>, work: &mut Work) -> Option<Vec<u64>> {
         .collect();
     keyed.sort_unstable();
     keyed.dedup();
-    let mut kept = Cover::default();
     for key in keyed {
         let s = key as u64;
         work.spend(kept.blocks())?;
