@@ -315,8 +315,8 @@ impl<'a> Search<'a> {
     /// answer for: `set` needs more than `depth` pushes (paper §5.1: L(S) = 1 + min over
     /// actions of the largest L of a branch; an action with a branch holding all of `set`
     /// needs no exception, as it only decides when `set` is solved anyway). Stops at the first
-    /// action that solves it. Branches, largest (likeliest to fail) first, are looked up in
-    /// `scan` before the levels.
+    /// action that solves it. Branches, the largest (likeliest to fail) first, are looked up
+    /// in `scan` before the levels.
     fn fails_by_levels(&self, set: StateSet, depth: u16, scan: &mut LevelScan) -> bool {
         let model = self.model;
         let LevelScan { branches, answers } = scan;
@@ -330,7 +330,9 @@ impl<'a> Search<'a> {
                 last = Some(key);
                 branches.clear();
                 model.branch_sets(a.cw, a.ccw, branches);
-                branches.sort_unstable_by_key(|x| std::cmp::Reverse(x.len()));
+                if let Some(largest) = (0..branches.len()).max_by_key(|&i| branches[i].len()) {
+                    branches.swap(0, largest);
+                }
                 let solves = branches.iter().all(|&x| {
                     model.is_goal(x)
                         || *answers
