@@ -22,8 +22,10 @@ use crate::search::{Search, Value};
 use crate::sensorless::{ArcCache, Blind, recenter, sensorless_search};
 use crate::set::StateSet;
 
-/// Expansions of the short search that decides whether deeper levels are worth building.
-const TRIAL_EXPANSIONS: u64 = 500;
+/// Expansions of the short search that decides whether deeper levels are worth building (the
+/// attempts of its failing cores count as expansions too: BENCHMARKS.md, "Diameter plans of
+/// many states").
+const TRIAL_EXPANSIONS: u64 = 2_000;
 
 /// Expansions of each root's first round of search; each further round doubles them.
 const FIRST_ROUND_EXPANSIONS: u64 = 2_000;
