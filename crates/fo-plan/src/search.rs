@@ -243,7 +243,9 @@ impl<'a> Search<'a> {
         if !self.meter.spend() {
             return false;
         }
-        if self.exact.as_ref().is_some_and(|l| l.answers(depth - 1)) {
+        if let Some(below) = depth.checked_sub(1)
+            && self.exact.as_ref().is_some_and(|l| l.answers(below))
+        {
             return self.solve_from_levels(set, depth);
         }
         let mut children = Vec::new();
