@@ -271,15 +271,7 @@ impl<'a> Search<'a> {
         if self.meter.is_spent() {
             return false; // not a proof: the search was cut short
         }
-        let b = self.bounds(set);
-        self.bounds.insert(
-            set,
-            Bounds {
-                lb: depth + 1,
-                ub: b.ub,
-            },
-        );
-        self.note_failed(set, depth);
+        self.note_failure(set, set, depth);
         false
     }
 
@@ -301,15 +293,7 @@ impl<'a> Search<'a> {
             self.note_solved(set, depth);
             return true;
         };
-        let b = self.bounds(set);
-        self.bounds.insert(
-            set,
-            Bounds {
-                lb: depth + 1,
-                ub: b.ub,
-            },
-        );
-        self.note_failed(core, depth);
+        self.note_failure(set, core, depth);
         false
     }
 
@@ -607,6 +591,20 @@ impl<'a> Search<'a> {
         }
     }
 
+    /// Records that `set` needs more than `depth` pushes: its own lower bound, and `core` (a
+    /// subset that needs as many, `set` itself or a failing core) for the superset test.
+    fn note_failure(&mut self, set: StateSet, core: StateSet, depth: u16) {
+        let b = self.bounds(set);
+        self.bounds.insert(
+            set,
+            Bounds {
+                lb: depth + 1,
+                ub: b.ub,
+            },
+        );
+        self.note_failed(core, depth);
+    }
+
     fn set_ub(&mut self, set: StateSet, depth: u16) {
         let b = self.bounds(set);
         self.bounds.insert(
@@ -844,8 +842,10 @@ mod tests {
         let sensor = SensorModel::Diameter { delta_m: 0.0004 };
         let p = model(&rough_disc(19, 0.03, 2), sensor);
         let all = p.all_states();
+        // ok: a test of a generated part, whose levels always build.
         let full = Levels::build(&p, &[all], 64, u64::MAX).expect("levels");
         // G_0 and G_1 only: they answer for the branches of a set at two pushes.
+        // ok: as above.
         let cut = Levels::build(&p, &[all], 1, LEVEL_BUDGET).expect("levels");
         let mut search = Search::with_levels(&p, cut);
         search.prepare(8);
