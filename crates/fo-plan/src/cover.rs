@@ -5,7 +5,7 @@
 //! A family that is queried more than it grows is also split by state, rarest first: a query
 //! scans only the members holding its rarest states.
 
-/// How many of a query's rarest states a family is split by ([`Cover::split`]).
+/// How many of a query's rarest states a family is split by ([`Part::split`]).
 const SPLIT_DEPTH: usize = 3;
 
 /// A family (or a part of one) is split only when it fills more blocks of 64 than this.
@@ -21,34 +21,37 @@ const SPLIT_COPIES_PER_MEMBER: usize = 64;
 pub(crate) struct Cover {
     /// The members, largest first (the order they were added in, which must be that).
     members: Vec<u64>,
-    /// Per block of 64 members, the size of its first (largest) member.
-    block_size: Vec<u32>,
-    /// `lacks[64·b + r]`: bit j set when member 64·b + j of block b lacks the state of rank r
-    /// (bits past the last member are set: those members lack everything).
-    lacks: Vec<u64>,
     /// `rank[s]`: the position of state s in increasing order of how many members hold it,
     /// once [`Cover::rarest_first`] fixed it (empty until then: each state is its own rank).
     /// A query tries its states by rank, the rarest first, which rule out the most members.
     rank: Vec<u8>,
-    /// `holding[r]`: the members holding the state of rank r (for a part of a split family,
-    /// ranks after those the part holds), indexed alike, once [`Cover::rarest_first`] split
-    /// the family (empty until then, and for small families): see [`Cover::split`].
-    holding: Vec<Cover>,
+    /// The members with each state moved to the bit of its rank, indexed.
+    index: Part,
+}
+
+/// The index of a family, or of a part of a split family, over the members' ranks (see
+/// [`Cover::rank`]).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+struct Part {
+    /// How many members it holds.
+    len: usize,
+    /// Per block of 64 members, the size of its first (largest) member.
+    block_size: Vec<u32>,
+    /// `lacks[64·b + r]`: bit j set when member 64·b + j of block b lacks rank r (bits past
+    /// the last member are set: those members lack everything).
+    lacks: Vec<u64>,
+    /// The ranks a split part copies its members to `holding` by: those from this one on.
+    from: u32,
+    /// `holding[r]`: the members holding rank r (r ≥ `from`), indexed alike, once the family
+    /// is split (empty until then, and for small families): see [`Part::split`].
+    holding: Vec<Part>,
 }
 
 impl Cover {
     /// The index of `members`, which must be sorted by decreasing size (as
     /// [`crate::levels`]' maximal sets are).
     pub fn new(members: Vec<u64>) -> Self {
-        Self::ranked(members, Vec::new())
-    }
-
-    /// The index of `members` (sorted by decreasing size) with states ranked by `rank`.
-    fn ranked(members: Vec<u64>, rank: Vec<u8>) -> Self {
-        let mut cover = Self {
-            rank,
-            ..Self::default()
-        };
+        let mut cover = Self::default();
         for m in members {
             cover.push(m);
         }
@@ -77,33 +80,27 @@ impl Cover {
                 .last()
                 .is_none_or(|m| m.count_ones() >= member.count_ones())
         );
-        let j = self.members.len() % 64;
-        if j == 0 {
-            self.block_size.push(member.count_ones());
-            self.lacks.extend_from_slice(&[u64::MAX; 64]);
-        }
-        let base = self.lacks.len() - 64;
-        let mut ranks = self.to_ranks(member);
-        while ranks != 0 {
-            let r = ranks.trailing_zeros() as usize;
-            ranks &= ranks - 1;
-            self.lacks[base + r] &= !(1u64 << j);
-            if let Some(holding) = self.holding.get_mut(r) {
-                holding.push(member);
-            }
-        }
+        self.index.push(self.to_ranks(member));
         self.members.push(member);
     }
 
-    /// This index with its queries trying the states fewest members hold first, and split by
-    /// state (see [`Cover::split`]), for a family that is mostly queried from now on (a later
-    /// [`Cover::push`] costs a push per split the member lies in).
-    pub fn rarest_first(self) -> Self {
-        let rank = rarest_first_ranks(&self.members);
-        let mut budget = SPLIT_COPIES_PER_MEMBER.saturating_mul(self.members.len());
-        let mut ranked = Cover::ranked(self.members, rank);
-        ranked.split(0, SPLIT_DEPTH, &mut budget);
-        ranked
+    /// The index of `members` (sorted by decreasing size) for a family that is mostly queried
+    /// from now on: its queries try the states fewest members hold first, and it is split by
+    /// state (see [`Part::split`]; a later [`Cover::push`] costs a push per split the member
+    /// lies in).
+    pub fn rarest_first(members: Vec<u64>) -> Self {
+        let mut cover = Self {
+            rank: rarest_first_ranks(&members),
+            ..Self::default()
+        };
+        let ranked: Vec<u64> = members.iter().map(|&m| cover.to_ranks(m)).collect();
+        for &m in &ranked {
+            cover.index.push(m);
+        }
+        let mut budget = SPLIT_COPIES_PER_MEMBER.saturating_mul(ranked.len());
+        cover.index.split(&ranked, SPLIT_DEPTH, &mut budget);
+        cover.members = members;
+        cover
     }
 
     /// An empty family to be grown by [`Cover::push`] and queried on the way, split by the
@@ -113,46 +110,14 @@ impl Cover {
         if like.len() <= 64 * SPLIT_MIN_BLOCKS {
             return Self::default();
         }
-        let rank = rarest_first_ranks(like);
         Self {
-            holding: vec![Cover::ranked(Vec::new(), rank.clone()); 64],
-            ..Cover::ranked(Vec::new(), rank)
+            rank: rarest_first_ranks(like),
+            index: Part {
+                holding: vec![Part::default(); 64],
+                ..Part::default()
+            },
+            ..Self::default()
         }
-    }
-
-    /// Splits the members by each state of rank `from` or later they hold, and each part
-    /// again by the states ranked after that one, `depth` states deep, while the copies of
-    /// members this takes fit in `budget`: a query then scans only the members holding its
-    /// `depth` rarest states. Families of at most [`SPLIT_MIN_BLOCKS`] blocks are not split
-    /// (a scan of them costs no more than the lookup).
-    fn split(&mut self, from: usize, depth: usize, budget: &mut usize) {
-        if depth == 0 || self.blocks() <= SPLIT_MIN_BLOCKS || from >= 64 {
-            return;
-        }
-        let later = u64::MAX << from;
-        let copies: usize = self
-            .members
-            .iter()
-            .map(|&m| (self.to_ranks(m) & later).count_ones() as usize)
-            .sum();
-        let Some(left) = budget.checked_sub(copies) else {
-            return;
-        };
-        *budget = left;
-        let mut holding = vec![Cover::ranked(Vec::new(), self.rank.clone()); 64];
-        for &m in &self.members {
-            let mut ranks = self.to_ranks(m) & later;
-            while ranks != 0 {
-                let r = ranks.trailing_zeros() as usize;
-                ranks &= ranks - 1;
-                holding[r].push(m);
-            }
-        }
-        // A query's next state ranks after the one its part holds.
-        for (r, part) in holding.iter_mut().enumerate() {
-            part.split(r + 1, depth - 1, budget);
-        }
-        self.holding = holding;
     }
 
     /// The members, largest first.
@@ -167,7 +132,7 @@ impl Cover {
 
     /// The number of blocks of 64 members (what a query costs at most, in blocks).
     pub fn blocks(&self) -> usize {
-        self.block_size.len()
+        self.index.blocks()
     }
 
     /// Whether some member contains `set` (the empty set lies in any member, so in a
@@ -178,7 +143,7 @@ impl Cover {
             return !self.members.is_empty();
         }
         let ranks = self.to_ranks(set);
-        let mut part = self;
+        let mut part = &self.index;
         let mut rest = ranks;
         while rest != 0
             && let Some(next) = part.holding.get(rest.trailing_zeros() as usize)
@@ -189,10 +154,89 @@ impl Cover {
         // Every member of the part holds the states walked down to it.
         part.scan(rest, ranks.count_ones())
     }
+}
 
-    /// Whether some member of at least `size` states holds the states whose ranks are `ranks`,
-    /// block by block, trying the states rarest first. Blocks whose largest member is smaller
-    /// than `size` are skipped: so is every later block.
+impl Part {
+    /// Adds a member given by its ranks, which must be no larger than any member so far, and
+    /// copies it to the parts of its ranks from [`Part::from`] on where the part is split.
+    fn push(&mut self, ranks: u64) {
+        let j = self.len % 64;
+        if j == 0 {
+            self.block_size.push(ranks.count_ones());
+            self.lacks.extend_from_slice(&[u64::MAX; 64]);
+        }
+        let base = self.lacks.len() - 64;
+        let mut rest = ranks;
+        while rest != 0 {
+            let r = rest.trailing_zeros() as usize;
+            rest &= rest - 1;
+            self.lacks[base + r] &= !(1u64 << j);
+        }
+        if !self.holding.is_empty() {
+            let mut later = ranks & u64::MAX.checked_shl(self.from).unwrap_or(0);
+            while later != 0 {
+                let r = later.trailing_zeros() as usize;
+                later &= later - 1;
+                if let Some(part) = self.holding.get_mut(r) {
+                    part.push(ranks);
+                }
+            }
+        }
+        self.len += 1;
+    }
+
+    /// The number of blocks of 64 members.
+    fn blocks(&self) -> usize {
+        self.block_size.len()
+    }
+
+    /// Splits the members (`members`, by rank, as pushed) by each rank from [`Part::from`] on
+    /// they hold, and each part again by the ranks after that one, `depth` ranks deep, while
+    /// the copies of members this takes fit in `budget`: a query then scans only the members
+    /// holding its `depth` rarest states. Parts of at most [`SPLIT_MIN_BLOCKS`] blocks are not
+    /// split (a scan of them costs no more than the lookup).
+    fn split(&mut self, members: &[u64], depth: usize, budget: &mut usize) {
+        if depth == 0 || self.blocks() <= SPLIT_MIN_BLOCKS || self.from >= 64 {
+            return;
+        }
+        let later = u64::MAX << self.from;
+        let copies: usize = members
+            .iter()
+            .map(|&m| (m & later).count_ones() as usize)
+            .sum();
+        let Some(left) = budget.checked_sub(copies) else {
+            return;
+        };
+        *budget = left;
+        let mut lists = vec![Vec::new(); 64];
+        for &m in members {
+            let mut ranks = m & later;
+            while ranks != 0 {
+                let r = ranks.trailing_zeros() as usize;
+                ranks &= ranks - 1;
+                lists[r].push(m);
+            }
+        }
+        // A query's next state ranks after the one its part holds.
+        self.holding = (1u32..)
+            .zip(lists)
+            .map(|(from, list)| {
+                let mut part = Part {
+                    from,
+                    ..Part::default()
+                };
+                for &m in &list {
+                    part.push(m);
+                }
+                part.split(&list, depth - 1, budget);
+                part
+            })
+            .collect();
+    }
+
+    /// Whether some member of at least `size` states holds the ranks `ranks`, block by block,
+    /// trying the rarest first. Blocks whose largest member is smaller than `size` are
+    /// skipped: so is every later block.
     fn scan(&self, ranks: u64, size: u32) -> bool {
         for (b, &largest) in self.block_size.iter().enumerate() {
             if largest < size {
@@ -260,7 +304,7 @@ mod tests {
             members.sort_by_key(|m| std::cmp::Reverse(m.count_ones()));
             for cover in [
                 Cover::new(members.clone()),
-                Cover::new(members.clone()).rarest_first(),
+                Cover::rarest_first(members.clone()),
             ] {
                 for k in 0..3000 {
                     // Sparse and dense queries, and subsets of members (which must be covered).
@@ -277,7 +321,7 @@ mod tests {
                 }
                 assert_eq!(cover.covers(0), !members.is_empty());
             }
-            let split = split_depth(&Cover::new(members).rarest_first());
+            let split = split_depth(&Cover::rarest_first(members));
             assert_eq!(
                 split >= 2,
                 count == 3000,
@@ -288,11 +332,9 @@ mod tests {
 
     /// How many states deep a family is split at most.
     fn split_depth(cover: &Cover) -> usize {
-        cover
-            .holding
-            .iter()
-            .map(|part| 1 + split_depth(part))
-            .max()
-            .unwrap_or(0)
+        fn depth(part: &Part) -> usize {
+            part.holding.iter().map(|p| 1 + depth(p)).max().unwrap_or(0)
+        }
+        depth(&cover.index)
     }
 }

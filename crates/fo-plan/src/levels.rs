@@ -75,7 +75,7 @@ impl Levels {
         Sweep::new(model)?;
         let goals: Vec<u64> = (0..model.n()).map(|i| model.goal_class(i).0).collect();
         let mut levels = Self {
-            levels: vec![Cover::new(maximal(goals, &mut Work(u64::MAX))?).rarest_first()],
+            levels: vec![Cover::rarest_first(maximal(goals, &mut Work(u64::MAX))?)],
             closed: false,
         };
         levels.grow(model, targets, max_pushes, budget);
@@ -133,7 +133,7 @@ impl Levels {
                 self.closed = true;
                 break;
             }
-            levels.push(Cover::new(next).rarest_first());
+            levels.push(Cover::rarest_first(next));
         }
     }
 
