@@ -95,7 +95,7 @@ impl Transition {
 
 /// The start of one sensor action range, in the table of all states' range starts.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct RangeStart {
+pub(crate) struct RangeStart {
     /// Where the range starts (rad, in [0, 2π)).
     angle_rad: f64,
     /// The state whose range it is.
@@ -740,6 +740,28 @@ impl Model {
     pub(crate) fn try_for_each_overlap_range<B>(
         &self,
         set: StateSet,
+        visit: impl FnMut(RepresentativeAction) -> ControlFlow<B>,
+    ) -> ControlFlow<B> {
+        self.try_for_each_overlap_range_among(&self.starts, set, visit)
+    }
+
+    /// The range starts of the states of `set`, in increasing angle, appended to `out`: what
+    /// [`Model::try_for_each_overlap_range_among`] needs of `set` and of each of its subsets.
+    pub(crate) fn range_starts(&self, set: StateSet, out: &mut Vec<RangeStart>) {
+        out.extend(
+            self.starts
+                .iter()
+                .filter(|s| set.contains(usize::from(s.state))),
+        );
+    }
+
+    /// [`Model::try_for_each_overlap_range`] over `starts`, which hold the range starts of
+    /// every state of `set` in increasing angle (all of the model's, or those
+    /// [`Model::range_starts`] gave for a superset).
+    pub(crate) fn try_for_each_overlap_range_among<B>(
+        &self,
+        starts: &[RangeStart],
+        set: StateSet,
         mut visit: impl FnMut(RepresentativeAction) -> ControlFlow<B>,
     ) -> ControlFlow<B> {
         let set = set & self.all_states();
@@ -764,7 +786,7 @@ impl Model {
             angle_rad: angle,
             state: i,
             range: k,
-        } in &self.starts
+        } in starts
         {
             if !set.contains(usize::from(i)) {
                 continue;

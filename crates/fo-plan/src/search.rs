@@ -17,7 +17,7 @@ use crate::decisions::Decisions;
 use crate::family::SetFamily;
 use crate::leaves::LeafBound;
 use crate::levels::Levels;
-use crate::model::{Model, RepresentativeAction};
+use crate::model::{Model, RangeStart, RepresentativeAction};
 use crate::set::{SetHash, StateSet};
 
 /// An action that passed the cheap tests at some set and depth; its branch sets lie in a
@@ -33,14 +33,25 @@ struct Viable {
     total: usize,
 }
 
-/// Buffers of the scans that answer from the levels ([`Search::fails_by_levels`]): the
+/// Buffers of the scans that answer from the levels ([`Search::fails_by_levels`]): the range
+/// starts of the set being decided (its failing core's scans only look at its subsets), the
 /// branches of an action, and each branch's answer (within one failing core's scans, most
 /// branches recur).
 #[derive(Debug, Default)]
 struct LevelScan {
+    starts: Vec<RangeStart>,
     branches: Vec<StateSet>,
     /// Whether a branch lies in the level asked.
     answers: HashMap<StateSet, bool, SetHash>,
+}
+
+impl LevelScan {
+    /// Empties the buffers for the scans of `set` and its subsets.
+    fn reset(&mut self, model: &Model, set: StateSet) {
+        self.answers.clear();
+        self.starts.clear();
+        model.range_starts(set, &mut self.starts);
+    }
 }
 
 /// The sets an extraction decided so far, in order, those still being planned (on the path
@@ -284,7 +295,7 @@ impl<'a> Search<'a> {
             self.seen[s] += 1;
         }
         let mut scan = std::mem::take(&mut self.level_scan);
-        scan.answers.clear();
+        scan.reset(self.model, set);
         let fails = self.fails_by_levels(set, depth, &mut scan);
         let core = fails.then(|| self.failing_core(set, depth, &mut scan));
         self.level_scan = scan;
@@ -298,17 +309,21 @@ impl<'a> Search<'a> {
     }
 
     /// Whether no action of `set` has all its branches in G_(depth−1), which the levels must
-    /// answer for: `set` needs more than `depth` pushes (paper §5.1: L(S) = 1 + min over
+    /// answer for (`scan` set up for `set` or a superset, [`LevelScan::reset`]): `set` needs more than `depth` pushes (paper §5.1: L(S) = 1 + min over
     /// actions of the largest L of a branch; an action with a branch holding all of `set`
     /// needs no exception, as it only decides when `set` is solved anyway). Stops at the first
     /// action that solves it. Branches, the largest (likeliest to fail) first, are looked up
     /// in `scan` before the levels.
     fn fails_by_levels(&self, set: StateSet, depth: u16, scan: &mut LevelScan) -> bool {
         let model = self.model;
-        let LevelScan { branches, answers } = scan;
+        let LevelScan {
+            starts,
+            branches,
+            answers,
+        } = scan;
         let mut last = None;
         model
-            .try_for_each_overlap_range(set, |a| {
+            .try_for_each_overlap_range_among(starts, set, |a| {
                 let key = model.branch_key(a.cw, a.ccw);
                 if last == Some(key) {
                     return ControlFlow::Continue(());
@@ -855,6 +870,7 @@ mod tests {
                 continue;
             }
             let mut scan = LevelScan::default();
+            scan.reset(&p, set);
             let fails = search.fails_by_levels(set, 2, &mut scan);
             assert_eq!(fails, full.solves(set, 2) == Some(false), "{set}");
             if !fails {
