@@ -134,6 +134,9 @@ pub(crate) enum Value {
     },
 }
 
+/// How many states a failing core tries to leave out at once first ([`Search::failing_core`];
+/// how often the first ones are left out: BENCHMARKS.md, "Diameter plans of many states").
+const CORE_BLOCK: usize = 4;
 /// At most this many failed (and solved) sets are remembered for the monotonicity tests;
 /// beyond it new ones are only kept in the exact table (a cap only loses pruning).
 const FAMILY_MAX_LEN: usize = 1 << 18;
@@ -355,6 +358,11 @@ impl<'a> Search<'a> {
     /// Any set holding the core fails too (monotonicity), so the failed family refutes far
     /// more sets with it than with `set` (BENCHMARKS.md, "Diameter plans of many states").
     /// Smaller cores than those of the small-set tables are not sought.
+    ///
+    /// The first states tried are mostly left out, so they are tried [`CORE_BLOCK`] at a time
+    /// first (fewer on each block that does not fail): where the rest fails without all of a
+    /// block, it fails without each of them in turn (it holds the rest), and the core is the
+    /// one the states tried one at a time give, found with one scan.
     fn failing_core(&mut self, set: StateSet, depth: u16, scan: &mut LevelScan) -> StateSet {
         let tabulated = self.tabulated_size();
         let mut core = set;
@@ -362,8 +370,33 @@ impl<'a> Search<'a> {
         // common states lies in more of the sets searched later.
         let mut order: Vec<usize> = set.iter().collect();
         order.sort_by_key(|&s| self.seen[s]);
-        for s in order {
-            let smaller = StateSet(core.0 & !(1u64 << s));
+        let mut block = CORE_BLOCK;
+        let mut i = 0;
+        while i < order.len() {
+            if block > 1 && i + 1 < order.len() {
+                let tried = &order[i..(i + block).min(order.len())];
+                let without = StateSet(tried.iter().fold(core.0, |c, &s| c & !(1u64 << s)));
+                let fails = without.len() > tabulated
+                    && !self.model.is_goal(without)
+                    && (self.known_to_fail(without, depth)
+                        || self.fails_by_levels(without, depth, scan));
+                if !fails {
+                    block /= 2;
+                    continue;
+                }
+                // The budget is spent as if the states were tried one at a time.
+                for &s in tried {
+                    let smaller = StateSet(core.0 & !(1u64 << s));
+                    if !self.known_to_fail(smaller, depth) && !self.meter.spend() {
+                        return core;
+                    }
+                    core = smaller;
+                }
+                i += tried.len();
+                continue;
+            }
+            let smaller = StateSet(core.0 & !(1u64 << order[i]));
+            i += 1;
             // A goal, or a set with a plan one push shorter, does not fail.
             if smaller.len() <= tabulated
                 || self.model.is_goal(smaller)
