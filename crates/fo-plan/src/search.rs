@@ -884,7 +884,8 @@ mod tests {
 
     /// What the search remembers of a set that fails where the levels answer for its branches
     /// is a failing core: it lies inside the set, needs as many pushes by the complete levels
-    /// (backward induction, which never searches), and is often smaller.
+    /// (backward induction, which never searches), is often smaller, and is the core that
+    /// leaving its states out one at a time by those levels gives.
     #[test]
     fn failing_cores_fail_too() {
         let sensor = SensorModel::Diameter { delta_m: 0.0004 };
@@ -914,6 +915,18 @@ mod tests {
             assert!(core.is_subset(set), "{core} ⊄ {set}");
             assert_eq!(full.solves(core, 2), Some(false), "core {core} of {set}");
             smaller += usize::from(core != set);
+            // Leaving states out several at a time gives the core of leaving them out one at a
+            // time, in the same order, as the complete levels tell.
+            let mut order: Vec<usize> = set.iter().collect();
+            order.sort_by_key(|&s| search.seen[s]);
+            let one_at_a_time = order.into_iter().fold(set, |core, s| {
+                let without = StateSet(core.0 & !(1u64 << s));
+                let fails = without.len() > search.tabulated_size()
+                    && !p.is_goal(without)
+                    && full.solves(without, 2) == Some(false);
+                if fails { without } else { core }
+            });
+            assert_eq!(core, one_at_a_time, "core of {set}");
         }
         assert!(
             failing > 20 && smaller > failing / 2,
