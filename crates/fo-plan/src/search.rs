@@ -292,15 +292,14 @@ impl<'a> Search<'a> {
     /// [`Search::solve`] where the levels answer for every branch (`depth − 1` pushes): `set`
     /// has a plan of at most `depth` pushes exactly when some action's branches all lie in
     /// G_(depth−1). Where none does, a failing core of `set` is remembered
-    /// ([`Search::failing_core`]).
+    /// ([`Search::failing_core`], which tells whether `set` fails).
     fn solve_from_levels(&mut self, set: StateSet, depth: u16) -> bool {
         for s in set.iter() {
             self.seen[s] += 1;
         }
         let mut scan = std::mem::take(&mut self.level_scan);
         scan.reset(self.model, set);
-        let fails = self.fails_by_levels(set, depth, &mut scan);
-        let core = fails.then(|| self.failing_core(set, depth, &mut scan));
+        let core = self.failing_core(set, depth, &mut scan);
         self.level_scan = scan;
         let Some(core) = core else {
             self.set_ub(set, depth);
@@ -352,18 +351,25 @@ impl<'a> Search<'a> {
             .is_continue()
     }
 
-    /// A subset of `set`, which needs more than `depth` pushes with the levels answering for
-    /// `depth − 1`, that needs as many: each state in turn is left out where the rest still
-    /// fails (known, or by [`Search::fails_by_levels`], an expansion of the budget each).
-    /// Any set holding the core fails too (monotonicity), so the failed family refutes far
-    /// more sets with it than with `set` (BENCHMARKS.md, "Diameter plans of many states").
-    /// Smaller cores than those of the small-set tables are not sought.
+    /// A subset of `set` that needs more than `depth` pushes with the levels answering for
+    /// `depth − 1`, where `set` does (`None` where it does not, [`Search::fails_by_levels`]):
+    /// each state in turn is left out where the rest still fails (known, or by a scan, an
+    /// expansion of the budget each). Any set holding the core fails too (monotonicity), so
+    /// the failed family refutes far more sets with it than with `set` (BENCHMARKS.md,
+    /// "Diameter plans of many states"). Smaller cores than those of the small-set tables are
+    /// not sought.
     ///
     /// The first states tried are mostly left out, so they are tried [`CORE_BLOCK`] at a time
     /// first (fewer on each block that does not fail): where the rest fails without all of a
     /// block, it fails without each of them in turn (it holds the rest), and the core is the
-    /// one the states tried one at a time give, found with one scan.
-    fn failing_core(&mut self, set: StateSet, depth: u16, scan: &mut LevelScan) -> StateSet {
+    /// one the states tried one at a time give, found with one scan. Where the rest fails
+    /// without the first block, so does `set`, which then needs no scan of its own.
+    fn failing_core(
+        &mut self,
+        set: StateSet,
+        depth: u16,
+        scan: &mut LevelScan,
+    ) -> Option<StateSet> {
         let tabulated = self.tabulated_size();
         let mut core = set;
         // The states the levels' expansions meet least often are left out first: a core of
@@ -372,15 +378,17 @@ impl<'a> Search<'a> {
         order.sort_by_key(|&s| self.seen[s]);
         let mut block = CORE_BLOCK;
         let mut i = 0;
+        let first = &order[..CORE_BLOCK.min(order.len())];
+        if first.len() < 2 || !self.fails_without(core, first, depth, tabulated, scan) {
+            if !self.fails_by_levels(set, depth, scan) {
+                return None;
+            }
+            block = CORE_BLOCK / 2;
+        }
         while i < order.len() {
             if block > 1 && i + 1 < order.len() {
                 let tried = &order[i..(i + block).min(order.len())];
-                let without = StateSet(tried.iter().fold(core.0, |c, &s| c & !(1u64 << s)));
-                let fails = without.len() > tabulated
-                    && !self.model.is_goal(without)
-                    && (self.known_to_fail(without, depth)
-                        || self.fails_by_levels(without, depth, scan));
-                if !fails {
+                if !self.fails_without(core, tried, depth, tabulated, scan) {
                     block /= 2;
                     continue;
                 }
@@ -388,7 +396,7 @@ impl<'a> Search<'a> {
                 for &s in tried {
                     let smaller = StateSet(core.0 & !(1u64 << s));
                     if !self.known_to_fail(smaller, depth) && !self.meter.spend() {
-                        return core;
+                        return Some(core);
                     }
                     core = smaller;
                 }
@@ -415,7 +423,23 @@ impl<'a> Search<'a> {
                 core = smaller;
             }
         }
-        core
+        Some(core)
+    }
+
+    /// Whether `core` without the states `tried` is larger than the small-set tables' sets
+    /// (`tabulated` states), no goal, and needs more than `depth` pushes (known, or by a scan).
+    fn fails_without(
+        &self,
+        core: StateSet,
+        tried: &[usize],
+        depth: u16,
+        tabulated: usize,
+        scan: &mut LevelScan,
+    ) -> bool {
+        let rest = StateSet(tried.iter().fold(core.0, |c, &s| c & !(1u64 << s)));
+        rest.len() > tabulated
+            && !self.model.is_goal(rest)
+            && (self.known_to_fail(rest, depth) || self.fails_by_levels(rest, depth, scan))
     }
 
     /// Whether every branch set can be brought to a goal within `depth` pushes; sets a cheap
@@ -907,11 +931,12 @@ mod tests {
             scan.reset(&p, set);
             let fails = search.fails_by_levels(set, 2, &mut scan);
             assert_eq!(fails, full.solves(set, 2) == Some(false), "{set}");
-            if !fails {
-                continue;
-            }
-            failing += 1;
             let core = search.failing_core(set, 2, &mut scan);
+            assert_eq!(core.is_some(), fails, "{set}");
+            let Some(core) = core else {
+                continue;
+            };
+            failing += 1;
             assert!(core.is_subset(set), "{core} ⊄ {set}");
             assert_eq!(full.solves(core, 2), Some(false), "core {core} of {set}");
             smaller += usize::from(core != set);
