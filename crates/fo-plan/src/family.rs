@@ -1,61 +1,92 @@
 //! A family of state sets, each with a strength, that answers "is some member of at least this
 //! strength inside this set?" quickly: the monotonicity tables of the optimal search.
 //!
-//! Members are bucketed by their three lowest states, so a query only looks at the buckets of
-//! triples inside the queried set that hold members (found through masks of the non-empty
-//! ones), not at every member.
-
-use std::collections::HashMap;
-
-use crate::set::SetHash;
+//! Members are kept by their lowest state, so a query only looks at the members whose lowest
+//! state it holds, 64 at a time: per block of 64 and per state, the members holding that state
+//! form one bit mask, and a member lies inside the set when it holds none of the states outside
+//! it (a word operation per such state, which most members hold one of).
 
 /// Members of a family of `u64` state sets with strengths.
 #[derive(Debug, Clone)]
 pub(crate) struct SetFamily {
-    /// Members by the key of their three lowest states (see [`SetFamily::key`]).
-    buckets: HashMap<u32, Vec<(u64, u16)>, SetHash>,
-    /// `seconds[a]`: the second keys `b` (≥ a) of non-empty buckets with first key `a`.
-    seconds: [u64; 64],
-    /// `thirds[64·a + b]`: the third keys `c` (≥ b) of non-empty buckets `(a, b, ·)`.
-    thirds: Vec<u64>,
+    /// `parts[a]`: the members whose lowest state is a.
+    parts: Vec<Part>,
+    /// The states `a` with members in `parts[a]`.
+    nonempty: u64,
     /// The strongest empty member, if any (the empty set lies inside every set).
     empty: Option<u16>,
     len: usize,
     max_len: usize,
 }
 
+/// The members of a family with one lowest state, in blocks of 64.
+#[derive(Debug, Clone, Default)]
+struct Part {
+    /// `holds[64·b + s]`: bit j set when member 64·b + j holds state s.
+    holds: Vec<u64>,
+    /// Per block, the states some member holds, and the largest strength of a member.
+    held: Vec<u64>,
+    strongest: Vec<u16>,
+    /// Per member, its strength.
+    strength: Vec<u16>,
+}
+
+impl Part {
+    /// Whether some member of at least `strength` lies inside `set`.
+    fn any_inside(&self, set: u64, strength: u16) -> bool {
+        for (b, (&held, &strongest)) in self.held.iter().zip(&self.strongest).enumerate() {
+            if strongest < strength {
+                continue;
+            }
+            let holds = &self.holds[64 * b..64 * b + 64];
+            let members = (self.strength.len() - 64 * b).min(64);
+            let mut inside = u64::MAX >> (64 - members);
+            let mut outside = held & !set;
+            while outside != 0 && inside != 0 {
+                inside &= !holds[outside.trailing_zeros() as usize];
+                outside &= outside - 1;
+            }
+            while inside != 0 {
+                let j = inside.trailing_zeros() as usize;
+                inside &= inside - 1;
+                if self.strength[64 * b + j] >= strength {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
+    /// Adds `set` with `strength`.
+    fn push(&mut self, set: u64, strength: u16) {
+        let j = self.strength.len() % 64;
+        if j == 0 {
+            self.holds.extend_from_slice(&[0; 64]);
+            self.held.push(0);
+            self.strongest.push(0);
+        }
+        let b = self.held.len() - 1;
+        let mut states = set;
+        while states != 0 {
+            self.holds[64 * b + states.trailing_zeros() as usize] |= 1u64 << j;
+            states &= states - 1;
+        }
+        self.held[b] |= set;
+        self.strongest[b] = self.strongest[b].max(strength);
+        self.strength.push(strength);
+    }
+}
+
 impl SetFamily {
     /// An empty family that stops taking members beyond `max_len` (a cap only loses pruning).
     pub fn new(max_len: usize) -> Self {
         Self {
-            buckets: HashMap::default(),
-            seconds: [0; 64],
-            thirds: vec![0; 64 * 64],
+            parts: vec![Part::default(); 64],
+            nonempty: 0,
             empty: None,
             len: 0,
             max_len,
         }
-    }
-
-    /// The three lowest states of a non-empty set, the last one repeated when it has fewer.
-    fn key(set: u64) -> Option<(usize, usize, usize)> {
-        if set == 0 {
-            return None;
-        }
-        let a = set.trailing_zeros() as usize;
-        let rest = set & (set - 1);
-        let b = if rest == 0 {
-            a
-        } else {
-            rest.trailing_zeros() as usize
-        };
-        let rest = rest & rest.wrapping_sub(1);
-        let c = if rest == 0 {
-            b
-        } else {
-            rest.trailing_zeros() as usize
-        };
-        Some((a, b, c))
     }
 
     /// Whether some member of strength at least `strength` lies inside `set`.
@@ -63,25 +94,12 @@ impl SetFamily {
         if self.empty.is_some_and(|s| s >= strength) {
             return true;
         }
-        let mut firsts = set;
+        let mut firsts = set & self.nonempty;
         while firsts != 0 {
             let a = firsts.trailing_zeros() as usize;
             firsts &= firsts - 1;
-            let mut seconds = self.seconds[a] & set;
-            while seconds != 0 {
-                let b = seconds.trailing_zeros() as usize;
-                seconds &= seconds - 1;
-                let mut thirds = self.thirds[a * 64 + b] & set;
-                while thirds != 0 {
-                    let c = thirds.trailing_zeros() as usize;
-                    thirds &= thirds - 1;
-                    let key = (a << 12 | b << 6 | c) as u32;
-                    if self.buckets.get(&key).is_some_and(|bucket| {
-                        bucket.iter().any(|&(m, s)| s >= strength && m & !set == 0)
-                    }) {
-                        return true;
-                    }
-                }
+            if self.parts[a].any_inside(set, strength) {
+                return true;
             }
         }
         false
@@ -93,19 +111,16 @@ impl SetFamily {
         if self.any_inside(set, strength) {
             return;
         }
-        let Some((a, b, c)) = Self::key(set) else {
+        if set == 0 {
             self.empty = Some(self.empty.map_or(strength, |s| s.max(strength)));
             return;
-        };
+        }
         if self.len >= self.max_len {
             return;
         }
-        self.buckets
-            .entry((a << 12 | b << 6 | c) as u32)
-            .or_default()
-            .push((set, strength));
-        self.seconds[a] |= 1u64 << b;
-        self.thirds[a * 64 + b] |= 1u64 << c;
+        let a = set.trailing_zeros() as usize;
+        self.parts[a].push(set, strength);
+        self.nonempty |= 1u64 << a;
         self.len += 1;
     }
 }
