@@ -837,6 +837,53 @@ impl Model {
         ControlFlow::Continue(())
     }
 
+    /// The overlap range of `set` that holds the angle `theta_rad` (in [0, 2π)), as
+    /// [`Model::try_for_each_overlap_range`] gives it (the same width, midpoint and targets),
+    /// or `None` where it is narrower than [`Model::min_overlap_width_rad`] (no action) or
+    /// `set` is empty. Each state's range there is found by bisection.
+    pub(crate) fn overlap_range_at(
+        &self,
+        set: StateSet,
+        theta_rad: f64,
+    ) -> Option<RepresentativeAction> {
+        let set = set & self.all_states();
+        // The set's range starts nearest below (at most) and above θ, and its first and last
+        // ones (for the range that wraps through 2π).
+        let (mut below, mut above) = (f64::NEG_INFINITY, f64::INFINITY);
+        let (mut first, mut last) = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut masks = [0u64; 2];
+        for i in set.iter() {
+            let r = &self.transitions[i];
+            let k = r.partition_point(|e| e.start_rad <= theta_rad);
+            if k > 0 {
+                below = below.max(r[k - 1].start_rad);
+            }
+            if let Some(next) = r.get(k) {
+                above = above.min(next.start_rad);
+            }
+            first = first.min(r.first()?.start_rad);
+            last = last.max(r.last()?.start_rad);
+            let Transition { to, dir, .. } = if k == 0 { *r.last()? } else { r[k - 1] };
+            masks[usize::from(dir)] |= 1u64 << to;
+        }
+        if set.is_empty() {
+            return None;
+        }
+        let (theta_rad, width) = if below.is_finite() && above.is_finite() {
+            (0.5 * (below + above), above - below)
+        } else {
+            // θ lies in the range wrapping through 2π, from the last start to the first.
+            let width = first + TAU - last;
+            (fo_geom::angle::wrap_2pi(last + 0.5 * width), width)
+        };
+        (width >= self.min_overlap_width_rad()).then(|| RepresentativeAction {
+            theta_rad,
+            margin_rad: 0.5 * width,
+            cw: StateSet(self.closed(masks[0])),
+            ccw: StateSet(self.closed(masks[1])),
+        })
+    }
+
     /// The distinct representative actions of `set` (paper §4.5): the endpoints of the action
     /// ranges of all its states are merged; each overlap range between consecutive distinct
     /// endpoints gives its midpoint as action and half its width as margin. Actions with the
@@ -1153,10 +1200,8 @@ fn gcd(a: usize, b: usize) -> usize {
 mod tests {
     use super::*;
 
-    /// The pair sweep gives the overlap ranges of the general sweep over the pair's set, with
-    /// each state's transition at the midpoint.
-    #[test]
-    fn pair_ranges_match_the_general_sweep() {
+    /// The direction model of an 11-sided near-disc whose centre of mass is off its centre.
+    fn disc_model() -> Model {
         let outline: Vec<nalgebra::Point2<f64>> = (0..11)
             .map(|j| {
                 let a = TAU * f64::from(j) / 11.0 + 0.07 * f64::from(j % 3);
@@ -1171,9 +1216,17 @@ mod tests {
             mass_kg: 0.2,
             friction: 0.4,
         })
+        // ok: a fixed convex outline, which is a valid part with a model.
         .expect("a valid part");
-        let model =
-            Model::new(&fo_geom::Mechanics::new(&part), SensorModel::Direction).expect("a model");
+        // ok: as above.
+        Model::new(&fo_geom::Mechanics::new(&part), SensorModel::Direction).expect("a model")
+    }
+
+    /// The pair sweep gives the overlap ranges of the general sweep over the pair's set, with
+    /// each state's transition at the midpoint.
+    #[test]
+    fn pair_ranges_match_the_general_sweep() {
+        let model = disc_model();
         let n = model.n();
         assert!(n >= 8, "n = {n}");
         for a in 0..n {
@@ -1192,6 +1245,41 @@ mod tests {
                     assert_eq!(model.transition(a, p.theta_rad), Some(*ta));
                     assert_eq!(model.transition(b, p.theta_rad), Some(*tb));
                 }
+            }
+        }
+    }
+
+    /// The overlap range found at an angle is the one of the general sweep that holds it, the
+    /// same in every field, and none where no action of the sweep holds it.
+    #[test]
+    fn overlap_range_at_matches_the_sweep() {
+        let model = disc_model();
+        let n = model.n();
+        let mut x = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        for _ in 0..300 {
+            let set = StateSet(next() & StateSet::all(n).0);
+            let mut sweep = Vec::new();
+            model.for_each_overlap_range(set, |a| sweep.push(a));
+            for a in &sweep {
+                assert_eq!(model.overlap_range_at(set, a.theta_rad), Some(*a), "{set}");
+            }
+            for _ in 0..20 {
+                let theta = (next() >> 11) as f64 / (1u64 << 53) as f64 * TAU;
+                let holding = sweep.iter().find(|a| {
+                    let d = fo_geom::angle::wrap_pi(theta - a.theta_rad);
+                    -a.margin_rad <= d && d < a.margin_rad
+                });
+                assert_eq!(
+                    model.overlap_range_at(set, theta),
+                    holding.copied(),
+                    "{set} at {theta}"
+                );
             }
         }
     }

@@ -43,12 +43,17 @@ struct LevelScan {
     branches: Vec<StateSet>,
     /// Whether a branch lies in the level asked.
     answers: HashMap<StateSet, bool, SetHash>,
+    /// Angles of the last actions that solved a subset: where one of them is an action of the
+    /// next subset, it is tried first (leaving out a state the core needs mostly lets the
+    /// same action solve the rest).
+    hints: Vec<f64>,
 }
 
 impl LevelScan {
     /// Empties the buffers for the scans of `set` and its subsets.
     fn reset(&mut self, model: &Model, set: StateSet) {
         self.answers.clear();
+        self.hints.clear();
         self.starts.clear();
         model.range_starts(set, &mut self.starts);
     }
@@ -134,6 +139,8 @@ pub(crate) enum Value {
     },
 }
 
+/// How many angles of solving actions a failing core's scans try first ([`LevelScan::hints`]).
+const HINTS: usize = 4;
 /// How many states a failing core tries to leave out at once first ([`Search::failing_core`];
 /// how often the first ones are left out: BENCHMARKS.md, "Diameter plans of many states").
 const CORE_BLOCK: usize = 4;
@@ -322,33 +329,48 @@ impl<'a> Search<'a> {
             starts,
             branches,
             answers,
+            hints,
         } = scan;
-        let mut last = None;
-        model
-            .try_for_each_overlap_range_among(starts, set, |a| {
-                let key = model.branch_key(a.cw, a.ccw);
-                if last == Some(key) {
-                    return ControlFlow::Continue(());
-                }
-                last = Some(key);
-                branches.clear();
-                model.branch_sets(a.cw, a.ccw, branches);
-                if let Some(largest) = (0..branches.len()).max_by_key(|&i| branches[i].len()) {
-                    branches.swap(0, largest);
-                }
-                let solves = branches.iter().all(|&x| {
-                    model.is_goal(x)
-                        || *answers
-                            .entry(x)
-                            .or_insert_with(|| self.exactly(x, depth - 1) == Some(true))
-                });
-                if solves {
-                    ControlFlow::Break(())
-                } else {
-                    ControlFlow::Continue(())
-                }
+        let mut solves = |a: &RepresentativeAction| {
+            branches.clear();
+            model.branch_sets(a.cw, a.ccw, branches);
+            if let Some(largest) = (0..branches.len()).max_by_key(|&i| branches[i].len()) {
+                branches.swap(0, largest);
+            }
+            branches.iter().all(|&x| {
+                model.is_goal(x)
+                    || *answers
+                        .entry(x)
+                        .or_insert_with(|| self.exactly(x, depth - 1) == Some(true))
             })
-            .is_continue()
+        };
+        if hints
+            .iter()
+            .any(|&h| model.overlap_range_at(set, h).is_some_and(|a| solves(&a)))
+        {
+            return false;
+        }
+        let mut last = None;
+        let solved = model.try_for_each_overlap_range_among(starts, set, |a| {
+            let key = model.branch_key(a.cw, a.ccw);
+            if last == Some(key) {
+                return ControlFlow::Continue(());
+            }
+            last = Some(key);
+            if solves(&a) {
+                ControlFlow::Break(a.theta_rad)
+            } else {
+                ControlFlow::Continue(())
+            }
+        });
+        match solved {
+            ControlFlow::Break(theta) => {
+                hints.truncate(HINTS - 1);
+                hints.insert(0, theta);
+                false
+            }
+            ControlFlow::Continue(()) => true,
+        }
     }
 
     /// A subset of `set` that needs more than `depth` pushes with the levels answering for
