@@ -318,11 +318,13 @@ impl<'a> Search<'a> {
     }
 
     /// Whether no action of `set` has all its branches in G_(depth−1), which the levels must
-    /// answer for (`scan` set up for `set` or a superset, [`LevelScan::reset`]): `set` needs more than `depth` pushes (paper §5.1: L(S) = 1 + min over
-    /// actions of the largest L of a branch; an action with a branch holding all of `set`
-    /// needs no exception, as it only decides when `set` is solved anyway). Stops at the first
-    /// action that solves it. Branches, the largest (likeliest to fail) first, are looked up
-    /// in `scan` before the levels.
+    /// answer for (`scan` set up for `set` or a superset, [`LevelScan::reset`]): `set` needs
+    /// more than `depth` pushes (paper §5.1: L(S) = 1 + min over actions of the largest L of
+    /// a branch; an action with a branch holding all of `set` needs no exception, as it only
+    /// decides when `set` is solved anyway). The actions at the angles of `scan`'s hints come
+    /// first, then the sweep, which stops at the first action that solves `set` (its angle
+    /// becomes a hint). Branches, the largest (likeliest to fail) first, are looked up in
+    /// `scan` before the levels.
     fn fails_by_levels(&self, set: StateSet, depth: u16, scan: &mut LevelScan) -> bool {
         let model = self.model;
         let LevelScan {
