@@ -730,23 +730,14 @@ impl Model {
         set: StateSet,
         mut visit: impl FnMut(RepresentativeAction),
     ) {
-        let _ = self.try_for_each_overlap_range(set, |a| {
+        let _ = self.try_for_each_overlap_range(&self.starts, set, |a| {
             visit(a);
             ControlFlow::<()>::Continue(())
         });
     }
 
-    /// [`Model::for_each_overlap_range`] until `visit` breaks, with what it broke with.
-    pub(crate) fn try_for_each_overlap_range<B>(
-        &self,
-        set: StateSet,
-        visit: impl FnMut(RepresentativeAction) -> ControlFlow<B>,
-    ) -> ControlFlow<B> {
-        self.try_for_each_overlap_range_among(&self.starts, set, visit)
-    }
-
     /// The range starts of the states of `set`, in increasing angle, appended to `out`: what
-    /// [`Model::try_for_each_overlap_range_among`] needs of `set` and of each of its subsets.
+    /// [`Model::try_for_each_overlap_range`] needs of `set` and of each of its subsets.
     pub(crate) fn range_starts(&self, set: StateSet, out: &mut Vec<RangeStart>) {
         out.extend(
             self.starts
@@ -755,10 +746,10 @@ impl Model {
         );
     }
 
-    /// [`Model::try_for_each_overlap_range`] over `starts`, which hold the range starts of
-    /// every state of `set` in increasing angle (all of the model's, or those
-    /// [`Model::range_starts`] gave for a superset).
-    pub(crate) fn try_for_each_overlap_range_among<B>(
+    /// [`Model::for_each_overlap_range`] until `visit` breaks, with what it broke with, over
+    /// `starts`, which hold the range starts of every state of `set` in increasing angle (all
+    /// of the model's, or those [`Model::range_starts`] gave for a superset).
+    pub(crate) fn try_for_each_overlap_range<B>(
         &self,
         starts: &[RangeStart],
         set: StateSet,
@@ -838,7 +829,7 @@ impl Model {
     }
 
     /// The overlap range of `set` that holds the angle `theta_rad` (in [0, 2π)), as
-    /// [`Model::try_for_each_overlap_range`] gives it (the same width, midpoint and targets),
+    /// [`Model::for_each_overlap_range`] gives it (the same width, midpoint and targets),
     /// or `None` where it is narrower than [`Model::min_overlap_width_rad`] (no action) or
     /// `set` is empty. Each state's range there is found by bisection.
     pub(crate) fn overlap_range_at(
@@ -1216,10 +1207,9 @@ mod tests {
             mass_kg: 0.2,
             friction: 0.4,
         })
-        // ok: a fixed convex outline, which is a valid part with a model.
-        .expect("a valid part");
-        // ok: as above.
-        Model::new(&fo_geom::Mechanics::new(&part), SensorModel::Direction).expect("a model")
+        .expect("a valid part"); // ok: a fixed convex outline, a valid part with a model.
+        let model = Model::new(&fo_geom::Mechanics::new(&part), SensorModel::Direction);
+        model.expect("a model") // ok: as above.
     }
 
     /// The pair sweep gives the overlap ranges of the general sweep over the pair's set, with
@@ -1255,22 +1245,16 @@ mod tests {
     fn overlap_range_at_matches_the_sweep() {
         let model = disc_model();
         let n = model.n();
-        let mut x = 0x2545_F491_4F6C_DD1Du64;
-        let mut next = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            x
-        };
-        for _ in 0..300 {
-            let set = StateSet(next() & StateSet::all(n).0);
+        // Sets and angles spread evenly by multiplicative hashing and the golden ratio.
+        let mut angles = (1..).map(|k: u32| (f64::from(k) * 0.618_033_988_749_895).fract() * TAU);
+        for k in 1..=300u64 {
+            let set = StateSet(k.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 7 & StateSet::all(n).0);
             let mut sweep = Vec::new();
             model.for_each_overlap_range(set, |a| sweep.push(a));
             for a in &sweep {
                 assert_eq!(model.overlap_range_at(set, a.theta_rad), Some(*a), "{set}");
             }
-            for _ in 0..20 {
-                let theta = (next() >> 11) as f64 / (1u64 << 53) as f64 * TAU;
+            for theta in angles.by_ref().take(20) {
                 let holding = sweep.iter().find(|a| {
                     let d = fo_geom::angle::wrap_pi(theta - a.theta_rad);
                     -a.margin_rad <= d && d < a.margin_rad

@@ -353,7 +353,7 @@ impl<'a> Search<'a> {
             return false;
         }
         let mut last = None;
-        let solved = model.try_for_each_overlap_range_among(starts, set, |a| {
+        let solved = model.try_for_each_overlap_range(starts, set, |a| {
             let key = model.branch_key(a.cw, a.ccw);
             if last == Some(key) {
                 return ControlFlow::Continue(());
